@@ -1,0 +1,219 @@
+//! The command line: argument parsing and wiring only.
+
+use crate::record::RunInfo;
+use crate::run::{run, Progress, RunOptions};
+use crate::scene::{template, Scene};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Quasistatic withdrawal of an intruder from a 2D granular packing (rapier2d).
+#[derive(Debug, Parser)]
+#[command(name = "intruder", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands of `intruder`.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Build the packing of a scene and withdraw the intruder, recording every rest state.
+    Run {
+        /// The scene file (RON).
+        scene: PathBuf,
+        /// Seed of the packing (default: the scene's).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// The run folder (default: <scene output>/<scene name>/seed-<seed>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Overwrite a finished run in the run folder.
+        #[arg(long)]
+        force: bool,
+        /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scene and print what it resolves to.
+    Check {
+        /// The scene file (RON).
+        scene: PathBuf,
+    },
+    /// Write a commented scene template that `check` accepts.
+    New {
+        /// Where to write it.
+        path: PathBuf,
+        /// Intruder width D, d_g.
+        #[arg(long, default_value_t = 10.0)]
+        width: f64,
+        /// Overwrite an existing file.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+/// Runs the command line; the exit status is non-zero on any error.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match execute(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn execute(command: Command) -> Result<(), String> {
+    match command {
+        Command::Run {
+            scene,
+            seed,
+            out,
+            force,
+            quiet,
+        } => {
+            let mut scene = Scene::load(&scene).map_err(|e| e.to_string())?;
+            if let Some(seed) = seed {
+                scene.seed = seed;
+            }
+            let dir = out.unwrap_or_else(|| scene.default_run_dir());
+            let options = RunOptions {
+                dir: dir.clone(),
+                force,
+                progress: if quiet {
+                    Progress::Quiet
+                } else {
+                    Progress::Bars
+                },
+            };
+            eprintln!(
+                "{}: {} discs, D = {} d_g, {} steps, seed {} -> {}",
+                scene.name,
+                scene.discs.count,
+                scene.intruder.width,
+                scene.intruder.steps,
+                scene.seed,
+                dir.display()
+            );
+            let outcome = run(&scene, &options).map_err(|e| e.to_string())?;
+            print_summary(&outcome.info);
+            if outcome.info.totals.unsettled_steps > 0 || !outcome.info.totals.packing_settled {
+                return Err(format!(
+                    "{}: {} of {} steps (and {} packing) did not reach rest within \
+                     solver.max_substeps; see steps.csv",
+                    dir.display(),
+                    outcome.info.totals.unsettled_steps,
+                    scene.intruder.steps,
+                    if outcome.info.totals.packing_settled {
+                        "not the"
+                    } else {
+                        "the"
+                    }
+                ));
+            }
+            Ok(())
+        }
+        Command::Check { scene: path } => {
+            let scene = Scene::load(&path).map_err(|e| e.to_string())?;
+            let r = scene.resolve();
+            println!("{}: valid scene `{}`", path.display(), scene.name);
+            println!(
+                "  discs        {} ({} of {} d_g, {} of {} d_g), density {} kg/m^3",
+                scene.discs.count,
+                r.small_discs,
+                scene.discs.small_diameter,
+                r.large_discs,
+                scene.discs.large_diameter,
+                scene.discs.density
+            );
+            println!(
+                "  cell         {} x {} d_g; floor at y = {} d_g",
+                scene.cell.width, scene.cell.height, r.floor_y
+            );
+            println!(
+                "  pile         about {:.1} d_g high (disc area {:.0} d_g^2 at packing fraction {})",
+                r.expected_pile_height,
+                r.disc_area,
+                crate::scene::EXPECTED_PACKING_FRACTION
+            );
+            println!(
+                "  intruder     D = {} d_g, tip {} d_g above the floor",
+                scene.intruder.width, scene.intruder.tip_height
+            );
+            println!(
+                "  withdrawal   {} steps of {} d_g = {} d_g; final tip at y = {} d_g",
+                scene.intruder.steps, scene.intruder.step, r.withdrawal, r.final_tip_y
+            );
+            println!(
+                "  lids         {} blocks weighing {} x the discs",
+                scene.lids.count, scene.lids.weight
+            );
+            println!(
+                "  solver       dt {} s, {} iterations, contacts {} Hz / {} Hz (fixed), rest below {} d_g/s for {} s, at most {} substeps a step",
+                scene.solver.dt,
+                scene.solver.iterations,
+                scene.solver.contact_frequency,
+                scene.solver.static_contact_frequency,
+                scene.solver.sleep_velocity,
+                scene.solver.sleep_time,
+                scene.solver.max_substeps
+            );
+            println!("  run folder   {}", scene.default_run_dir().display());
+            Ok(())
+        }
+        Command::New { path, width, force } => {
+            if path.exists() && !force {
+                return Err(format!(
+                    "{}: already exists; pass --force to overwrite it",
+                    path.display()
+                ));
+            }
+            let name = path
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .unwrap_or("scene")
+                .to_string();
+            let text = template(&name, width);
+            // Refuse to write a template that would not pass `check` (e.g. a width too large).
+            Scene::parse(&text, &path).map_err(|e| e.to_string())?;
+            crate::record::write_atomic(&path, |w| std::io::Write::write_all(w, text.as_bytes()))
+                .map_err(|e| e.to_string())?;
+            println!(
+                "{}: scene template written (D = {width} d_g)",
+                path.display()
+            );
+            Ok(())
+        }
+    }
+}
+
+fn print_summary(info: &RunInfo) {
+    let t = &info.totals;
+    println!(
+        "packing:    {:.1} s wall, {} substeps{}",
+        t.packing_wall_time,
+        t.packing_substeps,
+        if t.packing_settled {
+            ""
+        } else {
+            " (NOT at rest)"
+        }
+    );
+    println!(
+        "withdrawal: {:.1} s wall, {} steps, {} substeps; per step median {:.3} s (max {:.3} s), median {} substeps; {:.2} ms per substep",
+        t.withdrawal_wall_time,
+        info.states - 1,
+        t.withdrawal_substeps,
+        t.median_step_wall_time,
+        t.max_step_wall_time,
+        t.median_step_substeps,
+        t.wall_time_per_substep * 1e3
+    );
+    println!(
+        "rest:       {} unsettled steps; largest overlap {:.4} d_g",
+        t.unsettled_steps, t.max_overlap
+    );
+}

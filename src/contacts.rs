@@ -1,0 +1,248 @@
+//! Contact geometry of a recorded state: which discs touch, and by how much they overlap
+//! one another and the cell. Works on positions and radii alone (never the engine), so the
+//! same measure serves the live run, the tests and the analysis of recorded runs.
+
+/// A uniform grid of cells over the disc centres, for finding neighbours in O(1) per disc.
+pub struct NeighbourGrid {
+    cell: f32,
+    x0: f32,
+    y0: f32,
+    nx: usize,
+    ny: usize,
+    /// Start of each cell's slice in `items` (length nx*ny + 1).
+    starts: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl NeighbourGrid {
+    /// Builds the grid; `reach` is the largest centre distance that will be queried.
+    pub fn new(positions: &[[f32; 2]], reach: f32) -> NeighbourGrid {
+        let cell = reach.max(1e-3);
+        let (mut x0, mut y0, mut x1, mut y1) = (f32::MAX, f32::MAX, f32::MIN, f32::MIN);
+        for p in positions
+            .iter()
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
+        {
+            x0 = x0.min(p[0]);
+            y0 = y0.min(p[1]);
+            x1 = x1.max(p[0]);
+            y1 = y1.max(p[1]);
+        }
+        if x0 > x1 {
+            (x0, y0, x1, y1) = (0.0, 0.0, 0.0, 0.0);
+        }
+        // Far-flung discs (an escaped grain) must not blow the grid up: cap its size.
+        let nx = (((x1 - x0) / cell) as usize + 1).min(4096);
+        let ny = (((y1 - y0) / cell) as usize + 1).min(4096);
+        let mut grid = NeighbourGrid {
+            cell,
+            x0,
+            y0,
+            nx,
+            ny,
+            starts: vec![0; nx * ny + 1],
+            items: vec![0; positions.len()],
+        };
+        let keys: Vec<Option<usize>> = positions.iter().map(|p| grid.key(*p)).collect();
+        for k in keys.iter().flatten() {
+            grid.starts[k + 1] += 1;
+        }
+        for i in 0..nx * ny {
+            grid.starts[i + 1] += grid.starts[i];
+        }
+        let mut fill = grid.starts.clone();
+        for (i, k) in keys.iter().enumerate() {
+            if let Some(k) = k {
+                grid.items[fill[*k] as usize] = i as u32;
+                fill[*k] += 1;
+            }
+        }
+        grid.items.truncate(grid.starts[nx * ny] as usize);
+        grid
+    }
+
+    fn coords(&self, p: [f32; 2]) -> Option<(usize, usize)> {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return None;
+        }
+        let cx = ((p[0] - self.x0) / self.cell).floor();
+        let cy = ((p[1] - self.y0) / self.cell).floor();
+        Some((
+            cx.clamp(0.0, (self.nx - 1) as f32) as usize,
+            cy.clamp(0.0, (self.ny - 1) as f32) as usize,
+        ))
+    }
+
+    fn key(&self, p: [f32; 2]) -> Option<usize> {
+        self.coords(p).map(|(x, y)| y * self.nx + x)
+    }
+
+    /// Calls `f(j)` for every indexed disc in the 3x3 block of cells around `p`.
+    pub fn for_each_near(&self, p: [f32; 2], mut f: impl FnMut(usize)) {
+        let Some((cx, cy)) = self.coords(p) else {
+            return;
+        };
+        for y in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
+            let row = y * self.nx;
+            let (a, b) = (row + cx.saturating_sub(1), row + (cx + 1).min(self.nx - 1));
+            for &j in &self.items[self.starts[a] as usize..self.starts[b + 1] as usize] {
+                f(j as usize);
+            }
+        }
+    }
+}
+
+/// Calls `f(i, j, gap)` once for every pair of discs `i < j` whose surfaces are closer than
+/// `tolerance` (`gap` = centre distance minus the sum of radii; negative when they overlap).
+pub fn for_each_disc_pair(
+    positions: &[[f32; 2]],
+    radii: &[f32],
+    tolerance: f32,
+    mut f: impl FnMut(usize, usize, f32),
+) {
+    let r_max = radii.iter().copied().fold(0.0, f32::max);
+    let grid = NeighbourGrid::new(positions, 2.0 * r_max + tolerance.max(0.0));
+    for (i, &p) in positions.iter().enumerate() {
+        grid.for_each_near(p, |j| {
+            if j > i {
+                let q = positions[j];
+                let dist = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+                let gap = dist - radii[i] - radii[j];
+                if gap < tolerance {
+                    f(i, j, gap);
+                }
+            }
+        });
+    }
+}
+
+/// The fixed and imposed boundaries a disc can press into, in the run's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Boundaries {
+    /// Inner half-width of the cell, `d_g`.
+    pub half_width: f32,
+    /// Floor height, `d_g`.
+    pub floor_y: f32,
+    /// Intruder width `D`, `d_g`.
+    pub intruder_width: f32,
+    /// Tip height of the intruder, `d_g`.
+    pub tip_y: f32,
+    /// Lids as boxes `[x_min, x_max, y_min, y_max]`, `d_g`.
+    pub lids: Vec<[f32; 4]>,
+}
+
+impl Boundaries {
+    /// Signed distance from a point to the intruder's surface (negative inside). The bar is
+    /// a vertical strip |x| <= D/2 below the centre of its round tip, capped by a half-disc.
+    pub fn intruder_distance(&self, p: [f32; 2]) -> f32 {
+        let r = self.intruder_width / 2.0;
+        let cy = self.tip_y - r;
+        if p[1] >= cy {
+            (p[0].powi(2) + (p[1] - cy).powi(2)).sqrt() - r
+        } else {
+            p[0].abs() - r
+        }
+    }
+
+    /// Largest overlap of disc `(p, r)` with any boundary (0 when it touches none), `d_g`.
+    pub fn overlap(&self, p: [f32; 2], r: f32) -> f32 {
+        let mut o = 0.0f32;
+        o = o.max(r - (self.half_width - p[0]));
+        o = o.max(r - (self.half_width + p[0]));
+        // The floor exists only outside the slot |x| < D/2.
+        if p[0].abs() > self.intruder_width / 2.0 {
+            o = o.max(r - (p[1] - self.floor_y));
+        }
+        o = o.max(r - self.intruder_distance(p));
+        for l in &self.lids {
+            if p[0] + r > l[0] && p[0] - r < l[1] {
+                o = o.max(r - (l[2] - p[1]));
+            }
+        }
+        o.max(0.0)
+    }
+}
+
+/// Overlap statistics of a state at rest.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OverlapStats {
+    /// Largest overlap between two discs or a disc and a boundary, `d_g`.
+    pub max: f32,
+    /// Mean overlap over all overlapping contacts, `d_g`.
+    pub mean: f32,
+    /// Number of overlapping contacts.
+    pub contacts: usize,
+}
+
+/// Overlaps of a state: between discs, and between discs and the cell, lids and intruder.
+pub fn overlaps(positions: &[[f32; 2]], radii: &[f32], bounds: &Boundaries) -> OverlapStats {
+    let (mut max, mut sum, mut n) = (0.0f32, 0.0f64, 0usize);
+    let mut add = |o: f32| {
+        if o > 0.0 {
+            max = max.max(o);
+            sum += o as f64;
+            n += 1;
+        }
+    };
+    for_each_disc_pair(positions, radii, 0.0, |_, _, gap| add(-gap));
+    for (p, &r) in positions.iter().zip(radii) {
+        add(bounds.overlap(*p, r));
+    }
+    OverlapStats {
+        max,
+        mean: if n > 0 { (sum / n as f64) as f32 } else { 0.0 },
+        contacts: n,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pairs_found_match_brute_force() {
+        let mut pos = Vec::new();
+        let mut radii = Vec::new();
+        for i in 0..30 {
+            for j in 0..20 {
+                let jitter = ((i * 7 + j * 13) % 10) as f32 * 0.01;
+                pos.push([i as f32 * 1.02 + jitter, j as f32 * 1.05 - jitter]);
+                radii.push(if (i + j) % 3 == 0 { 0.625 } else { 0.5 });
+            }
+        }
+        let mut fast = Vec::new();
+        for_each_disc_pair(&pos, &radii, 0.05, |i, j, _| fast.push((i, j)));
+        let mut slow = Vec::new();
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                let d = ((pos[i][0] - pos[j][0]).powi(2) + (pos[i][1] - pos[j][1]).powi(2)).sqrt();
+                if d - radii[i] - radii[j] < 0.05 {
+                    slow.push((i, j));
+                }
+            }
+        }
+        fast.sort();
+        assert!(!slow.is_empty());
+        assert_eq!(fast, slow);
+    }
+
+    #[test]
+    fn boundary_overlaps() {
+        let b = Boundaries {
+            half_width: 10.0,
+            floor_y: -5.0,
+            intruder_width: 2.0,
+            tip_y: 0.0,
+            lids: vec![[-10.0, 10.0, 8.0, 10.0]],
+        };
+        assert!((b.overlap([9.6, 3.0], 0.5) - 0.1).abs() < 1e-6);
+        assert!((b.overlap([5.0, -4.6], 0.5) - 0.1).abs() < 1e-6);
+        // Above the slot there is no floor; beside the bar the intruder's side is the wall.
+        assert_eq!(b.overlap([0.0, -4.6], 0.5), 0.5 + 1.0);
+        assert!((b.overlap([1.4, -3.0], 0.5) - 0.1).abs() < 1e-6);
+        // On the round tip: centre of the cap at (0, -1), radius 1.
+        assert!((b.overlap([0.0, 0.4], 0.5) - 0.1).abs() < 1e-6);
+        assert!((b.overlap([0.0, 7.6], 0.5) - 0.1).abs() < 1e-6);
+        assert_eq!(b.overlap([3.0, 3.0], 0.5), 0.0);
+    }
+}

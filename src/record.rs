@@ -1,0 +1,426 @@
+//! The run folder: what a quasistatic run leaves behind, and how it is read back.
+//!
+//! ```text
+//! <run>/positions.npy   f32 [states, discs, 2]  disc centres at every rest state, d_g
+//! <run>/radii.npy       f32 [discs]             disc radii, d_g
+//! <run>/lids.npy        f32 [states, lids]      height of each lid's bottom face, d_g
+//! <run>/steps.csv       one row per rest state: step, tip height, substeps, times, N_A, ...
+//! <run>/run.ron         the resolved scene, versions, totals; written last: a run folder
+//!                       with a run.ron is a finished run
+//! ```
+//! Frame and units of SPEC.md: `x` from the intruder's axis, `y` up from the tip's initial
+//! height, lengths in `d_g`. Every file is written to a temporary name in the same folder and
+//! renamed into place, so an interrupted run never leaves a truncated file under a final name.
+
+use crate::scene::Scene;
+use npyz::WriterBuilder;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Version of this program, recorded in every run.
+pub const INTRUDER_VERSION: &str = env!("CARGO_PKG_VERSION");
+/// Version of the rigid-body engine (pinned exactly in Cargo.toml), recorded in every run.
+pub const RAPIER_VERSION: &str = "0.36.1";
+
+/// Names of the files of a run folder.
+pub mod files {
+    /// Disc centres at every rest state.
+    pub const POSITIONS: &str = "positions.npy";
+    /// Disc radii.
+    pub const RADII: &str = "radii.npy";
+    /// Lid heights at every rest state.
+    pub const LIDS: &str = "lids.npy";
+    /// The per-step table.
+    pub const STEPS: &str = "steps.csv";
+    /// Provenance and totals; its presence marks a finished run.
+    pub const RUN: &str = "run.ron";
+}
+
+/// Why a run folder could not be written or read. Each message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// A file could not be written or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The system's reason.
+        source: std::io::Error,
+    },
+    /// A file is there but its content is not what a run folder holds.
+    #[error("{path}: {reason}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RecordError + '_ {
+    move |source| RecordError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+fn invalid(path: &Path, reason: impl Into<String>) -> RecordError {
+    RecordError::Invalid {
+        path: path.to_owned(),
+        reason: reason.into(),
+    }
+}
+
+/// Writes a file atomically: to a temporary name beside it, flushed to disk, then renamed.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), RecordError> {
+    let tmp = path.with_extension(format!(
+        "{}.partial",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    let file = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
+    let mut w = std::io::BufWriter::new(file);
+    write(&mut w).map_err(io_err(&tmp))?;
+    let file = w.into_inner().map_err(|e| RecordError::Io {
+        path: tmp.clone(),
+        source: e.into_error(),
+    })?;
+    file.sync_all().map_err(io_err(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+/// One row of the per-step table: how rest state `step` was reached and what it is like.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepRow {
+    /// Index of the rest state (0: the settled packing, before any step).
+    pub step: usize,
+    /// Height of the intruder's tip, `d_g`.
+    pub tip_y: f64,
+    /// Engine substeps taken to reach this rest.
+    pub substeps: usize,
+    /// Simulated time of the settling, s.
+    pub sim_time: f64,
+    /// Wall-clock time of the settling, s.
+    pub wall_time: f64,
+    /// Avalanche size `N_A`: discs that moved more than one intruder step since the previous
+    /// rest state (0 for state 0).
+    pub avalanche_size: u32,
+    /// Whether every disc and lid came to rest within the scene's substep bound.
+    pub settled: bool,
+    /// Largest disc overlap at rest (disc-disc or disc-boundary), `d_g`.
+    pub max_overlap: f32,
+    /// Mean overlap of the overlapping contacts at rest, `d_g`.
+    pub mean_overlap: f32,
+}
+
+/// Totals of a run, for the record and for the summary printed at its end.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Totals {
+    /// Wall-clock time of the packing (deposit and settling), s.
+    pub packing_wall_time: f64,
+    /// Substeps of the packing's settling.
+    pub packing_substeps: usize,
+    /// Whether the packing came to rest within its bound.
+    pub packing_settled: bool,
+    /// Wall-clock time of the withdrawal (all steps), s.
+    pub withdrawal_wall_time: f64,
+    /// Substeps of the withdrawal.
+    pub withdrawal_substeps: usize,
+    /// Steps that did not reach rest within the bound.
+    pub unsettled_steps: usize,
+    /// Median wall-clock time of a quasistatic step to rest, s.
+    pub median_step_wall_time: f64,
+    /// Longest wall-clock time of a quasistatic step to rest, s.
+    pub max_step_wall_time: f64,
+    /// Median substeps per quasistatic step.
+    pub median_step_substeps: f64,
+    /// Mean wall-clock time of one engine substep during the withdrawal, s.
+    pub wall_time_per_substep: f64,
+    /// Largest overlap seen at any rest state, `d_g`.
+    pub max_overlap: f32,
+}
+
+/// `run.ron`: the provenance of a finished run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunInfo {
+    /// The fully resolved scene (its `seed` is the seed of this run).
+    pub scene: Scene,
+    /// Version of intruder that made the run.
+    pub intruder_version: String,
+    /// Version of rapier2d that made the run.
+    pub rapier2d_version: String,
+    /// Number of rest states recorded (steps + 1).
+    pub states: usize,
+    /// Number of discs.
+    pub discs: usize,
+    /// Totals of the run.
+    pub totals: Totals,
+}
+
+/// A run folder and the paths of its files.
+#[derive(Debug, Clone)]
+pub struct RunFolder {
+    /// The folder itself.
+    pub dir: PathBuf,
+}
+
+impl RunFolder {
+    /// The run folder at `dir` (not created).
+    pub fn new(dir: impl Into<PathBuf>) -> RunFolder {
+        RunFolder { dir: dir.into() }
+    }
+
+    /// Path of one of its files.
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+
+    /// Whether it holds a finished run (its `run.ron` exists).
+    pub fn is_finished(&self) -> bool {
+        self.file(files::RUN).is_file()
+    }
+
+    /// Creates the folder (and its parents).
+    pub fn create(&self) -> Result<(), RecordError> {
+        std::fs::create_dir_all(&self.dir).map_err(io_err(&self.dir))
+    }
+
+    /// Writes the positions of every state, `[states, discs, 2]` f32.
+    pub fn write_positions(&self, states: &[Vec<[f32; 2]>]) -> Result<(), RecordError> {
+        let discs = states.first().map_or(0, |s| s.len());
+        let path = self.file(files::POSITIONS);
+        write_atomic(&path, |w| {
+            let mut npy = npyz::WriteOptions::<f32>::new()
+                .default_dtype()
+                .shape(&[states.len() as u64, discs as u64, 2])
+                .writer(w)
+                .begin_nd()?;
+            for s in states {
+                for p in s {
+                    npy.push(&p[0])?;
+                    npy.push(&p[1])?;
+                }
+            }
+            npy.finish()
+        })
+    }
+
+    /// Writes a 1-D or 2-D f32 array.
+    fn write_f32(&self, name: &str, shape: &[u64], data: &[f32]) -> Result<(), RecordError> {
+        let path = self.file(name);
+        write_atomic(&path, |w| {
+            let mut npy = npyz::WriteOptions::<f32>::new()
+                .default_dtype()
+                .shape(shape)
+                .writer(w)
+                .begin_nd()?;
+            npy.extend(data.iter().copied())?;
+            npy.finish()
+        })
+    }
+
+    /// Writes the disc radii.
+    pub fn write_radii(&self, radii: &[f32]) -> Result<(), RecordError> {
+        self.write_f32(files::RADII, &[radii.len() as u64], radii)
+    }
+
+    /// Writes the lid heights of every state, `[states, lids]`.
+    pub fn write_lids(&self, lids: &[Vec<f32>]) -> Result<(), RecordError> {
+        let n = lids.first().map_or(0, |l| l.len());
+        let flat: Vec<f32> = lids.iter().flatten().copied().collect();
+        self.write_f32(files::LIDS, &[lids.len() as u64, n as u64], &flat)
+    }
+
+    /// Writes the per-step table.
+    pub fn write_steps(&self, rows: &[StepRow]) -> Result<(), RecordError> {
+        let path = self.file(files::STEPS);
+        write_atomic(&path, |w| {
+            let mut csv = csv::Writer::from_writer(w);
+            for r in rows {
+                csv.serialize(r).map_err(std::io::Error::other)?;
+            }
+            csv.flush()
+        })
+    }
+
+    /// Writes `run.ron`, which marks the run as finished: write it last.
+    pub fn write_info(&self, info: &RunInfo) -> Result<(), RecordError> {
+        let text = ron::ser::to_string_pretty(info, ron::ser::PrettyConfig::default())
+            .map_err(|e| invalid(&self.file(files::RUN), e.to_string()))?;
+        write_atomic(&self.file(files::RUN), |w| w.write_all(text.as_bytes()))
+    }
+
+    /// Reads `run.ron`.
+    pub fn read_info(&self) -> Result<RunInfo, RecordError> {
+        let path = self.file(files::RUN);
+        let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+        ron::from_str(&text).map_err(|e| invalid(&path, format!("not a run record: {e}")))
+    }
+
+    /// Reads the per-step table.
+    pub fn read_steps(&self) -> Result<Vec<StepRow>, RecordError> {
+        let path = self.file(files::STEPS);
+        let file = std::fs::File::open(&path).map_err(io_err(&path))?;
+        csv::Reader::from_reader(file)
+            .deserialize()
+            .collect::<Result<Vec<StepRow>, _>>()
+            .map_err(|e| invalid(&path, format!("not a step table: {e}")))
+    }
+
+    /// Reads an f32 array and its shape.
+    fn read_f32(&self, name: &str) -> Result<(Vec<u64>, Vec<f32>), RecordError> {
+        let path = self.file(name);
+        let bytes = std::fs::read(&path).map_err(io_err(&path))?;
+        let npy = npyz::NpyFile::new(&bytes[..])
+            .map_err(|e| invalid(&path, format!("not a .npy array: {e}")))?;
+        let shape = npy.shape().to_vec();
+        let expected: u64 = shape.iter().product();
+        let data: Vec<f32> = npy
+            .into_vec()
+            .map_err(|e| invalid(&path, format!("unreadable f32 data: {e}")))?;
+        if data.len() as u64 != expected {
+            return Err(invalid(
+                &path,
+                format!(
+                    "truncated: shape {shape:?} needs {expected} values, found {}",
+                    data.len()
+                ),
+            ));
+        }
+        Ok((shape, data))
+    }
+
+    /// Reads the disc radii.
+    pub fn read_radii(&self) -> Result<Vec<f32>, RecordError> {
+        let path = self.file(files::RADII);
+        let (shape, data) = self.read_f32(files::RADII)?;
+        if shape.len() != 1 {
+            return Err(invalid(&path, format!("shape {shape:?}, expected [discs]")));
+        }
+        Ok(data)
+    }
+
+    /// Reads the positions of every state.
+    pub fn read_positions(&self) -> Result<Vec<Vec<[f32; 2]>>, RecordError> {
+        let path = self.file(files::POSITIONS);
+        let (shape, data) = self.read_f32(files::POSITIONS)?;
+        if shape.len() != 3 || shape[2] != 2 {
+            return Err(invalid(
+                &path,
+                format!("shape {shape:?}, expected [states, discs, 2]"),
+            ));
+        }
+        let discs = shape[1] as usize;
+        Ok(data
+            .chunks_exact(2 * discs.max(1))
+            .map(|s| s.chunks_exact(2).map(|p| [p[0], p[1]]).collect())
+            .take(shape[0] as usize)
+            .collect())
+    }
+
+    /// Reads the lid heights of every state.
+    pub fn read_lids(&self) -> Result<Vec<Vec<f32>>, RecordError> {
+        let path = self.file(files::LIDS);
+        let (shape, data) = self.read_f32(files::LIDS)?;
+        if shape.len() != 2 {
+            return Err(invalid(
+                &path,
+                format!("shape {shape:?}, expected [states, lids]"),
+            ));
+        }
+        let n = shape[1] as usize;
+        if n == 0 {
+            return Ok(vec![Vec::new(); shape[0] as usize]);
+        }
+        Ok(data.chunks_exact(n).map(|c| c.to_vec()).collect())
+    }
+}
+
+/// A finished run read back from its folder, checked for consistency between its files.
+#[derive(Debug, Clone)]
+pub struct RecordedRun {
+    /// Where it was read from.
+    pub folder: RunFolder,
+    /// Its provenance.
+    pub info: RunInfo,
+    /// Disc centres at every rest state, `d_g`.
+    pub positions: Vec<Vec<[f32; 2]>>,
+    /// Disc radii, `d_g`.
+    pub radii: Vec<f32>,
+    /// Lid bottoms at every rest state, `d_g`.
+    pub lids: Vec<Vec<f32>>,
+    /// The per-step table, one row per rest state.
+    pub steps: Vec<StepRow>,
+}
+
+impl RecordedRun {
+    /// Reads a finished run and checks that its files agree with one another.
+    pub fn load(dir: &Path) -> Result<RecordedRun, RecordError> {
+        let folder = RunFolder::new(dir);
+        if !folder.is_finished() {
+            return Err(invalid(
+                &folder.file(files::RUN),
+                "missing: this folder is not a finished run",
+            ));
+        }
+        let info = folder.read_info()?;
+        let positions = folder.read_positions()?;
+        let radii = folder.read_radii()?;
+        let lids = folder.read_lids()?;
+        let steps = folder.read_steps()?;
+        let pos_path = folder.file(files::POSITIONS);
+        if positions.len() != info.states {
+            return Err(invalid(
+                &pos_path,
+                format!(
+                    "{} states, but run.ron says {}",
+                    positions.len(),
+                    info.states
+                ),
+            ));
+        }
+        if positions.first().map_or(0, |s| s.len()) != radii.len() || radii.len() != info.discs {
+            return Err(invalid(
+                &pos_path,
+                format!(
+                    "{} discs per state, radii.npy has {}, run.ron says {}",
+                    positions.first().map_or(0, |s| s.len()),
+                    radii.len(),
+                    info.discs
+                ),
+            ));
+        }
+        if steps.len() != info.states {
+            return Err(invalid(
+                &folder.file(files::STEPS),
+                format!(
+                    "{} rows, but run.ron says {} states",
+                    steps.len(),
+                    info.states
+                ),
+            ));
+        }
+        if lids.len() != info.states {
+            return Err(invalid(
+                &folder.file(files::LIDS),
+                format!("{} states, but run.ron says {}", lids.len(), info.states),
+            ));
+        }
+        Ok(RecordedRun {
+            folder,
+            info,
+            positions,
+            radii,
+            lids,
+            steps,
+        })
+    }
+
+    /// Tip height at every rest state, `d_g`.
+    pub fn tip_heights(&self) -> Vec<f64> {
+        self.steps.iter().map(|r| r.tip_y).collect()
+    }
+}

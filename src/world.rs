@@ -1,0 +1,385 @@
+//! The physical world: the only module that names rapier2d types.
+//!
+//! Rigid discs (dynamic balls), the cell (floor with a slot of width `D` at the centre and two
+//! side walls, all fixed), the lids (dynamic blocks free to move vertically only) and the
+//! intruder (a kinematic, position-driven bar of width `D` with a semicircular tip, filling
+//! the slot). Lengths are in `d_g`, times in seconds, gravity is 9.81 m/s^2 expressed in
+//! `d_g`/s^2. The frame is the one of the run: `x` from the intruder's axis, `y` up from the
+//! tip's initial height, so the floor lies at `y = -tip_height`.
+//!
+//! rapier2d's defaults suit human-size game objects; a 4 mm grain has a time scale
+//! sqrt(d_g/g) = 20 ms, so the contact constraints are made stiff (natural frequency of order
+//! 1 kHz against the default 30 Hz) and the sleep rule is set from the scene.
+
+use crate::scene::Scene;
+use rapier2d::prelude::*;
+
+/// Gravitational acceleration in `d_g`/s^2 (9.81 m/s^2 with `d_g` = 4 mm).
+pub const GRAVITY: f64 = 9.81 / 0.004;
+
+/// Thickness of the fixed walls and floor, `d_g`: thick enough that no disc can cross one in
+/// a substep even at the engine's speed cap.
+const WALL_THICKNESS: f32 = 5.0;
+
+/// Geometry of the cell in the run's frame, shared by the world, the checks and the figures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellGeometry {
+    /// Inner half-width of the cell, `d_g`.
+    pub half_width: f64,
+    /// Height of the floor's top surface, `d_g` (negative: the tip starts above it).
+    pub floor_y: f64,
+    /// Height of the top of the side walls, `d_g`.
+    pub top_y: f64,
+    /// Width of the intruder, which is also the width of the slot, `d_g`.
+    pub intruder_width: f64,
+}
+
+impl CellGeometry {
+    /// The cell of a scene.
+    pub fn of(scene: &Scene) -> CellGeometry {
+        CellGeometry {
+            half_width: scene.cell.width / 2.0,
+            floor_y: -scene.intruder.tip_height,
+            top_y: scene.cell.height - scene.intruder.tip_height,
+            intruder_width: scene.intruder.width,
+        }
+    }
+}
+
+/// One disc of the population: its radius and where the deposit starts it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DiscSpec {
+    /// Radius, `d_g`.
+    pub radius: f32,
+    /// Initial centre, `d_g`.
+    pub position: [f32; 2],
+}
+
+/// A confining lid: a rigid block moving vertically only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LidSpec {
+    /// Left and right edges, `d_g`.
+    pub x_range: [f32; 2],
+    /// Initial height of its bottom face, `d_g`.
+    pub bottom_y: f32,
+    /// Height of the block, `d_g`.
+    pub thickness: f32,
+    /// Mass in the engine's mass unit (the disc density is 1 per `d_g^2` in that unit
+    /// times the scene density over 1000 kg/m^3).
+    pub mass: f32,
+}
+
+/// How a settling to rest ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Settling {
+    /// Engine substeps taken.
+    pub substeps: usize,
+    /// Whether every disc and lid came to rest (else the bound was reached).
+    pub settled: bool,
+}
+
+/// The rigid-body world of one experiment.
+pub struct World {
+    physics: PhysicsWorld,
+    discs: Vec<RigidBodyHandle>,
+    lids: Vec<RigidBodyHandle>,
+    lid_specs: Vec<LidSpec>,
+    intruder: RigidBodyHandle,
+    /// Half-height of the straight part of the intruder's capsule.
+    intruder_half_length: f32,
+    intruder_radius: f32,
+    /// Current tip height, `d_g`.
+    tip_y: f64,
+    /// Simulated time since the world was built, s.
+    time: f64,
+}
+
+/// Mass per `d_g^2` of disc area in the engine (water = 1), from the scene's density.
+pub fn areal_density(scene: &Scene) -> f32 {
+    (scene.discs.density / 1000.0) as f32
+}
+
+fn integration_parameters(scene: &Scene) -> IntegrationParameters {
+    let s = &scene.solver;
+    IntegrationParameters {
+        dt: s.dt as f32,
+        num_solver_iterations: s.iterations,
+        contact_softness: SpringCoefficients::new(
+            s.contact_frequency as f32,
+            s.contact_damping as f32,
+        ),
+        static_contact_softness: SpringCoefficients::new(
+            s.static_contact_frequency as f32,
+            s.contact_damping as f32,
+        ),
+        normalized_max_corrective_velocity: s.max_corrective_velocity as f32,
+        // length_unit stays 1: one engine length unit is one d_g, so the engine's default
+        // slop (0.005), prediction distance (0.02) and contact-recycling distance are read
+        // as fractions of a grain, which is the scale the study needs.
+        ..IntegrationParameters::default()
+    }
+}
+
+impl World {
+    /// Builds the cell, the intruder with its tip at `y = 0`, the given discs and lids.
+    pub fn new(scene: &Scene, discs: &[DiscSpec], lids: &[LidSpec]) -> World {
+        let mut physics = PhysicsWorld {
+            gravity: Vector::new(0.0, -GRAVITY as f32),
+            integration_parameters: integration_parameters(scene),
+            ..PhysicsWorld::default()
+        };
+        let cell = CellGeometry::of(scene);
+        let m = &scene.material;
+        let hw = cell.half_width as f32;
+        let floor_y = cell.floor_y as f32;
+        // Side walls rise well above the cell so that the loose deposit, which starts taller
+        // than the settled pile, stays inside them.
+        let wall_top = (cell.top_y as f32) + scene.cell.height as f32;
+        let wall_half_h = (wall_top - floor_y) / 2.0 + WALL_THICKNESS;
+        let wall = |x: f32| {
+            ColliderBuilder::cuboid(WALL_THICKNESS / 2.0, wall_half_h)
+                .translation(Vector::new(x, floor_y + wall_half_h - WALL_THICKNESS))
+                .friction(m.wall_friction as f32)
+                .restitution(m.restitution as f32)
+        };
+        let fixed = physics.bodies.insert(RigidBodyBuilder::fixed());
+        let colliders = &mut physics.colliders;
+        let bodies = &mut physics.bodies;
+        colliders.insert_with_parent(wall(-hw - WALL_THICKNESS / 2.0), fixed, bodies);
+        colliders.insert_with_parent(wall(hw + WALL_THICKNESS / 2.0), fixed, bodies);
+        // Floor in two pieces, leaving the slot |x| < D/2 for the intruder.
+        let half_d = (scene.intruder.width / 2.0) as f32;
+        let piece_half_w = (hw + WALL_THICKNESS - half_d) / 2.0;
+        for side in [-1.0f32, 1.0] {
+            colliders.insert_with_parent(
+                ColliderBuilder::cuboid(piece_half_w, WALL_THICKNESS / 2.0)
+                    .translation(Vector::new(
+                        side * (half_d + piece_half_w),
+                        floor_y - WALL_THICKNESS / 2.0,
+                    ))
+                    .friction(m.wall_friction as f32)
+                    .restitution(m.restitution as f32),
+                fixed,
+                bodies,
+            );
+        }
+
+        // The intruder: a capsule whose upper round end is the tip. Its lower end lies far
+        // below the floor, so the bar fills the slot during the whole withdrawal.
+        let radius = half_d;
+        let below = scene.intruder.tip_height as f32 + 2.0 * WALL_THICKNESS + radius;
+        let half_length = (scene.intruder.tip_height as f32 + below) / 2.0;
+        let intruder = physics.bodies.insert(
+            RigidBodyBuilder::kinematic_position_based()
+                .translation(Vector::new(0.0, -radius - half_length)),
+        );
+        physics.colliders.insert_with_parent(
+            ColliderBuilder::capsule_y(half_length, radius)
+                .friction(m.wall_friction as f32)
+                .restitution(m.restitution as f32),
+            intruder,
+            &mut physics.bodies,
+        );
+
+        let density = areal_density(scene);
+        let mut disc_handles = Vec::with_capacity(discs.len());
+        for d in discs {
+            let (h, _) = physics.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(Vector::new(d.position[0], d.position[1]))
+                    .can_sleep(true),
+                ColliderBuilder::ball(d.radius)
+                    .density(density)
+                    .friction(m.friction as f32)
+                    .restitution(m.restitution as f32),
+            );
+            disc_handles.push(h);
+        }
+        let mut lid_handles = Vec::with_capacity(lids.len());
+        for l in lids {
+            let half_w = (l.x_range[1] - l.x_range[0]) / 2.0;
+            let (h, _) = physics.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(Vector::new(
+                        (l.x_range[0] + l.x_range[1]) / 2.0,
+                        l.bottom_y + l.thickness / 2.0,
+                    ))
+                    .enabled_translations(false, true)
+                    .lock_rotations(),
+                ColliderBuilder::cuboid(half_w, l.thickness / 2.0)
+                    .mass(l.mass)
+                    .friction(m.friction as f32)
+                    .restitution(m.restitution as f32),
+            );
+            lid_handles.push(h);
+        }
+        let mut world = World {
+            physics,
+            discs: disc_handles,
+            lids: lid_handles,
+            lid_specs: lids.to_vec(),
+            intruder,
+            intruder_half_length: half_length,
+            intruder_radius: radius,
+            tip_y: 0.0,
+            time: 0.0,
+        };
+        world.set_sleep_rule(scene.solver.sleep_velocity, scene.solver.sleep_time);
+        world
+    }
+
+    /// Sets the rule of rest on every body, the kinematic intruder included (it has a sleep
+    /// timer of its own, which would otherwise hold every step for the default 0.5 s).
+    pub fn set_sleep_rule(&mut self, velocity: f64, time: f64) {
+        let handles = self
+            .discs
+            .iter()
+            .chain(self.lids.iter())
+            .chain(std::iter::once(&self.intruder));
+        for &h in handles {
+            let a = self.physics.bodies[h].activation_mut();
+            a.normalized_linear_threshold = velocity as f32;
+            a.angular_threshold = 0.5;
+            a.time_until_sleep = time as f32;
+        }
+    }
+
+    /// Advances the world by one engine substep.
+    pub fn substep(&mut self) {
+        self.physics.step();
+        self.time += self.physics.integration_parameters.dt as f64;
+    }
+
+    /// Steps the world until every disc and lid is asleep, or `max_substeps` have been taken.
+    /// `on_substep(substeps_so_far, awake)` is called after each substep (for progress).
+    pub fn settle(
+        &mut self,
+        max_substeps: usize,
+        mut on_substep: impl FnMut(usize, usize),
+    ) -> Settling {
+        // At least one substep: a move of the intruder is only carried out by the next one,
+        // and only then does the engine wake what the move touches.
+        let mut substeps = 0;
+        let mut awake;
+        loop {
+            self.substep();
+            substeps += 1;
+            awake = self.awake_count();
+            on_substep(substeps, awake);
+            if awake == 0 || substeps >= max_substeps {
+                break;
+            }
+        }
+        Settling {
+            substeps,
+            settled: awake == 0,
+        }
+    }
+
+    /// Orders the intruder's tip to height `tip_y`; it gets there during the next substep.
+    pub fn move_tip_to(&mut self, tip_y: f64) {
+        let centre = tip_y as f32 - self.intruder_radius - self.intruder_half_length;
+        self.physics.bodies[self.intruder].set_next_kinematic_translation(Vector::new(0.0, centre));
+        self.tip_y = tip_y;
+    }
+
+    /// Wakes every disc and lid (e.g. before the first settling, or to test a rest).
+    pub fn wake_all(&mut self) {
+        for &h in self.discs.iter().chain(self.lids.iter()) {
+            self.physics
+                .islands
+                .wake_up(&mut self.physics.bodies, h, true);
+        }
+    }
+
+    /// Number of discs and lids not yet asleep: the pile is at rest when this is zero.
+    pub fn awake_count(&self) -> usize {
+        self.discs
+            .iter()
+            .chain(self.lids.iter())
+            .filter(|&&h| !self.physics.bodies[h].is_sleeping())
+            .count()
+    }
+
+    /// Current tip height, `d_g`.
+    pub fn tip_y(&self) -> f64 {
+        self.tip_y
+    }
+
+    /// Actual height of the intruder's tip as the engine has it, `d_g`.
+    pub fn engine_tip_y(&self) -> f64 {
+        let b = &self.physics.bodies[self.intruder];
+        (b.translation().y + self.intruder_half_length + self.intruder_radius) as f64
+    }
+
+    /// Simulated time since the world was built, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Number of discs.
+    pub fn disc_count(&self) -> usize {
+        self.discs.len()
+    }
+
+    /// Centres of all discs, in the order of the population, `d_g`.
+    pub fn disc_positions(&self) -> Vec<[f32; 2]> {
+        self.discs
+            .iter()
+            .map(|&h| {
+                let t = self.physics.bodies[h].translation();
+                [t.x, t.y]
+            })
+            .collect()
+    }
+
+    /// Largest speed of any disc or lid centre, `d_g`/s.
+    pub fn max_speed(&self) -> f64 {
+        self.discs
+            .iter()
+            .chain(self.lids.iter())
+            .map(|&h| self.physics.bodies[h].linvel().length() as f64)
+            .fold(0.0, f64::max)
+    }
+
+    /// Total kinetic energy of discs and lids, in engine units (mass unit times `d_g^2`/s^2).
+    pub fn kinetic_energy(&self) -> f64 {
+        self.discs
+            .iter()
+            .chain(self.lids.iter())
+            .map(|&h| self.physics.bodies[h].kinetic_energy() as f64)
+            .sum()
+    }
+
+    /// Current lids as boxes `[x_min, x_max, y_min, y_max]`, `d_g`.
+    pub fn lid_boxes(&self) -> Vec<[f32; 4]> {
+        self.lids
+            .iter()
+            .zip(&self.lid_specs)
+            .map(|(&h, spec)| {
+                let y = self.physics.bodies[h].translation().y;
+                [
+                    spec.x_range[0],
+                    spec.x_range[1],
+                    y - spec.thickness / 2.0,
+                    y + spec.thickness / 2.0,
+                ]
+            })
+            .collect()
+    }
+
+    /// Moves every lid so that its bottom face sits at the given height, at rest.
+    pub fn place_lids(&mut self, bottom_y: f32) {
+        for (&h, spec) in self.lids.iter().zip(&self.lid_specs) {
+            let b = &mut self.physics.bodies[h];
+            b.set_translation(
+                Vector::new(
+                    (spec.x_range[0] + spec.x_range[1]) / 2.0,
+                    bottom_y + spec.thickness / 2.0,
+                ),
+                true,
+            );
+            b.set_linvel(Vector::ZERO, true);
+        }
+    }
+}
