@@ -155,11 +155,21 @@ impl Boundaries {
         }
         o = o.max(r - self.intruder_distance(p));
         for l in &self.lids {
-            if p[0] + r > l[0] && p[0] - r < l[1] {
-                o = o.max(r - (l[2] - p[1]));
-            }
+            o = o.max(r - box_distance(p, l));
         }
         o.max(0.0)
+    }
+}
+
+/// Signed distance from a point to an axis-aligned box `[x_min, x_max, y_min, y_max]`
+/// (negative inside).
+fn box_distance(p: [f32; 2], b: &[f32; 4]) -> f32 {
+    let dx = (b[0] - p[0]).max(p[0] - b[1]);
+    let dy = (b[2] - p[1]).max(p[1] - b[3]);
+    if dx <= 0.0 && dy <= 0.0 {
+        dx.max(dy)
+    } else {
+        (dx.max(0.0).powi(2) + dy.max(0.0).powi(2)).sqrt()
     }
 }
 
@@ -244,5 +254,12 @@ mod tests {
         assert!((b.overlap([0.0, 0.4], 0.5) - 0.1).abs() < 1e-6);
         assert!((b.overlap([0.0, 7.6], 0.5) - 0.1).abs() < 1e-6);
         assert_eq!(b.overlap([3.0, 3.0], 0.5), 0.0);
+        // Near a lid's corner only the circle counts, not its bounding box.
+        let corner = Boundaries {
+            lids: vec![[0.0, 5.0, 8.0, 10.0]],
+            ..b
+        };
+        assert_eq!(corner.overlap([-0.45, 7.55], 0.5), 0.0);
+        assert!((corner.overlap([-0.3, 7.7], 0.5) - (0.5 - 0.18f32.sqrt())).abs() < 1e-5);
     }
 }

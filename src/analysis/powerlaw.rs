@@ -1,0 +1,717 @@
+//! Power-law tails by maximum likelihood, with an objective lower cut-off, after
+//! Clauset, Shalizi & Newman, "Power-law distributions in empirical data", SIAM Review
+//! 51, 661 (2009); and their comparison with an exponential tail.
+//!
+//! The tail `p(x) ~ x^-alpha` for `x >= x_min` is fitted by maximum likelihood at each
+//! candidate `x_min` (the distinct data values that leave at least
+//! [`PowerLawOptions::min_tail`] points in the tail), and the `x_min` kept is the one
+//! whose fitted tail is closest to the data in the Kolmogorov-Smirnov distance between
+//! the empirical and fitted tail CDFs. The uncertainty of `alpha` is the standard
+//! deviation of `alpha` over a seeded nonparametric bootstrap: the full data set is
+//! resampled with replacement and the whole procedure (choice of `x_min`, then fit) is
+//! redone on each resample, so the error includes the uncertainty of `x_min`.
+//!
+//! Avalanche sizes and waiting times are integers, for which the continuous
+//! approximation is biased at small `x_min`: use the discrete functions for them. The
+//! discrete law is `p(x) = x^-alpha / zeta(alpha, x_min)` with the Hurwitz zeta function
+//! as normalisation.
+
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// Result of a power-law tail fit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PowerLawFit {
+    /// Positive exponent of the tail, `p(x) ~ x^-alpha` for `x >= x_min`.
+    pub alpha: f64,
+    /// Standard error of `alpha`: standard deviation over the bootstrap resamples, or,
+    /// when no bootstrap was asked for (or fewer than two resamples could be fitted), the
+    /// asymptotic `(alpha - 1) / sqrt(n_tail)`.
+    pub alpha_error: f64,
+    /// Lower cut-off of the power-law tail, chosen by minimising `ks_distance`.
+    pub x_min: f64,
+    /// Number of data points `>= x_min` (the tail the fit used).
+    pub n_tail: usize,
+    /// Kolmogorov-Smirnov distance between the empirical tail CDF and the fitted one.
+    pub ks_distance: f64,
+}
+
+/// Settings of [`fit_discrete_power_law`] and [`fit_continuous_power_law`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PowerLawOptions {
+    /// Smallest tail accepted for a candidate `x_min`: fewer points make `alpha` and the
+    /// KS distance meaningless. Default 10.
+    pub min_tail: usize,
+    /// Number of bootstrap resamples for `alpha_error`. Default 200; 0 gives the
+    /// asymptotic error instead.
+    pub bootstrap: usize,
+    /// Seed of the bootstrap's random generator: same data and seed, same error.
+    pub seed: u64,
+}
+
+impl Default for PowerLawOptions {
+    fn default() -> Self {
+        Self {
+            min_tail: 10,
+            bootstrap: 200,
+            seed: 0x5EED_A1FA,
+        }
+    }
+}
+
+/// Which tail form a likelihood-ratio comparison favours.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preferred {
+    /// The exponential tail has the larger likelihood (serialised as `"exponential"`).
+    Exponential,
+    /// The power-law tail has the larger likelihood (serialised as `"power_law"`).
+    PowerLaw,
+}
+
+/// Maximum-likelihood exponential tail `p(x) ~ exp(-lambda (x - x_min))`, `x >= x_min`.
+///
+/// Discrete (integer data): `p(x) = (1 - e^-lambda) e^(-lambda (x - x_min))`, a geometric
+/// law, the waiting-time law of avalanches that occur independently at a constant rate.
+/// Continuous: `p(x) = lambda e^(-lambda (x - x_min))`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ExponentialFit {
+    /// Decay rate, in inverse units of the data (inverse steps for waiting times).
+    pub lambda: f64,
+    /// Lower end of the fitted tail.
+    pub x_min: f64,
+    /// Number of data points `>= x_min`.
+    pub n_tail: usize,
+    /// Log-likelihood of the tail under the fitted law.
+    pub log_likelihood: f64,
+}
+
+/// Likelihood-ratio comparison of a power-law and an exponential tail above the same
+/// `x_min` (Clauset et al. 2009, section 5.1; Vuong's test).
+///
+/// `preferred` follows the sign of `log_likelihood_ratio` whatever `p_value` is. When
+/// `p_value` is large (say > 0.1) the sign could be produced by chance: the data cannot
+/// tell the two forms apart, and `preferred` must not be read as a conclusion.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Comparison {
+    /// `PowerLaw` when `log_likelihood_ratio > 0`, else `Exponential`.
+    pub preferred: Preferred,
+    /// `R = L_power_law - L_exponential`, summed over the tail.
+    pub log_likelihood_ratio: f64,
+    /// Two-sided significance of the sign of `R`: `erfc(|R| / (sqrt(2 n) sigma))`, with
+    /// `sigma` the standard deviation of the per-point log-likelihood differences.
+    pub p_value: f64,
+    /// Lower end of the compared tail.
+    pub x_min: f64,
+    /// Number of data points `>= x_min`.
+    pub n_tail: usize,
+    /// Maximum-likelihood exponent of the power law at this `x_min`.
+    pub power_law_alpha: f64,
+    /// Maximum-likelihood rate of the exponential at this `x_min`.
+    pub exponential_lambda: f64,
+}
+
+// Search range of alpha. Below 1 the law is not normalisable; above 50 the tail is a
+// single value for any data this project produces.
+const ALPHA_LO: f64 = 1.0 + 1e-6;
+const ALPHA_HI: f64 = 50.0;
+
+/// Hurwitz zeta function `zeta(s, q) = sum_{k >= 0} (k + q)^-s`, for `s > 1`, `q > 0`
+/// (NaN otherwise): the normalisation of the discrete power law starting at `q`.
+///
+/// Direct summation until `k + q >= 10 + s`, then the Euler-Maclaurin formula with
+/// Bernoulli terms up to `B_14`; the relative error is below 1e-14 there.
+pub fn hurwitz_zeta(s: f64, q: f64) -> f64 {
+    if !(s > 1.0 && q > 0.0 && s.is_finite() && q.is_finite()) {
+        return f64::NAN;
+    }
+    // Bernoulli numbers B_2j divided by (2j)!.
+    const B_OVER_FACT: [f64; 7] = [
+        1.0 / 6.0 / 2.0,
+        -1.0 / 30.0 / 24.0,
+        1.0 / 42.0 / 720.0,
+        -1.0 / 30.0 / 40_320.0,
+        5.0 / 66.0 / 3_628_800.0,
+        -691.0 / 2730.0 / 479_001_600.0,
+        7.0 / 6.0 / 87_178_291_200.0,
+    ];
+    let start = 10.0 + s;
+    let mut sum = 0.0;
+    let mut a = q;
+    while a < start {
+        sum += a.powf(-s);
+        a += 1.0;
+    }
+    let a_s = a.powf(-s);
+    sum += a_s * a / (s - 1.0) + 0.5 * a_s;
+    let inv_a2 = 1.0 / (a * a);
+    let mut poch = s; // s (s+1) ... (s+2j-2)
+    let mut pow = a_s / a; // a^(-s-2j+1)
+    for (j, c) in B_OVER_FACT.iter().enumerate() {
+        sum += c * poch * pow;
+        let m = 2.0 * (j as f64 + 1.0);
+        poch *= (s + m - 1.0) * (s + m);
+        pow *= inv_a2;
+    }
+    sum
+}
+
+/// Probability of the value `x` under the discrete power law `x^-alpha / zeta(alpha,
+/// x_min)`, for `x >= x_min` (0 below it): the fitted tail to draw over a histogram,
+/// after multiplying by the fraction of the data in the tail.
+pub fn discrete_power_law_pmf(x: f64, alpha: f64, x_min: f64) -> f64 {
+    if x < x_min {
+        return 0.0;
+    }
+    x.powf(-alpha) / hurwitz_zeta(alpha, x_min)
+}
+
+/// Maximises a unimodal function on `[lo, hi]` by golden-section search.
+fn golden_max(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    const R: f64 = 0.618_033_988_749_894_8;
+    let mut c = hi - R * (hi - lo);
+    let mut d = lo + R * (hi - lo);
+    let (mut fc, mut fd) = (f(c), f(d));
+    while hi - lo > 1e-9 * (1.0 + lo.abs()) {
+        if fc >= fd {
+            hi = d;
+            d = c;
+            fd = fc;
+            c = hi - R * (hi - lo);
+            fc = f(c);
+        } else {
+            lo = c;
+            c = d;
+            fc = fd;
+            d = lo + R * (hi - lo);
+            fd = f(d);
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Discrete MLE of alpha for a tail of `n` points `>= x_min` whose logs sum to `sum_ln`.
+/// The log-likelihood `-n ln zeta(alpha, x_min) - alpha sum_ln` is concave in alpha, so
+/// the golden-section search finds its maximum.
+fn discrete_alpha(n: f64, sum_ln: f64, x_min: f64) -> f64 {
+    golden_max(
+        |a| -n * hurwitz_zeta(a, x_min).ln() - a * sum_ln,
+        ALPHA_LO,
+        ALPHA_HI,
+    )
+}
+
+/// Distinct values of the data with their multiplicities, ascending.
+fn distinct_counts(sorted: &[u32]) -> Vec<(u32, usize)> {
+    let mut out: Vec<(u32, usize)> = Vec::new();
+    for &v in sorted {
+        match out.last_mut() {
+            Some((u, c)) if *u == v => *c += 1,
+            _ => out.push((v, 1)),
+        }
+    }
+    out
+}
+
+/// Maximum-likelihood exponent of the discrete power law fitted to the data `>= x_min`.
+///
+/// `None` when `x_min` is 0, or the tail has fewer than two distinct values (the MLE
+/// would be infinite).
+pub fn discrete_alpha_mle(data: &[u32], x_min: u32) -> Option<f64> {
+    if x_min == 0 {
+        return None;
+    }
+    let tail: Vec<u32> = data.iter().copied().filter(|&x| x >= x_min).collect();
+    let first = *tail.first()?;
+    if tail.iter().all(|&x| x == first) {
+        return None;
+    }
+    let sum_ln: f64 = tail.iter().map(|&x| f64::from(x).ln()).sum();
+    Some(discrete_alpha(tail.len() as f64, sum_ln, f64::from(x_min)))
+}
+
+/// Best `(alpha, x_min, n_tail, ks)` for sorted data, or `None` if no candidate.
+fn discrete_select(sorted: &[u32], min_tail: usize) -> Option<(f64, u32, usize, f64)> {
+    let d = distinct_counts(sorted);
+    let m = d.len();
+    // Suffix counts and log sums, so each candidate's tail statistics cost O(1).
+    let mut suffix_n = vec![0usize; m + 1];
+    let mut suffix_ln = vec![0.0f64; m + 1];
+    for j in (0..m).rev() {
+        suffix_n[j] = suffix_n[j + 1] + d[j].1;
+        suffix_ln[j] = suffix_ln[j + 1] + d[j].1 as f64 * f64::from(d[j].0).ln();
+    }
+    let mut best: Option<(f64, u32, usize, f64)> = None;
+    // The last distinct value is never a candidate: a one-valued tail has no exponent.
+    for j in 0..m.saturating_sub(1) {
+        let (u, _) = d[j];
+        let n_t = suffix_n[j];
+        if u == 0 || n_t < min_tail.max(2) {
+            continue;
+        }
+        let x_min = f64::from(u);
+        let alpha = discrete_alpha(n_t as f64, suffix_ln[j], x_min);
+        let z0 = hurwitz_zeta(alpha, x_min);
+        // KS distance: the empirical CDF is constant between data values and the model
+        // CDF increases, so the largest gap on the integers is at a data value or just
+        // below the next one.
+        let mut ks: f64 = 0.0;
+        let mut cum = 0usize;
+        for &(v, c) in &d[j..] {
+            let vf = f64::from(v);
+            let z_v = hurwitz_zeta(alpha, vf); // P(X >= v) * z0
+            let f_below = 1.0 - z_v / z0; // model CDF at v - 1
+            ks = ks.max((cum as f64 / n_t as f64 - f_below).abs());
+            cum += c;
+            let f_at = 1.0 - (z_v - vf.powf(-alpha)) / z0; // model CDF at v
+            ks = ks.max((cum as f64 / n_t as f64 - f_at).abs());
+        }
+        if best.is_none_or(|b| ks < b.3) {
+            best = Some((alpha, u, n_t, ks));
+        }
+    }
+    best
+}
+
+/// Bootstrap standard deviation of `alpha` from `fit_one` on resamples of `data`.
+fn bootstrap_error<T: Copy>(
+    data: &[T],
+    options: &PowerLawOptions,
+    fit_one: impl Fn(&mut Vec<T>) -> Option<f64>,
+) -> Option<f64> {
+    let mut rng = StdRng::seed_from_u64(options.seed);
+    let n = data.len();
+    let mut alphas = Vec::with_capacity(options.bootstrap);
+    let mut buf = Vec::with_capacity(n);
+    for _ in 0..options.bootstrap {
+        buf.clear();
+        buf.extend((0..n).map(|_| data[rng.random_range(0..n)]));
+        if let Some(a) = fit_one(&mut buf) {
+            alphas.push(a);
+        }
+    }
+    if alphas.len() < 2 {
+        return None;
+    }
+    let k = alphas.len() as f64;
+    let mean = alphas.iter().sum::<f64>() / k;
+    let var = alphas.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (k - 1.0);
+    Some(var.sqrt())
+}
+
+/// Power-law tail of integer data (avalanche sizes, waiting times): discrete MLE of
+/// `alpha`, `x_min` by the minimum KS distance over the distinct data values, bootstrap
+/// error (see the module documentation).
+///
+/// Zeros are kept in the data (they count in the bootstrap resampling) but never lie in
+/// a tail, since `x_min >= 1`. `None` when no candidate `x_min` leaves at least
+/// `options.min_tail` points with two distinct values.
+pub fn fit_discrete_power_law(data: &[u32], options: &PowerLawOptions) -> Option<PowerLawFit> {
+    let mut sorted = data.to_vec();
+    sorted.sort_unstable();
+    let (alpha, x_min, n_tail, ks) = discrete_select(&sorted, options.min_tail)?;
+    let alpha_error = bootstrap_error(data, options, |buf| {
+        buf.sort_unstable();
+        discrete_select(buf, options.min_tail).map(|r| r.0)
+    })
+    .unwrap_or((alpha - 1.0) / (n_tail as f64).sqrt());
+    Some(PowerLawFit {
+        alpha,
+        alpha_error,
+        x_min: f64::from(x_min),
+        n_tail,
+        ks_distance: ks,
+    })
+}
+
+/// Maximum-likelihood exponent of the continuous power law fitted to the data `>=
+/// x_min`: `alpha = 1 + n / sum ln(x / x_min)`. `None` when `x_min` is not positive or
+/// the tail has no point above `x_min`.
+pub fn continuous_alpha_mle(data: &[f64], x_min: f64) -> Option<f64> {
+    if !(x_min > 0.0 && x_min.is_finite()) {
+        return None;
+    }
+    let (n, s) = data
+        .iter()
+        .filter(|x| x.is_finite() && **x >= x_min)
+        .fold((0usize, 0.0), |(n, s), &x| (n + 1, s + (x / x_min).ln()));
+    (s > 0.0).then(|| 1.0 + n as f64 / s)
+}
+
+/// Best `(alpha, x_min, n_tail, ks)` for sorted finite data.
+fn continuous_select(sorted: &[f64], min_tail: usize) -> Option<(f64, f64, usize, f64)> {
+    let mut d: Vec<(f64, usize)> = Vec::new();
+    for &v in sorted {
+        match d.last_mut() {
+            Some((u, c)) if *u == v => *c += 1,
+            _ => d.push((v, 1)),
+        }
+    }
+    let m = d.len();
+    let mut suffix_n = vec![0usize; m + 1];
+    let mut suffix_ln = vec![0.0f64; m + 1];
+    for j in (0..m).rev() {
+        suffix_n[j] = suffix_n[j + 1] + d[j].1;
+        suffix_ln[j] = suffix_ln[j + 1] + d[j].1 as f64 * d[j].0.ln();
+    }
+    let mut best: Option<(f64, f64, usize, f64)> = None;
+    for j in 0..m.saturating_sub(1) {
+        let (u, _) = d[j];
+        let n_t = suffix_n[j];
+        if u <= 0.0 || n_t < min_tail.max(2) {
+            continue;
+        }
+        let s = suffix_ln[j] - n_t as f64 * u.ln();
+        if s <= 0.0 {
+            continue;
+        }
+        let alpha = 1.0 + n_t as f64 / s;
+        let mut ks: f64 = 0.0;
+        let mut cum = 0usize;
+        for &(v, c) in &d[j..] {
+            let f = 1.0 - (v / u).powf(1.0 - alpha);
+            ks = ks.max((cum as f64 / n_t as f64 - f).abs());
+            cum += c;
+            ks = ks.max((cum as f64 / n_t as f64 - f).abs());
+        }
+        if best.is_none_or(|b| ks < b.3) {
+            best = Some((alpha, u, n_t, ks));
+        }
+    }
+    best
+}
+
+/// Power-law tail of continuous data: `alpha = 1 + n / sum ln(x / x_min)`, `x_min` by
+/// the minimum KS distance over the distinct data values, bootstrap error. Non-finite
+/// and non-positive values are left out of the candidates (they can never be in a
+/// tail) but kept in the resampling. `None` when no candidate qualifies.
+pub fn fit_continuous_power_law(data: &[f64], options: &PowerLawOptions) -> Option<PowerLawFit> {
+    let finite: Vec<f64> = data.iter().copied().filter(|x| x.is_finite()).collect();
+    let mut sorted = finite.clone();
+    sorted.sort_unstable_by(f64::total_cmp);
+    let (alpha, x_min, n_tail, ks) = continuous_select(&sorted, options.min_tail)?;
+    let alpha_error = bootstrap_error(&finite, options, |buf| {
+        buf.sort_unstable_by(f64::total_cmp);
+        continuous_select(buf, options.min_tail).map(|r| r.0)
+    })
+    .unwrap_or((alpha - 1.0) / (n_tail as f64).sqrt());
+    Some(PowerLawFit {
+        alpha,
+        alpha_error,
+        x_min,
+        n_tail,
+        ks_distance: ks,
+    })
+}
+
+/// Discrete exponential (geometric) tail of the integer data `>= x_min`:
+/// `lambda = ln(1 + 1 / m)` with `m` the mean excess over `x_min`. `None` when the tail
+/// is empty or all at `x_min` (infinite rate).
+pub fn fit_discrete_exponential(data: &[u32], x_min: u32) -> Option<ExponentialFit> {
+    let tail: Vec<f64> = data
+        .iter()
+        .filter(|&&x| x >= x_min)
+        .map(|&x| f64::from(x - x_min))
+        .collect();
+    let n = tail.len();
+    let mean = tail.iter().sum::<f64>() / n as f64;
+    if n == 0 || mean <= 0.0 {
+        return None;
+    }
+    let lambda = (1.0 + 1.0 / mean).ln();
+    let log_norm = (-(-lambda).exp_m1()).ln(); // ln(1 - e^-lambda)
+    let log_likelihood = tail.iter().map(|e| log_norm - lambda * e).sum();
+    Some(ExponentialFit {
+        lambda,
+        x_min: f64::from(x_min),
+        n_tail: n,
+        log_likelihood,
+    })
+}
+
+/// Continuous exponential tail of the data `>= x_min`: `lambda = 1 / m` with `m` the
+/// mean excess over `x_min`. `None` when the tail is empty or all at `x_min`.
+pub fn fit_continuous_exponential(data: &[f64], x_min: f64) -> Option<ExponentialFit> {
+    let tail: Vec<f64> = data
+        .iter()
+        .filter(|x| x.is_finite() && **x >= x_min)
+        .map(|&x| x - x_min)
+        .collect();
+    let n = tail.len();
+    let mean = tail.iter().sum::<f64>() / n as f64;
+    if n == 0 || mean.is_nan() || mean <= 0.0 {
+        return None;
+    }
+    let lambda = 1.0 / mean;
+    let log_likelihood = tail.iter().map(|e| lambda.ln() - lambda * e).sum();
+    Some(ExponentialFit {
+        lambda,
+        x_min,
+        n_tail: n,
+        log_likelihood,
+    })
+}
+
+/// Vuong's test on the per-point log-likelihood differences `l_pl - l_exp`.
+fn vuong(
+    diffs: &[f64],
+    x_min: f64,
+    power_law_alpha: f64,
+    exponential_lambda: f64,
+) -> Option<Comparison> {
+    let n = diffs.len();
+    if n < 2 {
+        return None;
+    }
+    let r: f64 = diffs.iter().sum();
+    let mean = r / n as f64;
+    let sigma = (diffs.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let p_value = if sigma > 0.0 {
+        statrs::function::erf::erfc(r.abs() / ((2.0 * n as f64).sqrt() * sigma))
+    } else if r == 0.0 {
+        1.0
+    } else {
+        // Every point favours the same side by the same amount.
+        0.0
+    };
+    Some(Comparison {
+        preferred: if r > 0.0 {
+            Preferred::PowerLaw
+        } else {
+            Preferred::Exponential
+        },
+        log_likelihood_ratio: r,
+        p_value,
+        x_min,
+        n_tail: n,
+        power_law_alpha,
+        exponential_lambda,
+    })
+}
+
+/// Compares a discrete power law with a discrete exponential, both fitted by maximum
+/// likelihood to the integer data `>= x_min` (see [`Comparison`] for how to read it).
+///
+/// `None` when either fit fails (`x_min` 0, fewer than two distinct tail values).
+pub fn compare_exponential_power_law(data: &[u32], x_min: u32) -> Option<Comparison> {
+    let alpha = discrete_alpha_mle(data, x_min)?;
+    let exp = fit_discrete_exponential(data, x_min)?;
+    let xm = f64::from(x_min);
+    let ln_z = hurwitz_zeta(alpha, xm).ln();
+    let log_norm = (-(-exp.lambda).exp_m1()).ln();
+    let diffs: Vec<f64> = data
+        .iter()
+        .filter(|&&x| x >= x_min)
+        .map(|&x| {
+            let x = f64::from(x);
+            let l_pl = -alpha * x.ln() - ln_z;
+            let l_exp = log_norm - exp.lambda * (x - xm);
+            l_pl - l_exp
+        })
+        .collect();
+    vuong(&diffs, xm, alpha, exp.lambda)
+}
+
+/// Compares a continuous power law with a continuous exponential, both fitted by maximum
+/// likelihood to the data `>= x_min`. `None` when either fit fails.
+pub fn compare_exponential_power_law_continuous(data: &[f64], x_min: f64) -> Option<Comparison> {
+    let alpha = continuous_alpha_mle(data, x_min)?;
+    let exp = fit_continuous_exponential(data, x_min)?;
+    let diffs: Vec<f64> = data
+        .iter()
+        .filter(|x| x.is_finite() && **x >= x_min)
+        .map(|&x| {
+            let l_pl = (alpha - 1.0).ln() - x_min.ln() - alpha * (x / x_min).ln();
+            let l_exp = exp.lambda.ln() - exp.lambda * (x - x_min);
+            l_pl - l_exp
+        })
+        .collect();
+    vuong(&diffs, x_min, alpha, exp.lambda)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exact inverse-CDF draw from the discrete power law `x^-alpha / zeta(alpha, x_min)`:
+    /// the largest `x` with `P(X >= x) >= r`, found by doubling then bisection.
+    fn draw_discrete_power_law(rng: &mut StdRng, alpha: f64, x_min: u32) -> u32 {
+        let r: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+        let z0 = hurwitz_zeta(alpha, f64::from(x_min));
+        let ccdf = |x: u64| hurwitz_zeta(alpha, x as f64) / z0;
+        let mut lo = u64::from(x_min);
+        let mut hi = lo * 2;
+        while ccdf(hi) >= r {
+            lo = hi;
+            hi *= 2;
+        }
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if ccdf(mid) >= r {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        lo.min(u64::from(u32::MAX)) as u32
+    }
+
+    /// Power-law tail above `x_min` plus a flat head on `1..x_min`, a form below the
+    /// cut-off that the KS selection must reject.
+    fn mixed_sample(alpha: f64, x_min: u32, n_tail: usize, n_head: usize, seed: u64) -> Vec<u32> {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let mut v: Vec<u32> = (0..n_tail)
+            .map(|_| draw_discrete_power_law(&mut rng, alpha, x_min))
+            .collect();
+        v.extend((0..n_head).map(|_| rng.random_range(1..x_min)));
+        v
+    }
+
+    fn draw_geometric(rng: &mut StdRng, lambda: f64, x_min: u32) -> u32 {
+        let u: f64 = 1.0 - rng.random::<f64>();
+        x_min + (u.ln() / -lambda).floor() as u32
+    }
+
+    #[test]
+    fn hurwitz_zeta_known_values() {
+        let pi2_6 = std::f64::consts::PI.powi(2) / 6.0;
+        assert!((hurwitz_zeta(2.0, 1.0) - pi2_6).abs() < 1e-13);
+        assert!((hurwitz_zeta(3.0, 1.0) - 1.202_056_903_159_594_3).abs() < 1e-13);
+        assert!((hurwitz_zeta(1.5, 1.0) - 2.612_375_348_685_488).abs() < 1e-12);
+        // zeta(2, 3) = pi^2/6 - 1 - 1/4.
+        assert!((hurwitz_zeta(2.0, 3.0) - (pi2_6 - 1.25)).abs() < 1e-13);
+        assert!(hurwitz_zeta(1.0, 1.0).is_nan());
+        assert!(hurwitz_zeta(2.0, 0.0).is_nan());
+    }
+
+    fn check_recovery(alpha: f64, seed: u64) {
+        let data = mixed_sample(alpha, 10, 2000, 1000, seed);
+        let opts = PowerLawOptions {
+            bootstrap: 100,
+            ..Default::default()
+        };
+        let fit = fit_discrete_power_law(&data, &opts).expect("fit");
+        assert!(fit.alpha_error > 0.0 && fit.alpha_error < 0.3, "{fit:?}");
+        assert!(
+            (fit.alpha - alpha).abs() < 3.0 * fit.alpha_error,
+            "alpha {alpha}: {fit:?}"
+        );
+        assert!((7.0..=16.0).contains(&fit.x_min), "x_min: {fit:?}");
+        assert!(fit.ks_distance > 0.0 && fit.ks_distance < 0.05, "{fit:?}");
+        // Same seed, same answer.
+        assert_eq!(fit_discrete_power_law(&data, &opts), Some(fit));
+    }
+
+    #[test]
+    fn discrete_fit_recovers_alpha_2_5() {
+        check_recovery(2.5, 1);
+    }
+
+    #[test]
+    fn discrete_fit_recovers_alpha_1_5() {
+        check_recovery(1.5, 2);
+    }
+
+    #[test]
+    fn discrete_mle_at_true_x_min_is_accurate() {
+        let mut rng = StdRng::seed_from_u64(3);
+        let data: Vec<u32> = (0..5000)
+            .map(|_| draw_discrete_power_law(&mut rng, 2.2, 1))
+            .collect();
+        let a = discrete_alpha_mle(&data, 1).unwrap();
+        // Asymptotic error ~ (alpha - 1) / sqrt(n) = 0.017.
+        assert!((a - 2.2).abs() < 0.05, "alpha = {a}");
+        assert!(discrete_alpha_mle(&data, 0).is_none());
+        assert!(discrete_alpha_mle(&[5, 5, 5], 1).is_none());
+    }
+
+    #[test]
+    fn continuous_fit_recovers_alpha() {
+        let mut rng = StdRng::seed_from_u64(4);
+        let mut data: Vec<f64> = (0..3000)
+            .map(|_| 5.0 * (1.0 - rng.random::<f64>()).powf(-1.0 / 1.8))
+            .collect();
+        data.extend((0..1000).map(|_| 5.0 * rng.random::<f64>()));
+        let fit = fit_continuous_power_law(
+            &data,
+            &PowerLawOptions {
+                bootstrap: 50,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert!((fit.alpha - 2.8).abs() < 3.0 * fit.alpha_error, "{fit:?}");
+        assert!((4.0..=7.0).contains(&fit.x_min), "{fit:?}");
+    }
+
+    #[test]
+    fn empty_and_degenerate_data_give_none() {
+        let o = PowerLawOptions::default();
+        assert!(fit_discrete_power_law(&[], &o).is_none());
+        assert!(fit_discrete_power_law(&[0, 0, 0], &o).is_none());
+        assert!(fit_discrete_power_law(&[3; 50], &o).is_none());
+        assert!(fit_continuous_power_law(&[], &o).is_none());
+        assert!(fit_continuous_power_law(&[f64::NAN; 20], &o).is_none());
+        assert!(fit_discrete_exponential(&[], 1).is_none());
+        assert!(fit_discrete_exponential(&[2, 2], 2).is_none());
+        assert!(compare_exponential_power_law(&[], 1).is_none());
+        assert!(compare_exponential_power_law_continuous(&[1.0], 1.0).is_none());
+    }
+
+    #[test]
+    fn exponential_fit_recovers_rate() {
+        let mut rng = StdRng::seed_from_u64(5);
+        let data: Vec<u32> = (0..5000)
+            .map(|_| draw_geometric(&mut rng, 0.2, 1))
+            .collect();
+        let e = fit_discrete_exponential(&data, 1).unwrap();
+        assert!((e.lambda - 0.2).abs() < 0.01, "{e:?}");
+        let cont: Vec<f64> = (0..5000)
+            .map(|_| 2.0 - (1.0 - rng.random::<f64>()).ln() / 0.5)
+            .collect();
+        let c = fit_continuous_exponential(&cont, 2.0).unwrap();
+        assert!((c.lambda - 0.5).abs() < 0.03, "{c:?}");
+    }
+
+    #[test]
+    fn comparison_prefers_the_true_form() {
+        let mut rng = StdRng::seed_from_u64(6);
+        let geometric: Vec<u32> = (0..2000)
+            .map(|_| draw_geometric(&mut rng, 0.1, 1))
+            .collect();
+        let c = compare_exponential_power_law(&geometric, 1).unwrap();
+        assert_eq!(c.preferred, Preferred::Exponential, "{c:?}");
+        assert!(c.log_likelihood_ratio < 0.0 && c.p_value < 0.01, "{c:?}");
+
+        let pl: Vec<u32> = (0..2000)
+            .map(|_| draw_discrete_power_law(&mut rng, 2.5, 1))
+            .collect();
+        let c = compare_exponential_power_law(&pl, 1).unwrap();
+        assert_eq!(c.preferred, Preferred::PowerLaw, "{c:?}");
+        assert!(c.log_likelihood_ratio > 0.0 && c.p_value < 0.01, "{c:?}");
+        assert!((c.power_law_alpha - 2.5).abs() < 0.15);
+
+        let cont: Vec<f64> = (0..2000)
+            .map(|_| (1.0 - rng.random::<f64>()).powf(-1.0 / 1.5))
+            .collect();
+        let c = compare_exponential_power_law_continuous(&cont, 1.0).unwrap();
+        assert_eq!(c.preferred, Preferred::PowerLaw, "{c:?}");
+        let cont: Vec<f64> = (0..2000)
+            .map(|_| 1.0 - (1.0 - rng.random::<f64>()).ln())
+            .collect();
+        let c = compare_exponential_power_law_continuous(&cont, 1.0).unwrap();
+        assert_eq!(c.preferred, Preferred::Exponential, "{c:?}");
+    }
+
+    #[test]
+    fn preferred_serialises_as_snake_case_strings() {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(vec![]);
+        w.serialize(Preferred::PowerLaw).unwrap();
+        w.serialize(Preferred::Exponential).unwrap();
+        let s = String::from_utf8(w.into_inner().unwrap()).unwrap();
+        assert_eq!(s, "power_law\nexponential\n");
+    }
+}

@@ -1,0 +1,102 @@
+//! Scene files: every shipped scene is valid, and every bad scene in `tests/bad_scenes/`
+//! is refused by `intruder check` with the message it must give, without a panic.
+
+use std::path::Path;
+use std::process::Command;
+
+fn intruder(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_intruder"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn shipped_scenes_are_valid() {
+    for name in ["d2.5", "d5", "d7.5", "d10", "small"] {
+        let path = format!("scenes/{name}.ron");
+        let (ok, stdout, stderr) = intruder(&["check", &path]);
+        assert!(ok, "{path}: {stderr}");
+        assert!(stdout.contains("valid scene"), "{stdout}");
+    }
+    let full = intruder::scene::Scene::load(Path::new("scenes/d2.5.ron")).unwrap();
+    assert_eq!(full.discs.count, 5500);
+    assert_eq!(full.intruder.width, 2.5);
+    assert_eq!(full.intruder.steps, 160);
+}
+
+/// Each bad scene and fragments its error message must contain.
+const BAD: &[(&str, &[&str])] = &[
+    (
+        "syntax.ron",
+        &["tests/bad_scenes/syntax.ron:3:", "Expected"],
+    ),
+    (
+        "unknown_field.ron",
+        &["unknown_field.ron:3:", "tip_hieght", "tip_height"],
+    ),
+    ("negative_width.ron", &["intruder.width", "-2.5", "> 0"]),
+    ("zero_width.ron", &["intruder.width", "= 0", "> 0"]),
+    (
+        "wider_than_cell.ron",
+        &["intruder.width", "40", "narrower than the cell"],
+    ),
+    (
+        "too_many_discs.ron",
+        &["discs.count", "5500", "too many discs"],
+    ),
+    ("zero_dt.ron", &["solver.dt", "= 0", "[1e-6, 5e-3]"]),
+    (
+        "negative_friction.ron",
+        &["material.friction", "-0.1", "[0, 10]"],
+    ),
+    ("wrong_type.ron", &["wrong_type.ron:1:", "integer"]),
+];
+
+#[test]
+fn bad_scenes_are_refused_with_clear_messages() {
+    for (file, fragments) in BAD {
+        let path = format!("tests/bad_scenes/{file}");
+        let (ok, _, stderr) = intruder(&["check", &path]);
+        assert!(!ok, "{path} was accepted");
+        assert!(!stderr.contains("panicked"), "{path}: {stderr}");
+        for f in *fragments {
+            assert!(stderr.contains(f), "{path}: message lacks `{f}`:\n{stderr}");
+        }
+    }
+}
+
+#[test]
+fn missing_scene_names_the_file() {
+    let (ok, _, stderr) = intruder(&["check", "scenes/no-such-scene.ron"]);
+    assert!(!ok);
+    assert!(stderr.contains("scenes/no-such-scene.ron"), "{stderr}");
+}
+
+#[test]
+fn new_writes_a_template_that_check_accepts() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("mine.ron");
+    let p = path.to_str().unwrap();
+    let (ok, _, stderr) = intruder(&["new", p, "--width", "7.5"]);
+    assert!(ok, "{stderr}");
+    let (ok, stdout, stderr) = intruder(&["check", p]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("D = 7.5 d_g"), "{stdout}");
+    // It does not overwrite without being asked.
+    let (ok, _, stderr) = intruder(&["new", p, "--width", "5"]);
+    assert!(!ok);
+    assert!(stderr.contains("--force"), "{stderr}");
+    // A width that does not fit the cell is refused, naming the field.
+    let wide = dir.path().join("wide.ron");
+    let (ok, _, stderr) = intruder(&["new", wide.to_str().unwrap(), "--width", "200"]);
+    assert!(!ok);
+    assert!(stderr.contains("intruder.width"), "{stderr}");
+    assert!(!wide.exists());
+}
