@@ -10,6 +10,7 @@ pub mod analysis;
 pub mod cli;
 pub mod contacts;
 pub mod packing;
+pub mod plot;
 pub mod record;
 pub mod run;
 pub mod scene;

@@ -10,10 +10,13 @@
 //! - [`powerlaw`]: maximum-likelihood power-law tails with an objective lower cut-off
 //!   (Clauset, Shalizi & Newman 2009), exponential tails, and their comparison.
 //! - [`waiting`]: waiting times between avalanches larger than a threshold.
+//! - [`arch`]: arches spanning the column above a narrow intruder's tip, and their
+//!   collapses.
 //!
 //! All statistics are in `f64`; lengths in `d_g`; times in steps. No function panics on
 //! any input: empty or degenerate data give `None`, `Err` or an empty result.
 
+pub mod arch;
 pub mod avalanche;
 pub mod displacement;
 pub mod kinematic_fit;

@@ -1,0 +1,448 @@
+//! Probability densities: avalanche sizes on log-log axes with fitted power-law tails,
+//! waiting times on semi-log axes with exponential and power-law fits.
+
+use super::style;
+use super::{write_atomically, PlotError};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// A fitted power-law tail `p(x) = density_at_x_min * (x / x_min)^(-alpha)` on
+/// `x_min <= x <= x_max`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerLawTail {
+    /// Exponent of the tail.
+    pub alpha: f64,
+    /// Its uncertainty (one standard error); NaN when unknown.
+    pub alpha_err: f64,
+    pub x_min: f64,
+    pub x_max: f64,
+    /// Density of the fitted curve at `x_min` (its normalisation on the plot).
+    pub density_at_x_min: f64,
+}
+
+impl PowerLawTail {
+    fn curve(&self, log_spaced: bool) -> Vec<(f64, f64)> {
+        let n = 100;
+        (0..=n)
+            .map(|i| {
+                let t = i as f64 / n as f64;
+                let x = if log_spaced {
+                    self.x_min * (self.x_max / self.x_min).powf(t)
+                } else {
+                    self.x_min + t * (self.x_max - self.x_min)
+                };
+                (
+                    x,
+                    self.density_at_x_min * (x / self.x_min).powf(-self.alpha),
+                )
+            })
+            .collect()
+    }
+
+    fn usable(&self) -> bool {
+        [self.alpha, self.x_min, self.x_max, self.density_at_x_min]
+            .iter()
+            .all(|v| v.is_finite())
+            && self.x_min > 0.0
+            && self.x_max > self.x_min
+            && self.density_at_x_min > 0.0
+    }
+}
+
+/// A fitted exponential `p(x) = density_at_x_min * exp(-(x - x_min) / mean)` on
+/// `x_min <= x <= x_max` (`mean` is the mean excess over `x_min`, e.g. in steps).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExponentialFit {
+    pub mean: f64,
+    /// Uncertainty of `mean`; NaN when unknown.
+    pub mean_err: f64,
+    pub x_min: f64,
+    pub x_max: f64,
+    pub density_at_x_min: f64,
+}
+
+impl ExponentialFit {
+    fn curve(&self) -> Vec<(f64, f64)> {
+        let n = 100;
+        (0..=n)
+            .map(|i| {
+                let x = self.x_min + (self.x_max - self.x_min) * i as f64 / n as f64;
+                (
+                    x,
+                    self.density_at_x_min * (-(x - self.x_min) / self.mean).exp(),
+                )
+            })
+            .collect()
+    }
+
+    fn usable(&self) -> bool {
+        [self.mean, self.x_min, self.x_max, self.density_at_x_min]
+            .iter()
+            .all(|v| v.is_finite())
+            && self.mean > 0.0
+            && self.x_max > self.x_min
+            && self.density_at_x_min > 0.0
+    }
+}
+
+/// One measured density with its optional power-law tail fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PdfCurve {
+    /// Legend text, e.g. `"D = 10"`.
+    pub label: String,
+    /// `(x, density)` at the bin centres (logarithmic bins).
+    pub points: Vec<(f64, f64)>,
+    pub fit: Option<PowerLawTail>,
+}
+
+/// One measured waiting-time density with optional fits of both forms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WaitingCurve {
+    pub label: String,
+    /// `(waiting time, density)`.
+    pub points: Vec<(f64, f64)>,
+    pub exponential: Option<ExponentialFit>,
+    pub power_law: Option<PowerLawTail>,
+}
+
+/// Draws densities on log-log axes ([`style::FIGURE_SIZE`] pixels): data as markers (one
+/// colour and shape per curve), each fitted tail as a line of the curve's colour over its
+/// fitted range, with its exponent in the legend (`"D = 10: α = 2.1 ± 0.1"`). Vertical
+/// axis `P(x)`.
+///
+/// Errors: no positive finite point ([`PlotError::NoData`]); drawing or writing
+/// failures. Points with `x <= 0` or density `<= 0` cannot be shown and are left out.
+pub fn pdf_loglog(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    curves: &[PdfCurve],
+) -> Result<(), PlotError> {
+    let data: Vec<Vec<(f64, f64)>> = curves.iter().map(|c| positive(&c.points)).collect();
+    let fits: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .map(|c| match c.fit {
+            Some(f) if f.usable() => f.curve(true),
+            _ => Vec::new(),
+        })
+        .collect();
+    let all = || data.iter().flatten().chain(fits.iter().flatten());
+    let (Some((x0, x1)), Some((y0, y1))) = (
+        style::log_range(all().map(|p| p.0), 1.3),
+        style::log_range(all().map(|p| p.1), 2.0),
+    ) else {
+        return Err(PlotError::no_data(path, "no positive density"));
+    };
+    let x_decades = (x1 / x0).log10();
+    let norm = |v: f64, lo: f64, hi: f64| (v / lo).ln() / (hi / lo).ln();
+    let normalised: Vec<(f64, f64)> = all()
+        .map(|p| (norm(p.0, x0, x1), norm(p.1, y0, y1)))
+        .collect();
+
+    let y_decades = (y1 / y0).log10();
+    write_atomically(path, |tmp| {
+        let e = |err| PlotError::draw(path, err);
+        let root = BitMapBackend::new(tmp, style::FIGURE_SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        style::draw_title(&root, title).map_err(e)?;
+        let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
+        let mut chart = ChartBuilder::on(&area)
+            .x_label_area_size(style::X_LABEL_AREA)
+            .y_label_area_size(style::Y_LABEL_AREA)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_label_formatter(&|v| style::log_tick_label(*v, x_decades))
+            .light_line_style(WHITE)
+            .bold_line_style(RGBColor(230, 230, 230))
+            .x_desc(x_label)
+            .y_desc("probability density")
+            .y_label_formatter(&|v| style::log_tick_label(*v, y_decades))
+            .label_style(style::tick_font())
+            .axis_desc_style(style::label_font())
+            .draw()
+            .map_err(e)?;
+        for (i, curve) in curves.iter().enumerate() {
+            let colour = style::curve_colour(i);
+            let label = match curve.fit {
+                Some(f) if f.usable() => format!(
+                    "{}: α = {}",
+                    curve.label,
+                    style::format_with_error(f.alpha, f.alpha_err)
+                ),
+                _ => curve.label.clone(),
+            };
+            if fits[i].len() >= 2 {
+                chart
+                    .draw_series(LineSeries::new(
+                        fits[i].iter().copied(),
+                        colour.stroke_width(style::LINE_WIDTH),
+                    ))
+                    .map_err(e)?;
+            }
+            style::draw_markers(
+                &mut chart,
+                &data[i],
+                i,
+                colour,
+                Some(&label),
+                fits[i].len() >= 2,
+            )
+            .map_err(e)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(style::legend_position(&normalised))
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(120, 120, 120))
+            .label_font(style::legend_font())
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}
+
+/// Draws waiting-time densities on semi-log axes (linear `x`, logarithmic density;
+/// [`style::FIGURE_SIZE`] pixels): data as markers, the exponential fit as a solid line
+/// and the power-law fit as a dashed line of the curve's colour, each with its parameter
+/// in the legend (`"D = 2.5: exp, mean = 12 ± 1"`, `"D = 2.5: power law, α = 1.8 ± 0.2"`).
+/// Exponentials are straight lines on these axes, so the eye can compare the two forms.
+///
+/// Errors: no finite point with positive density ([`PlotError::NoData`]); drawing or
+/// writing failures.
+pub fn pdf_semilog(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    curves: &[WaitingCurve],
+) -> Result<(), PlotError> {
+    let data: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .map(|c| {
+            c.points
+                .iter()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite() && p.1 > 0.0)
+                .collect()
+        })
+        .collect();
+    let exps: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .map(|c| match c.exponential {
+            Some(f) if f.usable() => f.curve(),
+            _ => Vec::new(),
+        })
+        .collect();
+    let powers: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .map(|c| match c.power_law {
+            Some(f) if f.usable() => f.curve(false),
+            _ => Vec::new(),
+        })
+        .collect();
+    let all = || {
+        data.iter()
+            .flatten()
+            .chain(exps.iter().flatten())
+            .chain(powers.iter().flatten())
+    };
+    let (Some((x0, x1)), Some((y0, y1))) = (
+        style::padded_range(all().map(|p| p.0).chain([0.0]), 0.03),
+        style::log_range(all().map(|p| p.1), 2.0),
+    ) else {
+        return Err(PlotError::no_data(path, "no positive density"));
+    };
+    let normalised: Vec<(f64, f64)> = all()
+        .map(|p| ((p.0 - x0) / (x1 - x0), (p.1 / y0).ln() / (y1 / y0).ln()))
+        .collect();
+
+    let y_decades = (y1 / y0).log10();
+    write_atomically(path, |tmp| {
+        let e = |err| PlotError::draw(path, err);
+        let root = BitMapBackend::new(tmp, style::FIGURE_SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        style::draw_title(&root, title).map_err(e)?;
+        let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
+        let mut chart = ChartBuilder::on(&area)
+            .x_label_area_size(style::X_LABEL_AREA)
+            .y_label_area_size(style::Y_LABEL_AREA)
+            .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_label_formatter(&style::tick_label)
+            .light_line_style(WHITE)
+            .bold_line_style(RGBColor(230, 230, 230))
+            .x_desc(x_label)
+            .y_desc("probability density")
+            .y_label_formatter(&|v| style::log_tick_label(*v, y_decades))
+            .label_style(style::tick_font())
+            .axis_desc_style(style::label_font())
+            .draw()
+            .map_err(e)?;
+        for (i, curve) in curves.iter().enumerate() {
+            let colour = style::curve_colour(i);
+            let stroke = colour.stroke_width(style::LINE_WIDTH);
+            if exps[i].len() >= 2 {
+                let fit = curve.exponential.expect("curve drawn only for a fit");
+                chart
+                    .draw_series(LineSeries::new(exps[i].iter().copied(), stroke))
+                    .map_err(e)?
+                    .label(format!(
+                        "{}: exp, mean = {}",
+                        curve.label,
+                        style::format_with_error(fit.mean, fit.mean_err)
+                    ))
+                    .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
+            }
+            if powers[i].len() >= 2 {
+                let fit = curve.power_law.expect("curve drawn only for a fit");
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        powers[i].iter().copied(),
+                        8,
+                        5,
+                        stroke,
+                    ))
+                    .map_err(e)?
+                    .label(format!(
+                        "{}: power law, α = {}",
+                        curve.label,
+                        style::format_with_error(fit.alpha, fit.alpha_err)
+                    ))
+                    .legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + PathElement::new(vec![(-12, 0), (-5, 0)], stroke)
+                            + PathElement::new(vec![(-2, 0), (5, 0)], stroke)
+                            + PathElement::new(vec![(8, 0), (12, 0)], stroke)
+                    });
+            }
+            style::draw_markers(&mut chart, &data[i], i, colour, Some(&curve.label), false)
+                .map_err(e)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(style::legend_position(&normalised))
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(120, 120, 120))
+            .label_font(style::legend_font())
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}
+
+fn positive(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .copied()
+        .filter(|p| p.0.is_finite() && p.1.is_finite() && p.0 > 0.0 && p.1 > 0.0)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::test_util::*;
+
+    pub(crate) fn synthetic_pdfs() -> Vec<PdfCurve> {
+        [(2.5, 1.6), (5.0, 1.9), (10.0, 2.3)]
+            .iter()
+            .map(|&(d, alpha)| {
+                let points: Vec<(f64, f64)> = (0..14)
+                    .map(|i| {
+                        let x = 1.5_f64.powi(i);
+                        (x, 0.5 * x.powf(-alpha) * (1.0 + 0.1 * (i as f64).sin()))
+                    })
+                    .collect();
+                PdfCurve {
+                    label: format!("D = {d}"),
+                    points,
+                    fit: Some(PowerLawTail {
+                        alpha,
+                        alpha_err: 0.1,
+                        x_min: 5.0,
+                        x_max: 200.0,
+                        density_at_x_min: 0.5 * 5f64.powf(-alpha),
+                    }),
+                }
+            })
+            .collect()
+    }
+
+    pub(crate) fn synthetic_waiting() -> Vec<WaitingCurve> {
+        [(2.5, 6.0), (10.0, 12.0)]
+            .iter()
+            .map(|&(d, tau)| WaitingCurve {
+                label: format!("D = {d}"),
+                points: (1..30)
+                    .map(|i| {
+                        let t = 2.0 * i as f64;
+                        (t, (-(t - 1.0) / tau).exp() / tau)
+                    })
+                    .collect(),
+                exponential: Some(ExponentialFit {
+                    mean: tau,
+                    mean_err: 0.8,
+                    x_min: 1.0,
+                    x_max: 60.0,
+                    density_at_x_min: 1.0 / tau,
+                }),
+                power_law: Some(PowerLawTail {
+                    alpha: 1.5,
+                    alpha_err: 0.2,
+                    x_min: 2.0,
+                    x_max: 60.0,
+                    density_at_x_min: (-(1.0) / tau).exp() / tau,
+                }),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn loglog_pdf_is_a_png_of_the_figure_size() {
+        let dir = out_dir("pdf_loglog");
+        let path = dir.join("pdf.png");
+        pdf_loglog(&path, "PDF of N_A", "N_A", &synthetic_pdfs()).unwrap();
+        assert_eq!(png_size(&path), style::FIGURE_SIZE);
+        assert!(distinct_colours(&path) > 10);
+        no_temporary_left(&dir);
+    }
+
+    #[test]
+    fn semilog_pdf_is_a_png_of_the_figure_size() {
+        let dir = out_dir("pdf_semilog");
+        let path = dir.join("wait.png");
+        pdf_semilog(
+            &path,
+            "Waiting times",
+            "waiting time (steps)",
+            &synthetic_waiting(),
+        )
+        .unwrap();
+        assert_eq!(png_size(&path), style::FIGURE_SIZE);
+        no_temporary_left(&dir);
+    }
+
+    #[test]
+    fn densities_that_cannot_be_shown_are_refused() {
+        let dir = out_dir("pdf_empty");
+        let path = dir.join("p.png");
+        let curve = PdfCurve {
+            label: "x".into(),
+            points: vec![(0.0, 1.0), (1.0, 0.0)],
+            fit: None,
+        };
+        assert!(matches!(
+            pdf_loglog(&path, "t", "x", &[curve]),
+            Err(PlotError::NoData { .. })
+        ));
+        assert!(matches!(
+            pdf_semilog(&path, "t", "x", &[]),
+            Err(PlotError::NoData { .. })
+        ));
+    }
+}

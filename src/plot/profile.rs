@@ -1,0 +1,213 @@
+//! Displacement profiles (along `y = 3` or `x = 0`) with the fitted kinematic model.
+
+use super::style;
+use super::{write_atomically, PlotError};
+use plotters::prelude::*;
+use std::path::Path;
+
+/// One measured profile and, optionally, the model fitted to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProfileCurve {
+    /// Legend text, e.g. `"D = 2.5"`.
+    pub label: String,
+    /// `(position, mean, uncertainty of the mean)`, in `d_g`.
+    pub points: Vec<(f64, f64, f64)>,
+    /// The model curve `(position, value)`, drawn as a line of the data's colour.
+    pub model: Option<Vec<(f64, f64)>>,
+}
+
+/// Draws several profiles on one plot of [`style::FIGURE_SIZE`] pixels: data as markers
+/// with error bars (one colour and marker shape per curve), each model as a line of its
+/// curve's colour, a legend placed where the data leave room, `x_label` on the
+/// horizontal axis and `Δy (d_g)` on the vertical one.
+///
+/// Errors: no finite point in any curve ([`PlotError::NoData`]); drawing or writing
+/// failures. Non-finite points are skipped.
+pub fn profiles(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    curves: &[ProfileCurve],
+) -> Result<(), PlotError> {
+    let finite = |p: &(f64, f64, f64)| p.0.is_finite() && p.1.is_finite();
+    let data: Vec<Vec<(f64, f64, f64)>> = curves
+        .iter()
+        .map(|c| c.points.iter().copied().filter(finite).collect())
+        .collect();
+    let models: Vec<Vec<(f64, f64)>> = curves
+        .iter()
+        .map(|c| {
+            c.model
+                .iter()
+                .flatten()
+                .copied()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+                .collect()
+        })
+        .collect();
+    let xs = data
+        .iter()
+        .flatten()
+        .map(|p| p.0)
+        .chain(models.iter().flatten().map(|p| p.0));
+    let err = |e: f64| if e.is_finite() { e.abs() } else { 0.0 };
+    let ys = data
+        .iter()
+        .flatten()
+        .flat_map(|p| [p.1 - err(p.2), p.1 + err(p.2)])
+        .chain(models.iter().flatten().map(|p| p.1));
+    let (Some((x0, x1)), Some((y0, y1))) =
+        (style::padded_range(xs, 0.03), style::padded_range(ys, 0.08))
+    else {
+        return Err(PlotError::no_data(path, "no finite profile point"));
+    };
+    let normalised: Vec<(f64, f64)> = data
+        .iter()
+        .flatten()
+        .map(|p| ((p.0 - x0) / (x1 - x0), (p.1 - y0) / (y1 - y0)))
+        .chain(
+            models
+                .iter()
+                .flatten()
+                .map(|p| ((p.0 - x0) / (x1 - x0), (p.1 - y0) / (y1 - y0))),
+        )
+        .collect();
+    let any_model = models.iter().any(|m| m.len() >= 2);
+
+    write_atomically(path, |tmp| {
+        let e = |err| PlotError::draw(path, err);
+        let root = BitMapBackend::new(tmp, style::FIGURE_SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        style::draw_title(&root, title).map_err(e)?;
+        let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
+        let mut chart = ChartBuilder::on(&area)
+            .x_label_area_size(style::X_LABEL_AREA)
+            .y_label_area_size(style::Y_LABEL_AREA)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE)
+            .bold_line_style(RGBColor(230, 230, 230))
+            .x_desc(x_label)
+            .y_desc(style::length_label("Δy"))
+            .x_label_formatter(&style::tick_label)
+            .y_label_formatter(&style::tick_label)
+            .label_style(style::tick_font())
+            .axis_desc_style(style::label_font())
+            .draw()
+            .map_err(e)?;
+        if y0 < 0.0 && y1 > 0.0 {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(x0, 0.0), (x1, 0.0)],
+                    RGBColor(150, 150, 150).stroke_width(1),
+                )))
+                .map_err(e)?;
+        }
+        for (i, curve) in curves.iter().enumerate() {
+            let colour = style::curve_colour(i);
+            if models[i].len() >= 2 {
+                chart
+                    .draw_series(LineSeries::new(
+                        models[i].iter().copied(),
+                        colour.stroke_width(style::LINE_WIDTH),
+                    ))
+                    .map_err(e)?;
+            }
+            style::draw_error_bars(&mut chart, &data[i], colour).map_err(e)?;
+            let points: Vec<(f64, f64)> = data[i].iter().map(|p| (p.0, p.1)).collect();
+            style::draw_markers(
+                &mut chart,
+                &points,
+                i,
+                colour,
+                Some(&curve.label),
+                models[i].len() >= 2,
+            )
+            .map_err(e)?;
+        }
+        if any_model {
+            // Explain the lines once: they are the fitted model, the markers the data.
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                .map_err(e)?
+                .label("lines: kinematic model fit")
+                .legend(|(x, y)| {
+                    PathElement::new(
+                        vec![(x - 12, y), (x + 12, y)],
+                        RGBColor(90, 90, 90).stroke_width(style::LINE_WIDTH),
+                    )
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(style::legend_position(&normalised))
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(120, 120, 120))
+            .label_font(style::legend_font())
+            .draw()
+            .map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plot::test_util::*;
+
+    pub(crate) fn synthetic_profiles() -> Vec<ProfileCurve> {
+        [2.5, 5.0, 7.5, 10.0]
+            .iter()
+            .map(|&d: &f64| {
+                let model = |x: f64| -4.0 * (-(x * x) / (2.0 * (d / 2.0 + 1.0).powi(2))).exp();
+                ProfileCurve {
+                    label: format!("D = {d}"),
+                    points: (-15..=15)
+                        .map(|i| {
+                            let x = i as f64;
+                            (x, model(x) + 0.2 * (x * 1.7).sin(), 0.25)
+                        })
+                        .collect(),
+                    model: Some(
+                        (0..=300)
+                            .map(|i| -15.0 + 0.1 * i as f64)
+                            .map(|x| (x, model(x)))
+                            .collect(),
+                    ),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn profiles_plot_is_a_png_of_the_figure_size() {
+        let dir = out_dir("profiles");
+        let path = dir.join("profiles.png");
+        profiles(&path, "Δy along y = 3", "x (d_g)", &synthetic_profiles()).unwrap();
+        assert_eq!(png_size(&path), style::FIGURE_SIZE);
+        assert!(distinct_colours(&path) > 20);
+        no_temporary_left(&dir);
+    }
+
+    #[test]
+    fn no_finite_point_is_an_error() {
+        let dir = out_dir("profiles_empty");
+        let path = dir.join("p.png");
+        let curve = ProfileCurve {
+            label: "x".into(),
+            points: vec![(f64::NAN, 1.0, 0.1)],
+            model: None,
+        };
+        assert!(matches!(
+            profiles(&path, "t", "x", &[curve]),
+            Err(PlotError::NoData { .. })
+        ));
+        assert!(matches!(
+            profiles(&path, "t", "x", &[]),
+            Err(PlotError::NoData { .. })
+        ));
+    }
+}

@@ -1,0 +1,623 @@
+//! The shared look of all figures: font, sizes, colours, colour bars and small drawing
+//! helpers.
+//!
+//! Text is rendered by ab_glyph from DejaVu Sans, bundled in the crate and registered once
+//! under the family name [`FONT`]; builds need no fontconfig and the figures are identical
+//! on every machine.
+
+use plotters::chart::{ChartContext, SeriesLabelPosition};
+use plotters::coord::{CoordTranslate, Shift};
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Once;
+
+/// Font family name under which the bundled font is registered.
+pub const FONT: &str = "sans-serif";
+
+static FONT_BYTES: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/fonts/DejaVuSans.ttf"
+));
+
+/// Size in pixels of the ordinary line plots (profiles, PDFs, parameter against `D`).
+pub const FIGURE_SIZE: (u32, u32) = (1000, 700);
+/// Size in pixels of a displacement map (the map keeps its aspect ratio inside it).
+pub const MAP_SIZE: (u32, u32) = (1100, 800);
+/// Width of a stacked time-series figure; its height grows with the number of panels.
+pub const SERIES_WIDTH: u32 = 1000;
+/// Height of one panel of a stacked time series.
+pub const PANEL_HEIGHT: u32 = 220;
+/// Height reserved for a figure's title.
+pub const TITLE_HEIGHT: u32 = 50;
+
+/// Font sizes in pixels.
+pub const TITLE_FONT: u32 = 26;
+pub const LABEL_FONT: u32 = 22;
+pub const TICK_FONT: u32 = 18;
+pub const LEGEND_FONT: u32 = 18;
+
+/// Width in pixels of the left label area (tick labels and the rotated axis name).
+pub const Y_LABEL_AREA: u32 = 100;
+/// Height in pixels of the bottom label area (tick labels and the axis name).
+pub const X_LABEL_AREA: u32 = 65;
+/// Width of the colour bar itself and of its label area.
+pub const COLOUR_BAR_WIDTH: u32 = 28;
+pub const COLOUR_BAR_LABELS: u32 = 95;
+
+/// Marker half-size in pixels.
+pub const MARKER_SIZE: i32 = 6;
+/// Line width of curves in pixels.
+pub const LINE_WIDTH: u32 = 2;
+
+/// Colour of empty bins (no disc ever recorded there).
+pub const EMPTY_BIN: RGBColor = RGBColor(215, 215, 215);
+/// Fill of the intruder and of the cell's walls.
+pub const INTRUDER_FILL: RGBColor = RGBColor(105, 105, 105);
+pub const WALL_FILL: RGBColor = RGBColor(70, 70, 70);
+/// Fill of the lids (confining weights).
+pub const LID_FILL: RGBColor = RGBColor(181, 160, 125);
+
+/// Registers the bundled font with plotters, once per process; false if the bundled
+/// bytes are not a font (a corrupted build).
+pub fn ensure_font() -> bool {
+    static ONCE: Once = Once::new();
+    static OK: AtomicBool = AtomicBool::new(false);
+    ONCE.call_once(|| {
+        let ok = plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok();
+        OK.store(ok, Ordering::SeqCst);
+    });
+    OK.load(Ordering::SeqCst)
+}
+
+/// An axis name for a length in `d_g`, e.g. `length_label("x")` = `"x (d_g)"`.
+pub fn length_label(quantity: &str) -> String {
+    format!("{quantity} (d_g)")
+}
+
+/// The font of tick labels, axis names, titles and legends.
+pub fn tick_font() -> TextStyle<'static> {
+    (FONT, TICK_FONT).into_font().into()
+}
+pub fn label_font() -> TextStyle<'static> {
+    (FONT, LABEL_FONT).into_font().into()
+}
+pub fn title_font() -> TextStyle<'static> {
+    (FONT, TITLE_FONT).into_font().into()
+}
+pub fn legend_font() -> TextStyle<'static> {
+    (FONT, LEGEND_FONT).into_font().into()
+}
+
+/// Tick label of a linear axis: integers without decimals ("20", not "20.0"), other
+/// values with at most three decimals, trailing zeros dropped.
+pub fn tick_label(v: &f64) -> String {
+    let v = *v;
+    if !v.is_finite() {
+        return String::new();
+    }
+    if (v - v.round()).abs() <= 1e-9 * v.abs().max(1.0) {
+        let r = v.round();
+        return format!("{}", if r == 0.0 { 0.0 } else { r });
+    }
+    let s = format!("{v:.3}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Tick label of a logarithmic axis spanning `decades` decades: only the powers of ten
+/// are labelled (and, on a short axis of less than 1.5 decades, also 2 and 5 times a
+/// power), so the labels never crowd; plain numbers from 0.001 to 1000, `10⁻⁴` beyond.
+pub fn log_tick_label(v: f64, decades: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return String::new();
+    }
+    let k = v.log10().floor();
+    let mantissa = v / 10f64.powf(k);
+    let near = |m: f64| (mantissa - m).abs() < 1e-6 * m;
+    let (m, k) = if near(10.0) {
+        (1.0, k + 1.0)
+    } else {
+        (mantissa, k)
+    };
+    let labelled = near(1.0) || near(10.0) || (decades < 1.5 && (near(2.0) || near(5.0)));
+    if !labelled {
+        return String::new();
+    }
+    let k = k as i32;
+    if (-3..=3).contains(&k) {
+        return tick_label(&(m.round() * 10f64.powi(k)));
+    }
+    let power = format!("10{}", superscript(k));
+    if (m - 1.0).abs() < 1e-6 {
+        power
+    } else {
+        format!("{}·{power}", m.round())
+    }
+}
+
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if n < 0 {
+        s.push('⁻');
+    }
+    for c in n.unsigned_abs().to_string().chars() {
+        s.push(DIGITS[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+/// Qualitative palette for several curves (one per intruder width): the Okabe-Ito
+/// colours, distinguishable with the common colour-vision deficiencies, darkest first.
+pub fn curve_colour(i: usize) -> RGBColor {
+    const PALETTE: [RGBColor; 7] = [
+        RGBColor(0, 114, 178),   // blue
+        RGBColor(213, 94, 0),    // vermillion
+        RGBColor(0, 158, 115),   // bluish green
+        RGBColor(204, 121, 167), // reddish purple
+        RGBColor(230, 159, 0),   // orange
+        RGBColor(86, 180, 233),  // sky blue
+        RGBColor(0, 0, 0),       // black
+    ];
+    PALETTE[i % PALETTE.len()]
+}
+
+fn interpolate(stops: &[(u8, u8, u8)], t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0) * (stops.len() - 1) as f64;
+    let i = (t.floor() as usize).min(stops.len() - 2);
+    let f = t - i as f64;
+    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
+    let (a, b) = (stops[i], stops[i + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Diverging colour map (ColorBrewer RdBu): `t = -1` dark blue, `0` near-white, `+1` dark
+/// red; `t` is clamped to `[-1, 1]`, a NaN gives [`EMPTY_BIN`]. Blue is downward
+/// displacement, red upward.
+pub fn diverging(t: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 11] = [
+        (5, 48, 97),
+        (33, 102, 172),
+        (67, 147, 195),
+        (146, 197, 222),
+        (209, 229, 240),
+        (247, 247, 247),
+        (253, 219, 199),
+        (244, 165, 130),
+        (214, 96, 77),
+        (178, 24, 43),
+        (103, 0, 31),
+    ];
+    if t.is_nan() {
+        return EMPTY_BIN;
+    }
+    interpolate(&STOPS, 0.5 * (t + 1.0))
+}
+
+/// Sequential colour map (viridis): `t = 0` dark purple to `t = 1` yellow; clamped, NaN
+/// gives [`EMPTY_BIN`].
+pub fn sequential(t: f64) -> RGBColor {
+    const STOPS: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 45, 123),
+        (59, 82, 139),
+        (44, 114, 142),
+        (33, 145, 140),
+        (40, 174, 128),
+        (94, 201, 98),
+        (173, 220, 48),
+        (253, 231, 37),
+    ];
+    if t.is_nan() {
+        return EMPTY_BIN;
+    }
+    interpolate(&STOPS, t)
+}
+
+/// A diverging colour scale symmetric about 0: values `-half_range..half_range` span the
+/// map; beyond, the end colours.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DivergingScale {
+    pub half_range: f64,
+}
+
+impl DivergingScale {
+    /// The scale for the given half range; a non-finite or non-positive one falls back on
+    /// the largest `|value|` (and on 1 when all values are 0 or none is finite).
+    pub fn new(half_range: f64, values: impl Iterator<Item = f64>) -> Self {
+        if half_range.is_finite() && half_range > 0.0 {
+            return Self { half_range };
+        }
+        let max = values
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        Self {
+            half_range: if max > 0.0 { nice_ceil(max) } else { 1.0 },
+        }
+    }
+
+    /// Colour of `value`.
+    pub fn colour(&self, value: f64) -> RGBColor {
+        diverging(value / self.half_range)
+    }
+}
+
+/// The smallest of 1, 2, 2.5, 5 times a power of ten that is at least `v` (> 0), so that
+/// an automatic colour scale ends on a labelled tick.
+fn nice_ceil(v: f64) -> f64 {
+    let p = 10f64.powf(v.log10().floor());
+    [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|&c| c >= v * (1.0 - 1e-12))
+        .unwrap_or(10.0 * p)
+}
+
+/// Draws a vertical colour bar for `scale` filling `area` (the bar on the left, tick
+/// labels and the axis name `label` on the right).
+pub(crate) fn draw_colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    scale: DivergingScale,
+    label: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let h = scale.half_range;
+    let (w, _) = area.dim_in_pixel();
+    let mut chart = ChartBuilder::on(area)
+        .right_y_label_area_size(w.saturating_sub(COLOUR_BAR_WIDTH))
+        .build_cartesian_2d(0.0..1.0, -h..h)?
+        .set_secondary_coord(0.0..1.0, -h..h);
+    let slices = 256;
+    chart.draw_series((0..slices).map(|i| {
+        let y0 = -h + 2.0 * h * i as f64 / slices as f64;
+        let y1 = -h + 2.0 * h * (i + 1) as f64 / slices as f64;
+        Rectangle::new(
+            [(0.0, y0), (1.0, y1)],
+            scale.colour(0.5 * (y0 + y1)).filled(),
+        )
+    }))?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        [(0.0, -h), (1.0, h)],
+        BLACK.stroke_width(1),
+    )))?;
+    chart
+        .configure_secondary_axes()
+        .y_desc(label)
+        .y_labels(7)
+        // A leading space keeps the labels clear of the bar's edge.
+        .y_label_formatter(&|v| format!(" {}", tick_label(v)))
+        .label_style(tick_font())
+        .axis_desc_style(label_font())
+        .draw()?;
+    Ok(())
+}
+
+/// Clips a polygon to the rectangle `[x0, x1] x [y0, y1]` (Sutherland-Hodgman): plotters
+/// does not clip shapes to the plotting area, so anything reaching outside the view must
+/// be cut first.
+pub(crate) fn clip_polygon(points: &[(f64, f64)], rect: (f64, f64, f64, f64)) -> Vec<(f64, f64)> {
+    let (x0, x1, y0, y1) = rect;
+    let mut out: Vec<(f64, f64)> = points.to_vec();
+    let edges: [(usize, f64, bool); 4] =
+        [(0, x0, true), (0, x1, false), (1, y0, true), (1, y1, false)];
+    for (axis, bound, keep_above) in edges {
+        let inside = |p: &(f64, f64)| {
+            let v = if axis == 0 { p.0 } else { p.1 };
+            if keep_above {
+                v >= bound
+            } else {
+                v <= bound
+            }
+        };
+        let cross = |a: &(f64, f64), b: &(f64, f64)| {
+            let (va, vb) = if axis == 0 { (a.0, b.0) } else { (a.1, b.1) };
+            let t = (bound - va) / (vb - va);
+            (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1))
+        };
+        let input = std::mem::take(&mut out);
+        for (i, b) in input.iter().enumerate() {
+            let a = &input[(i + input.len() - 1) % input.len()];
+            match (inside(a), inside(b)) {
+                (true, true) => out.push(*b),
+                (true, false) => out.push(cross(a, b)),
+                (false, true) => {
+                    out.push(cross(a, b));
+                    out.push(*b);
+                }
+                (false, false) => {}
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
+}
+
+/// Outline of the intruder (bar of width `width` below a half-disc cap whose top is at
+/// `tip_y`), down to `bottom`, as a polygon.
+pub(crate) fn intruder_outline(width: f64, tip_y: f64, bottom: f64) -> Vec<(f64, f64)> {
+    let r = 0.5 * width;
+    let cy = tip_y - r;
+    let mut points = vec![(-r, bottom.min(cy))];
+    let n = 64;
+    for i in 0..=n {
+        let a = std::f64::consts::PI * (1.0 - i as f64 / n as f64);
+        points.push((r * a.cos(), cy + r * a.sin()));
+    }
+    points.push((r, bottom.min(cy)));
+    points
+}
+
+/// `(min, max)` of the finite values, widened by `pad` of the span on each side; a single
+/// value gets a span of 10 % of its size (or 1). `None` when no value is finite.
+pub(crate) fn padded_range(values: impl Iterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return None;
+    }
+    if hi - lo <= f64::EPSILON * hi.abs().max(1.0) {
+        let half = if lo.abs() > 0.0 { 0.1 * lo.abs() } else { 1.0 };
+        return Some((lo - half, hi + half));
+    }
+    let span = hi - lo;
+    Some((lo - pad * span, hi + pad * span))
+}
+
+/// `(min, max)` of the finite positive values, widened by the factor `pad` on each side
+/// (for logarithmic axes). `None` when no value is positive.
+pub(crate) fn log_range(values: impl Iterator<Item = f64>, pad: f64) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return None;
+    }
+    if hi / lo < 1.0 + 1e-9 {
+        return Some((lo / 2.0, hi * 2.0));
+    }
+    Some((lo / pad, hi * pad))
+}
+
+/// The legend corner holding the fewest data points; `normalised` are the points mapped
+/// to `[0, 1]^2` over the axes (log axes in log space). Ties go to the upper right.
+pub(crate) fn legend_position(normalised: &[(f64, f64)]) -> SeriesLabelPosition {
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let count = |right: bool, upper: bool| {
+        normalised
+            .iter()
+            .filter(|(x, y)| {
+                let in_x = if right { *x > 0.55 } else { *x < 0.45 };
+                let in_y = if upper { *y > 0.6 } else { *y < 0.4 };
+                in_x && in_y
+            })
+            .count()
+    };
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (position, right, upper) in corners {
+        let c = count(right, upper);
+        if c < best.0 {
+            best = (c, position);
+        }
+    }
+    best.1
+}
+
+/// `"2.1 ± 0.1"`: the value rounded to the first significant digit of its uncertainty;
+/// without a usable uncertainty, the value with three significant digits.
+pub fn format_with_error(value: f64, error: f64) -> String {
+    if error.is_finite() && error > 0.0 && value.is_finite() {
+        let decimals = (-error.log10().floor()).clamp(0.0, 8.0) as usize;
+        format!("{value:.decimals$} ± {error:.decimals$}")
+    } else if value.is_finite() && value != 0.0 {
+        let decimals = (2.0 - value.abs().log10().floor()).clamp(0.0, 8.0) as usize;
+        format!("{value:.decimals$}")
+    } else {
+        format!("{value}")
+    }
+}
+
+/// Relative outline (pixels) of marker shape `shape`; `None` is a circle. Shapes cycle
+/// with the curve index so that curves stay distinct in grey print.
+fn marker_polygon(shape: usize, s: i32) -> Option<Vec<(i32, i32)>> {
+    let t = s * 7 / 6;
+    match shape % 5 {
+        0 => None,
+        1 => Some(vec![(-s, -s), (s, -s), (s, s), (-s, s)]),
+        2 => Some(vec![(0, -t), (t, t * 3 / 4), (-t, t * 3 / 4)]),
+        3 => Some(vec![(0, -t), (t, 0), (0, t), (-t, 0)]),
+        _ => Some(vec![(0, t), (t, -t * 3 / 4), (-t, -t * 3 / 4)]),
+    }
+}
+
+/// Draws data points as filled markers of shape `shape` and colour `colour`; with a
+/// label, adds a legend entry (the marker, over a short line when `legend_line`).
+pub(crate) fn draw_markers<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    points: &[(f64, f64)],
+    shape: usize,
+    colour: RGBColor,
+    label: Option<&str>,
+    legend_line: bool,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    let s = MARKER_SIZE;
+    let style = colour.filled();
+    let line = if legend_line { 12 } else { 0 };
+    match marker_polygon(shape, s) {
+        None => {
+            let anno = chart.draw_series(
+                points
+                    .iter()
+                    .map(|&p| EmptyElement::at(p) + Circle::new((0, 0), s, style)),
+            )?;
+            if let Some(label) = label {
+                anno.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(
+                            vec![(-line, 0), (line, 0)],
+                            colour.stroke_width(LINE_WIDTH),
+                        )
+                        + Circle::new((0, 0), s, style)
+                });
+            }
+        }
+        Some(shape) => {
+            let legend_shape = shape.clone();
+            let anno = chart.draw_series(
+                points
+                    .iter()
+                    .map(|&p| EmptyElement::at(p) + Polygon::new(shape.clone(), style)),
+            )?;
+            if let Some(label) = label {
+                anno.label(label).legend(move |(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(
+                            vec![(-line, 0), (line, 0)],
+                            colour.stroke_width(LINE_WIDTH),
+                        )
+                        + Polygon::new(legend_shape.clone(), style)
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Draws vertical error bars `y ± err` (with short caps) at the given points.
+pub(crate) fn draw_error_bars<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    points: &[(f64, f64, f64)],
+    colour: RGBColor,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    let style = colour.stroke_width(1);
+    let bars = points
+        .iter()
+        .filter(|(_, _, e)| e.is_finite() && *e > 0.0)
+        .collect::<Vec<_>>();
+    chart.draw_series(
+        bars.iter()
+            .map(|&&(x, y, e)| PathElement::new(vec![(x, y - e), (x, y + e)], style)),
+    )?;
+    for sign in [-1.0, 1.0] {
+        chart.draw_series(bars.iter().map(|&&(x, y, e)| {
+            EmptyElement::at((x, y + sign * e)) + PathElement::new(vec![(-4, 0), (4, 0)], style)
+        }))?;
+    }
+    Ok(())
+}
+
+/// Writes the figure title centred in the top band of `root`.
+pub(crate) fn draw_title<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (w, _) = root.dim_in_pixel();
+    let style = title_font().pos(plotters::style::text_anchor::Pos::new(
+        plotters::style::text_anchor::HPos::Center,
+        plotters::style::text_anchor::VPos::Center,
+    ));
+    root.draw_text(title, &style, ((w / 2) as i32, (TITLE_HEIGHT / 2) as i32))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn diverging_map_is_symmetric_and_white_at_zero() {
+        let c = diverging(0.0);
+        assert!(c.0 > 240 && c.1 > 240 && c.2 > 240);
+        let blue = diverging(-1.0);
+        let red = diverging(1.0);
+        assert!(blue.2 > blue.0 && red.0 > red.2);
+        assert_eq!(diverging(-5.0), blue, "clamped");
+        assert_eq!(diverging(f64::NAN), EMPTY_BIN);
+        let s = DivergingScale::new(f64::NAN, [-3.0, 2.0].into_iter());
+        assert_eq!(
+            s.half_range, 5.0,
+            "largest |value| 3 rounded up to a nice 5"
+        );
+        assert_eq!(
+            DivergingScale::new(f64::NAN, [9.6].into_iter()).half_range,
+            10.0
+        );
+        assert_eq!(DivergingScale::new(2.0, [9.6].into_iter()).half_range, 2.0);
+        assert_eq!(DivergingScale::new(0.0, std::iter::empty()).half_range, 1.0);
+    }
+
+    #[test]
+    fn sequential_map_runs_dark_to_light() {
+        let lum = |c: RGBColor| c.0 as u32 + c.1 as u32 + c.2 as u32;
+        assert!(lum(sequential(0.0)) < lum(sequential(0.5)));
+        assert!(lum(sequential(0.5)) < lum(sequential(1.0)));
+    }
+
+    #[test]
+    fn value_with_error_is_rounded_to_its_uncertainty() {
+        assert_eq!(format_with_error(2.134, 0.1), "2.1 ± 0.1");
+        assert_eq!(format_with_error(2.134, 0.03), "2.13 ± 0.03");
+        assert_eq!(format_with_error(12.6, 1.4), "13 ± 1");
+        assert_eq!(format_with_error(2.134, f64::NAN), "2.13");
+    }
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick_label(&20.0), "20");
+        assert_eq!(tick_label(&-0.0), "0");
+        assert_eq!(tick_label(&2.5), "2.5");
+        assert_eq!(tick_label(&0.125), "0.125");
+        assert_eq!(log_tick_label(100.0, 3.0), "100");
+        assert_eq!(log_tick_label(0.001, 3.0), "0.001");
+        assert_eq!(log_tick_label(1e-5, 3.0), "10⁻⁵");
+        assert_eq!(log_tick_label(30.0, 3.0), "");
+        assert_eq!(log_tick_label(20.0, 1.0), "20");
+        assert_eq!(log_tick_label(5e-6, 1.0), "5·10⁻⁶");
+    }
+
+    #[test]
+    fn polygon_is_clipped_to_the_view() {
+        let square = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+        let clipped = clip_polygon(&square, (0.0, 2.0, 0.0, 2.0));
+        assert_eq!(clipped.len(), 4);
+        assert!(clipped.iter().all(|p| p.0 >= 0.0 && p.1 >= 0.0));
+        assert!(clip_polygon(&square, (5.0, 6.0, 5.0, 6.0)).is_empty());
+    }
+
+    #[test]
+    fn ranges_ignore_non_finite_values() {
+        assert_eq!(
+            padded_range([1.0, f64::NAN, 3.0].into_iter(), 0.0),
+            Some((1.0, 3.0))
+        );
+        assert_eq!(padded_range(std::iter::empty(), 0.1), None);
+        assert_eq!(log_range([-1.0, 0.0].into_iter(), 2.0), None);
+        assert_eq!(log_range([1.0, 100.0].into_iter(), 2.0), Some((0.5, 200.0)));
+    }
+
+    #[test]
+    fn legend_avoids_the_data() {
+        let upper_right_crowded = [(0.9, 0.9), (0.8, 0.7), (0.1, 0.1)];
+        assert_eq!(
+            legend_position(&upper_right_crowded),
+            SeriesLabelPosition::UpperLeft
+        );
+    }
+}
