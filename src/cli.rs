@@ -1,5 +1,7 @@
 //! The command line: argument parsing and wiring only.
 
+use crate::analysis::ensemble::AnalysisOptions;
+use crate::figures::{figures, summary};
 use crate::record::RunInfo;
 use crate::run::{run, Progress, RunOptions};
 use crate::scene::{template, Scene};
@@ -33,6 +35,27 @@ pub enum Command {
         #[arg(long)]
         force: bool,
         /// No progress bars.
+        #[arg(long)]
+        quiet: bool,
+        /// Do not write the single-run figures into <run>/figures at the end.
+        #[arg(long)]
+        no_figures: bool,
+    },
+    /// Analyse recorded runs: figures, their numbers as CSV, results.ron and a summary.
+    Figures {
+        /// Run folders, or folders holding runs (searched recursively).
+        #[arg(required = true)]
+        runs: Vec<PathBuf>,
+        /// Where to write (default: output/figures).
+        #[arg(long, default_value = "output/figures")]
+        out: PathBuf,
+        /// Side of the square bins of the displacement field, d_g.
+        #[arg(long, default_value_t = 1.0)]
+        bin: f64,
+        /// Bootstrap resamples for the uncertainty of the avalanche exponent.
+        #[arg(long, default_value_t = 200)]
+        bootstrap: usize,
+        /// No progress bar.
         #[arg(long)]
         quiet: bool,
     },
@@ -74,6 +97,7 @@ fn execute(command: Command) -> Result<(), String> {
             out,
             force,
             quiet,
+            no_figures,
         } => {
             let mut scene = Scene::load(&scene).map_err(|e| e.to_string())?;
             if let Some(seed) = seed {
@@ -100,6 +124,21 @@ fn execute(command: Command) -> Result<(), String> {
             );
             let outcome = run(&scene, &options).map_err(|e| e.to_string())?;
             print_summary(&outcome.info);
+            if !no_figures {
+                let out = dir.join("figures");
+                let report = figures(
+                    std::slice::from_ref(&dir),
+                    &out,
+                    AnalysisOptions::default(),
+                    !quiet,
+                )
+                .map_err(|e| e.to_string())?;
+                println!(
+                    "figures:    {} files in {}",
+                    report.written.len(),
+                    out.display()
+                );
+            }
             if outcome.info.totals.unsettled_steps > 0 || !outcome.info.totals.packing_settled {
                 return Err(format!(
                     "{}: {} of {} steps (and {} packing) did not reach rest within \
@@ -112,6 +151,39 @@ fn execute(command: Command) -> Result<(), String> {
                     } else {
                         "the"
                     }
+                ));
+            }
+            Ok(())
+        }
+        Command::Figures {
+            runs,
+            out,
+            bin,
+            bootstrap,
+            quiet,
+        } => {
+            if !(bin.is_finite() && bin > 0.0) {
+                return Err(format!("--bin {bin}: must be a length > 0 (d_g)"));
+            }
+            let options = AnalysisOptions {
+                bin,
+                bootstrap,
+                ..AnalysisOptions::default()
+            };
+            let report = figures(&runs, &out, options, !quiet).map_err(|e| e.to_string())?;
+            print!("{}", summary(&report.results));
+            println!(
+                "{} files written to {}",
+                report.written.len(),
+                out.display()
+            );
+            if !report.skipped.is_empty() {
+                for s in &report.skipped {
+                    eprintln!("skipped: {s}");
+                }
+                return Err(format!(
+                    "{} run(s) could not be analysed (see above); the others were",
+                    report.skipped.len()
                 ));
             }
             Ok(())

@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod contacts;
+pub mod figures;
 pub mod packing;
 pub mod plot;
 pub mod record;

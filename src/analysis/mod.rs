@@ -19,6 +19,7 @@
 pub mod arch;
 pub mod avalanche;
 pub mod displacement;
+pub mod ensemble;
 pub mod kinematic_fit;
 pub mod powerlaw;
 pub mod waiting;

@@ -1,0 +1,165 @@
+//! `figures` over real runs of the small scene: every figure and table is written, the
+//! results parse, and bad runs are reported by file while the others are analysed.
+
+use intruder::analysis::ensemble::{AnalysisOptions, Results};
+use intruder::figures::figures;
+use intruder::record::files;
+use intruder::run::{run, Progress, RunOptions};
+use intruder::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+fn small() -> Scene {
+    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap()
+}
+
+/// Two runs (seeds 1 and 2) of the small scene, shared by the tests.
+fn runs() -> &'static (tempfile::TempDir, Vec<PathBuf>) {
+    static RUNS: OnceLock<(tempfile::TempDir, Vec<PathBuf>)> = OnceLock::new();
+    RUNS.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let mut dirs = Vec::new();
+        for seed in [1, 2] {
+            let mut scene = small();
+            scene.seed = seed;
+            let d = dir.path().join("small").join(format!("seed-{seed}"));
+            run(
+                &scene,
+                &RunOptions {
+                    dir: d.clone(),
+                    force: false,
+                    progress: Progress::Quiet,
+                },
+            )
+            .unwrap();
+            dirs.push(d);
+        }
+        (dir, dirs)
+    })
+}
+
+fn options() -> AnalysisOptions {
+    AnalysisOptions {
+        bootstrap: 50,
+        ..AnalysisOptions::default()
+    }
+}
+
+#[test]
+fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
+    let (root, _) = runs();
+    let out = tempfile::tempdir().unwrap();
+    let report = figures(&[root.path().to_owned()], out.path(), options(), false).unwrap();
+    assert!(report.skipped.is_empty(), "{:?}", report.skipped);
+    for f in [
+        "displacement_map_D5.png",
+        "displacement_map_D5.csv",
+        "profile_y3.png",
+        "profile_y3.csv",
+        "profile_x0.png",
+        "profile_x0.csv",
+        "avalanche_series.png",
+        "avalanche_pdf.png",
+        "avalanche_pdf.csv",
+        "waiting_above_mean_pdf.png",
+        "waiting_above_mean_pdf.csv",
+        "series.csv",
+        "results.ron",
+    ] {
+        let p = out.path().join(f);
+        assert!(p.is_file(), "{f} missing");
+        if f.ends_with(".png") {
+            let bytes = std::fs::read(&p).unwrap();
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is not a PNG");
+        }
+    }
+    let text = std::fs::read_to_string(out.path().join("results.ron")).unwrap();
+    assert!(text.starts_with("Results("), "{text}");
+    assert!(text.contains("gamma_0: ("), "{text}");
+    let results: Results = ron::from_str(&text).unwrap();
+    // (NaN marks values that cannot be computed, e.g. too few large avalanches: compare
+    // through their printed form, since NaN != NaN.)
+    assert_eq!(format!("{results:?}"), format!("{:?}", report.results));
+    assert_eq!(results.widths.len(), 1);
+    let w = &results.widths[0];
+    assert_eq!(w.width, 5.0);
+    assert_eq!(w.runs, 2);
+    // Withdrawing the intruder by 3 d_g lowers the grains above it: the fitted amplitude is
+    // positive and of the order of the withdrawal (the model conserves the displaced area
+    // gamma_0 * D at every height), the diffusion length positive.
+    assert!(w.gamma_0.value > 1.5 && w.gamma_0.value < 6.0, "{w:?}");
+    assert!(w.d_p.value > 0.0 && w.d_p.error.is_finite(), "{w:?}");
+    // series.csv holds every state of both runs, with the recorded N_A.
+    let series = std::fs::read_to_string(out.path().join("series.csv")).unwrap();
+    assert_eq!(series.lines().count(), 1 + 2 * 49);
+}
+
+#[test]
+fn a_folder_without_runs_is_an_error_naming_it() {
+    let empty = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let err = figures(&[empty.path().to_owned()], out.path(), options(), false)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains(&empty.path().display().to_string()), "{err}");
+    assert!(err.contains("no finished run"), "{err}");
+}
+
+#[test]
+fn bad_runs_are_reported_by_file_and_the_others_analysed() {
+    let (_, dirs) = runs();
+    let root = tempfile::tempdir().unwrap();
+    // A copy of run 1 with a truncated positions file.
+    let broken = root.path().join("broken");
+    std::fs::create_dir_all(&broken).unwrap();
+    for f in [
+        files::POSITIONS,
+        files::RADII,
+        files::LIDS,
+        files::STEPS,
+        files::RUN,
+    ] {
+        std::fs::copy(dirs[0].join(f), broken.join(f)).unwrap();
+    }
+    let pos = broken.join(files::POSITIONS);
+    let bytes = std::fs::read(&pos).unwrap();
+    std::fs::write(&pos, &bytes[..bytes.len() / 2]).unwrap();
+    // A run of the same width with fewer discs.
+    let fewer = root.path().join("fewer");
+    let mut scene = small();
+    scene.discs.count = 450;
+    scene.intruder.steps = 4;
+    run(
+        &scene,
+        &RunOptions {
+            dir: fewer.clone(),
+            force: false,
+            progress: Progress::Quiet,
+        },
+    )
+    .unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let report = figures(
+        &[dirs[1].clone(), broken.clone(), fewer.clone()],
+        out.path(),
+        options(),
+        false,
+    )
+    .unwrap();
+    assert_eq!(report.skipped.len(), 2, "{:?}", report.skipped);
+    assert!(report
+        .skipped
+        .iter()
+        .any(|s| s.contains("broken") && s.contains("positions.npy")));
+    // Whichever of the two complete runs is read first sets the group's disc count; the
+    // other is refused, naming its file and both counts.
+    assert!(
+        report.skipped.iter().any(|s| s.contains("positions.npy")
+            && s.contains("discs, but the other runs of D = 5 have")
+            && s.contains("450")
+            && s.contains("500")),
+        "{:?}",
+        report.skipped
+    );
+    assert_eq!(report.results.widths[0].runs, 1);
+}
