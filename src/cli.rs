@@ -37,6 +37,9 @@ pub enum Command {
         /// No progress bars.
         #[arg(long)]
         quiet: bool,
+        /// One plain line per step instead of progress bars (for logs of batch jobs).
+        #[arg(long, conflicts_with = "quiet")]
+        log: bool,
         /// Do not write the single-run figures into <run>/figures at the end.
         #[arg(long)]
         no_figures: bool,
@@ -97,6 +100,7 @@ fn execute(command: Command) -> Result<(), String> {
             out,
             force,
             quiet,
+            log,
             no_figures,
         } => {
             let mut scene = Scene::load(&scene).map_err(|e| e.to_string())?;
@@ -109,6 +113,8 @@ fn execute(command: Command) -> Result<(), String> {
                 force,
                 progress: if quiet {
                     Progress::Quiet
+                } else if log {
+                    Progress::Lines
                 } else {
                     Progress::Bars
                 },

@@ -31,7 +31,9 @@ pub enum RunError {
 pub enum Progress {
     /// Progress bars on the terminal.
     Bars,
-    /// Nothing (tests, batch jobs).
+    /// One line per step on stderr, for logs of batch jobs (no terminal control codes).
+    Lines,
+    /// Nothing (tests, ensembles that report per run).
     Quiet,
 }
 
@@ -57,7 +59,7 @@ pub struct RunOutcome {
 
 fn bar(progress: Progress, len: u64, template: &str) -> ProgressBar {
     match progress {
-        Progress::Quiet => ProgressBar::hidden(),
+        Progress::Quiet | Progress::Lines => ProgressBar::hidden(),
         Progress::Bars => {
             let b = ProgressBar::new(len);
             b.set_style(
@@ -117,12 +119,22 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
     );
     let started = Instant::now();
     let packing = packing::build(scene, |substeps, awake| {
-        if substeps % 20 == 0 {
-            packing_bar.set_position(substeps as u64);
-            packing_bar.set_message(format!("{awake} bodies moving"));
-        }
+        packing_bar.set_position(substeps as u64);
+        packing_bar.set_message(format!("{awake} bodies moving"));
     });
     packing_bar.finish_and_clear();
+    if options.progress == Progress::Lines {
+        eprintln!(
+            "packing: {} substeps, {:.1} s{}",
+            packing.settling.substeps,
+            started.elapsed().as_secs_f64(),
+            if packing.settling.settled {
+                ""
+            } else {
+                ", UNSETTLED"
+            }
+        );
+    }
     let packing_wall_time = started.elapsed().as_secs_f64();
     let mut world = packing.world;
     let radii = packing.radii;
@@ -177,6 +189,15 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
             if settling.settled { "" } else { " UNSETTLED" }
         ));
         steps_bar.inc(1);
+        if options.progress == Progress::Lines {
+            eprintln!(
+                "step {step}/{}: N_A {n_a}, {} substeps, {:.3} s{}",
+                scene.intruder.steps,
+                settling.substeps,
+                t0.elapsed().as_secs_f64(),
+                if settling.settled { "" } else { ", UNSETTLED" }
+            );
+        }
     }
     steps_bar.finish_and_clear();
     let withdrawal_wall_time = started.elapsed().as_secs_f64();

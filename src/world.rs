@@ -46,6 +46,11 @@ impl CellGeometry {
     }
 }
 
+/// Why a saved world could not be restored.
+#[derive(Debug, thiserror::Error)]
+#[error("not a saved world of this version of intruder: {0}")]
+pub struct RestoreError(String);
+
 /// One disc of the population: its radius and where the deposit starts it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiscSpec {
@@ -56,7 +61,7 @@ pub struct DiscSpec {
 }
 
 /// A confining lid: a rigid block moving vertically only.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LidSpec {
     /// Left and right edges, `d_g`.
     pub x_range: [f32; 2],
@@ -78,7 +83,10 @@ pub struct Settling {
     pub settled: bool,
 }
 
-/// The rigid-body world of one experiment.
+/// The rigid-body world of one experiment. It can be saved whole ([`World::save`]) and
+/// restored ([`World::restore`]): contacts, warm-start impulses and sleep timers included, so
+/// a restored world continues exactly as the original would have.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct World {
     physics: PhysicsWorld,
     discs: Vec<RigidBodyHandle>,
@@ -228,6 +236,23 @@ impl World {
         world
     }
 
+    /// The whole world as bytes (engine state included), for checkpoints and cached packings.
+    pub fn save(&self) -> Vec<u8> {
+        postcard::to_stdvec(self).expect("a world always serialises")
+    }
+
+    /// A world saved by [`World::save`].
+    pub fn restore(bytes: &[u8]) -> Result<World, RestoreError> {
+        postcard::from_bytes(bytes).map_err(|e| RestoreError(e.to_string()))
+    }
+
+    /// Applies a scene's solver settings and rule of rest (e.g. to a cached packing built
+    /// under other solver settings).
+    pub fn apply_solver(&mut self, scene: &Scene) {
+        self.physics.integration_parameters = integration_parameters(scene);
+        self.set_sleep_rule(scene.solver.sleep_velocity, scene.solver.sleep_time);
+    }
+
     /// Sets the rule of rest on every body, the kinematic intruder included (it has a sleep
     /// timer of its own, which would otherwise hold every step for the default 0.5 s).
     pub fn set_sleep_rule(&mut self, velocity: f64, time: f64) {
@@ -260,19 +285,21 @@ impl World {
         // At least one substep: a move of the intruder is only carried out by the next one,
         // and only then does the engine wake what the move touches.
         let mut substeps = 0;
-        let mut awake;
         loop {
             self.substep();
             substeps += 1;
-            awake = self.awake_count();
-            on_substep(substeps, awake);
-            if awake == 0 || substeps >= max_substeps {
-                break;
+            // While the pile moves the first bodies checked are awake: this test is O(1)
+            // then, and a full count is only made for the progress report.
+            let at_rest = !self.any_awake();
+            if substeps % 20 == 0 || at_rest {
+                on_substep(substeps, if at_rest { 0 } else { self.awake_count() });
             }
-        }
-        Settling {
-            substeps,
-            settled: awake == 0,
+            if at_rest || substeps >= max_substeps {
+                return Settling {
+                    substeps,
+                    settled: at_rest,
+                };
+            }
         }
     }
 
@@ -290,6 +317,14 @@ impl World {
                 .islands
                 .wake_up(&mut self.physics.bodies, h, true);
         }
+    }
+
+    /// Whether any disc or lid is still awake.
+    pub fn any_awake(&self) -> bool {
+        self.discs
+            .iter()
+            .chain(self.lids.iter())
+            .any(|&h| !self.physics.bodies[h].is_sleeping())
     }
 
     /// Number of discs and lids not yet asleep: the pile is at rest when this is zero.
@@ -381,5 +416,34 @@ impl World {
             );
             b.set_linvel(Vector::ZERO, true);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::packing;
+
+    /// A saved and restored world continues bit for bit as the original does: this is what
+    /// makes resumed runs identical to uninterrupted ones.
+    #[test]
+    fn a_restored_world_continues_exactly() {
+        let mut scene = Scene::load(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenes/small.ron"
+        )))
+        .unwrap();
+        scene.solver.packing_max_substeps = 150;
+        let mut a = packing::build(&scene, |_, _| {}).world;
+        let mut b = World::restore(&a.save()).unwrap();
+        for world in [&mut a, &mut b] {
+            for k in 1..=3 {
+                world.move_tip_to(-(k as f64) * scene.intruder.step);
+                world.settle(60, |_, _| {});
+            }
+        }
+        assert_eq!(a.disc_positions(), b.disc_positions());
+        assert_eq!(a.time(), b.time());
+        assert!(World::restore(b"not a world").is_err());
     }
 }
