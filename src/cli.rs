@@ -1,8 +1,9 @@
 //! The command line: argument parsing and wiring only.
 
-use crate::record::RunInfo;
+use crate::record::{RecordedRun, RunInfo};
 use crate::run::{run, Progress, RunOptions};
 use crate::scene::{template, Scene};
+use crate::seeing;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -40,6 +41,57 @@ pub enum Command {
     Check {
         /// The scene file (RON).
         scene: PathBuf,
+    },
+    /// Draw one rest state of a run as a PNG: discs coloured by vertical displacement.
+    Snapshot {
+        /// The run folder.
+        run: PathBuf,
+        /// The rest state (default: the last).
+        #[arg(long)]
+        state: Option<usize>,
+        /// The PNG file (default: RUN/snapshot-<state>.png).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Show the region around the intruder only.
+        #[arg(long)]
+        zoom: bool,
+        /// Pixels per d_g (default: the cell 1000 pixels wide, a zoom 640).
+        #[arg(long)]
+        scale: Option<f64>,
+    },
+    /// Draw the withdrawal of a run as an animated GIF, one frame per rest state.
+    Animate {
+        /// The run folder.
+        run: PathBuf,
+        /// The GIF file (default: RUN/animation.gif, RUN/animation-zoom.gif with --zoom).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Draw every N-th rest state (and the last).
+        #[arg(long, default_value_t = 1, value_name = "N")]
+        every: usize,
+        /// Show the region around the intruder only.
+        #[arg(long)]
+        zoom: bool,
+        /// Pixels per d_g (default: the cell 625 pixels wide, a zoom 640).
+        #[arg(long)]
+        scale: Option<f64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Export a run for ParaView: one VTK PolyData file per rest state and a .pvd collection.
+    Export {
+        /// The run folder.
+        run: PathBuf,
+        /// Write VTK XML files (the only format so far).
+        #[arg(long, required = true)]
+        vtk: bool,
+        /// The folder to write (default: RUN/vtk).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
     },
     /// Write a commented scene template that `check` accepts.
     New {
@@ -83,11 +135,7 @@ fn execute(command: Command) -> Result<(), String> {
             let options = RunOptions {
                 dir: dir.clone(),
                 force,
-                progress: if quiet {
-                    Progress::Quiet
-                } else {
-                    Progress::Bars
-                },
+                progress: progress(quiet),
             };
             eprintln!(
                 "{}: {} discs, D = {} d_g, {} steps, seed {} -> {}",
@@ -164,6 +212,75 @@ fn execute(command: Command) -> Result<(), String> {
             println!("  run folder   {}", scene.default_run_dir().display());
             Ok(())
         }
+        Command::Snapshot {
+            run,
+            state,
+            out,
+            zoom,
+            scale,
+        } => {
+            let recorded = RecordedRun::load(&run).map_err(|e| e.to_string())?;
+            let options = seeing::SnapshotOptions {
+                state,
+                out,
+                zoom,
+                pixels_per_dg: scale,
+            };
+            let picture = seeing::snapshot(&recorded, &options).map_err(|e| e.to_string())?;
+            println!(
+                "{}: state {} ({} x {} pixels)",
+                picture.path.display(),
+                picture.states[0],
+                picture.size.0,
+                picture.size.1
+            );
+            Ok(())
+        }
+        Command::Animate {
+            run,
+            out,
+            every,
+            zoom,
+            scale,
+            quiet,
+        } => {
+            let recorded = RecordedRun::load(&run).map_err(|e| e.to_string())?;
+            let options = seeing::AnimateOptions {
+                out,
+                every,
+                zoom,
+                pixels_per_dg: scale,
+                progress: progress(quiet),
+            };
+            let started = std::time::Instant::now();
+            let picture = seeing::animate(&recorded, &options).map_err(|e| e.to_string())?;
+            println!(
+                "{}: {} frames ({} x {} pixels) in {:.1} s",
+                picture.path.display(),
+                picture.states.len(),
+                picture.size.0,
+                picture.size.1,
+                started.elapsed().as_secs_f64()
+            );
+            Ok(())
+        }
+        Command::Export {
+            run,
+            vtk: _,
+            out,
+            quiet,
+        } => {
+            let recorded = RecordedRun::load(&run).map_err(|e| e.to_string())?;
+            let export = seeing::export_vtk(&recorded, out.as_deref(), progress(quiet))
+                .map_err(|e| e.to_string())?;
+            println!(
+                "{}: {} state files, open {} in ParaView",
+                export.dir.display(),
+                export.states,
+                export.collection.display()
+            );
+            Ok(())
+        }
         Command::New { path, width, force } => {
             if path.exists() && !force {
                 return Err(format!(
@@ -187,6 +304,14 @@ fn execute(command: Command) -> Result<(), String> {
             );
             Ok(())
         }
+    }
+}
+
+fn progress(quiet: bool) -> Progress {
+    if quiet {
+        Progress::Quiet
+    } else {
+        Progress::Bars
     }
 }
 

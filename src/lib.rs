@@ -4,7 +4,7 @@
 //!
 //! Data flows one way: a [`scene::Scene`] is validated, [`packing`] builds state 0 in a
 //! [`world::World`], [`run`] withdraws the intruder step by step and [`record`] writes the run
-//! folder; [`analysis`] and the figures read run folders only.
+//! folder; [`analysis`], the figures and [`seeing`] read run folders only.
 
 pub mod analysis;
 pub mod cli;
@@ -14,4 +14,5 @@ pub mod plot;
 pub mod record;
 pub mod run;
 pub mod scene;
+pub mod seeing;
 pub mod world;

@@ -55,7 +55,8 @@ pub struct RunOutcome {
     pub steps: Vec<StepRow>,
 }
 
-fn bar(progress: Progress, len: u64, template: &str) -> ProgressBar {
+/// A progress bar of `len` items drawn with `template` (hidden when quiet).
+pub(crate) fn bar(progress: Progress, len: u64, template: &str) -> ProgressBar {
     match progress {
         Progress::Quiet => ProgressBar::hidden(),
         Progress::Bars => {

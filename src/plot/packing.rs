@@ -189,6 +189,19 @@ pub fn packing_frames_gif(
     frames: &[PackingFrame<'_>],
     frame_delay_ms: u32,
 ) -> Result<(), PlotError> {
+    packing_frames_gif_with_progress(path, layout, radii, frames, frame_delay_ms, |_| {})
+}
+
+/// [`packing_frames_gif`], calling `on_frame(i)` after frame `i` has been drawn and
+/// encoded (for a progress bar).
+pub fn packing_frames_gif_with_progress(
+    path: &Path,
+    layout: &PackingLayout,
+    radii: &[f32],
+    frames: &[PackingFrame<'_>],
+    frame_delay_ms: u32,
+    mut on_frame: impl FnMut(usize),
+) -> Result<(), PlotError> {
     if frames.is_empty() {
         return Err(PlotError::no_data(path, "no frame"));
     }
@@ -203,7 +216,7 @@ pub fn packing_frames_gif(
         let root = BitMapBackend::gif(tmp, size, frame_delay_ms)
             .map_err(|err| PlotError::draw(path, err))?
             .into_drawing_area();
-        for frame in frames {
+        for (index, frame) in frames.iter().enumerate() {
             let discs = frame
                 .positions
                 .iter()
@@ -222,6 +235,7 @@ pub fn packing_frames_gif(
             )
             .map_err(e)?;
             root.present().map_err(e)?;
+            on_frame(index);
         }
         Ok(())
     })
@@ -279,6 +293,15 @@ impl Raster {
     }
 }
 
+/// Colour of the outline of a disc of radius `rp` pixels filled with `fill`: dark grey,
+/// tinted with the fill on small discs, whose one-pixel rims would otherwise outweigh
+/// their fill and grey the whole picture.
+fn edge_colour(rp: f64, fill: RGBColor) -> RGBColor {
+    let dark = ((rp - 2.0) / 4.0).clamp(0.35, 1.0);
+    let mix = |c: u8| (c as f64 + (45.0 - c as f64) * dark).round() as u8;
+    RGBColor(mix(fill.0), mix(fill.1), mix(fill.2))
+}
+
 fn rasterise(
     layout: &PackingLayout,
     scale: DivergingScale,
@@ -304,7 +327,14 @@ fn rasterise(
         } else {
             style::EMPTY_BIN
         };
-        raster.disc(cx, cy, rp, fill, RGBColor(45, 45, 45), (0.12 * rp).max(0.6));
+        raster.disc(
+            cx,
+            cy,
+            rp,
+            fill,
+            edge_colour(rp, fill),
+            (0.12 * rp).max(0.6),
+        );
         if highlight.contains(&i) {
             marked.push((cx, cy, rp, fill));
         }
