@@ -432,6 +432,11 @@ pub struct VtkExport {
 /// and `arch` (1 for the members of the state's arch, else 0); its field data hold the
 /// `step`, the tip height `tip_y` and `N_A`. The plain ASCII XML format, so that any
 /// reader opens it; every file is written atomically, the collection last.
+///
+/// Written by hand: the subset needed (points, vertices, point and field data) is a few
+/// dozen lines, while the VTK crate on crates.io (`vtkio`) has only a release candidate
+/// newer than its 2021 release, pulls in C compression libraries, and writes no `.pvd`
+/// collection.
 pub fn export_vtk(
     run: &RecordedRun,
     out: Option<&Path>,
