@@ -434,8 +434,8 @@ pub struct VtkExport {
 /// reader opens it; every file is written atomically, the collection last.
 ///
 /// Written by hand: the subset needed (points, vertices, point and field data) is a few
-/// dozen lines, while the VTK crate on crates.io (`vtkio`) has only a release candidate
-/// newer than its 2021 release, pulls in C compression libraries, and writes no `.pvd`
+/// dozen lines, while the VTK crate on crates.io (`vtkio`: stable 0.6.3, 0.7 only as a
+/// release candidate) brings compression libraries by default and writes no `.pvd`
 /// collection.
 pub fn export_vtk(
     run: &RecordedRun,
