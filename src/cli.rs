@@ -23,18 +23,43 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Build the packing of a scene and withdraw the intruder, recording every rest state.
+    /// With several scenes or `--seeds`, runs the whole ensemble, `--jobs` at a time.
     Run {
-        /// The scene file (RON).
-        scene: PathBuf,
+        /// The scene file(s) (RON).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
         /// Seed of the packing (default: the scene's).
-        #[arg(long)]
+        #[arg(long, conflicts_with = "seeds")]
         seed: Option<u64>,
-        /// The run folder (default: <scene output>/<scene name>/seed-<seed>).
+        /// A range of seeds, `A..B` inclusive: one run per scene and seed.
+        #[arg(long, value_name = "A..B")]
+        seeds: Option<String>,
+        /// Runs at a time (default: the number of cores); each run is single-threaded.
+        #[arg(long, short = 'j')]
+        jobs: Option<usize>,
+        /// One run: the run folder itself (default <scene output>/<name>/seed-<seed>).
+        /// An ensemble: the folder under which each run goes to <name>/seed-<seed>
+        /// (default: the scene's output folder).
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Overwrite a finished run in the run folder.
+        /// Overwrite finished runs.
         #[arg(long)]
         force: bool,
+        /// Continue interrupted runs from their last checkpoint; skip finished ones.
+        #[arg(long, conflicts_with = "force")]
+        resume: bool,
+        /// Folder of the packing cache (default: <scene output>/packings).
+        #[arg(long)]
+        packings: Option<PathBuf>,
+        /// Build every packing afresh, neither reading nor writing the cache.
+        #[arg(long, conflicts_with = "packings")]
+        no_packing_cache: bool,
+        /// In an ensemble, a run with more unsettled steps than this counts as failed.
+        #[arg(long, default_value_t = 0)]
+        max_unsettled: usize,
+        /// Least wall-clock time between checkpoints of a run, s (0: after every step).
+        #[arg(long, default_value_t = crate::run::DEFAULT_CHECKPOINT_INTERVAL)]
+        checkpoint_interval: f64,
         /// No progress bars.
         #[arg(long)]
         quiet: bool,
@@ -147,66 +172,114 @@ pub fn main() -> ExitCode {
 fn execute(command: Command) -> Result<(), String> {
     match command {
         Command::Run {
-            scene,
+            scenes,
             seed,
+            seeds,
+            jobs,
             out,
             force,
+            resume,
+            packings,
+            no_packing_cache,
+            max_unsettled,
+            checkpoint_interval,
             quiet,
             log,
             no_figures,
         } => {
-            let mut scene = Scene::load(&scene).map_err(|e| e.to_string())?;
-            if let Some(seed) = seed {
-                scene.seed = seed;
+            let mut loaded = Vec::new();
+            for path in &scenes {
+                loaded.push(Scene::load(path).map_err(|e| e.to_string())?);
             }
-            let dir = out.unwrap_or_else(|| scene.default_run_dir());
-            let options = RunOptions {
-                dir: dir.clone(),
-                force,
-                progress: if log {
-                    Progress::Lines
+            if !(checkpoint_interval.is_finite() && checkpoint_interval >= 0.0) {
+                return Err(format!(
+                    "--checkpoint-interval {checkpoint_interval}: must be a time >= 0 (s)"
+                ));
+            }
+            let cache = |scene: &Scene| {
+                if no_packing_cache {
+                    None
                 } else {
-                    progress(quiet)
-                },
+                    Some(
+                        packings
+                            .clone()
+                            .unwrap_or_else(|| scene.output.join("packings")),
+                    )
+                }
+            };
+            if seeds.is_none() && loaded.len() == 1 {
+                let mut scene = loaded.remove(0);
+                if let Some(seed) = seed {
+                    scene.seed = seed;
+                }
+                let dir = out.unwrap_or_else(|| scene.default_run_dir());
+                let options = RunOptions {
+                    force,
+                    resume,
+                    packing_cache: cache(&scene),
+                    checkpoint_interval,
+                    progress: if log {
+                        Progress::Lines
+                    } else {
+                        progress(quiet)
+                    },
+                    ..RunOptions::new(&dir)
+                };
+                return run_one(&scene, &options, !no_figures, quiet);
+            }
+            let seeds = match (seeds, seed) {
+                (Some(text), _) => crate::batch::parse_seeds(&text)?,
+                (None, Some(seed)) => vec![seed],
+                (None, None) => Vec::new(),
+            };
+            let mut all_jobs = Vec::new();
+            for scene in &loaded {
+                let root = out.clone().unwrap_or_else(|| scene.output.clone());
+                let seeds = if seeds.is_empty() {
+                    vec![scene.seed]
+                } else {
+                    seeds.clone()
+                };
+                all_jobs.extend(crate::batch::jobs(
+                    std::slice::from_ref(scene),
+                    &seeds,
+                    &root,
+                ));
+            }
+            let options = crate::batch::BatchOptions {
+                jobs: jobs
+                    .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+                force,
+                resume,
+                packing_cache: loaded.first().and_then(cache),
+                max_unsettled,
+                figures: !no_figures,
+                progress: !quiet && !log,
             };
             eprintln!(
-                "{}: {} discs, D = {} d_g, {} steps, seed {} -> {}",
-                scene.name,
-                scene.discs.count,
-                scene.intruder.width,
-                scene.intruder.steps,
-                scene.seed,
-                dir.display()
+                "{} runs ({} scene{} x {} seed{}), {} at a time",
+                all_jobs.len(),
+                loaded.len(),
+                if loaded.len() == 1 { "" } else { "s" },
+                all_jobs.len() / loaded.len().max(1),
+                if all_jobs.len() / loaded.len().max(1) == 1 {
+                    ""
+                } else {
+                    "s"
+                },
+                options.jobs
             );
-            let outcome = run(&scene, &options).map_err(|e| e.to_string())?;
-            print_summary(&outcome.info);
-            if !no_figures {
-                let out = dir.join("figures");
-                let report = figures(
-                    std::slice::from_ref(&dir),
-                    &out,
-                    AnalysisOptions::default(),
-                    !quiet,
-                )
-                .map_err(|e| e.to_string())?;
-                println!(
-                    "figures:    {} files in {}",
-                    report.written.len(),
-                    out.display()
-                );
-            }
-            if outcome.info.totals.unsettled_steps > 0 || !outcome.info.totals.packing_settled {
+            let results = crate::batch::run_all(&all_jobs, &options);
+            let failed = results.iter().filter(|r| r.outcome.is_err()).count();
+            println!(
+                "{} runs: {} done, {failed} failed",
+                results.len(),
+                results.len() - failed
+            );
+            if failed > 0 {
                 return Err(format!(
-                    "{}: {} of {} steps (and {} packing) did not reach rest within \
-                     solver.max_substeps; see steps.csv",
-                    dir.display(),
-                    outcome.info.totals.unsettled_steps,
-                    scene.intruder.steps,
-                    if outcome.info.totals.packing_settled {
-                        "not the"
-                    } else {
-                        "the"
-                    }
+                    "{failed} of {} runs failed (see above)",
+                    results.len()
                 ));
             }
             Ok(())
@@ -385,6 +458,64 @@ fn execute(command: Command) -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// One run with its summary and, unless told otherwise, its figures.
+fn run_one(
+    scene: &Scene,
+    options: &RunOptions,
+    with_figures: bool,
+    quiet: bool,
+) -> Result<(), String> {
+    let dir = &options.dir;
+    eprintln!(
+        "{}: {} discs, D = {} d_g, {} steps, seed {} -> {}",
+        scene.name,
+        scene.discs.count,
+        scene.intruder.width,
+        scene.intruder.steps,
+        scene.seed,
+        dir.display()
+    );
+    let outcome = run(scene, options).map_err(|e| e.to_string())?;
+    if outcome.already_finished {
+        println!("{}: already finished, nothing to do", dir.display());
+        return Ok(());
+    }
+    if let Some(k) = outcome.resumed_from {
+        println!("resumed:    from state {k}");
+    }
+    print_summary(&outcome.info);
+    if with_figures {
+        let out = dir.join("figures");
+        let report = figures(
+            std::slice::from_ref(dir),
+            &out,
+            AnalysisOptions::default(),
+            !quiet,
+        )
+        .map_err(|e| e.to_string())?;
+        println!(
+            "figures:    {} files in {}",
+            report.written.len(),
+            out.display()
+        );
+    }
+    if outcome.info.totals.unsettled_steps > 0 || !outcome.info.totals.packing_settled {
+        return Err(format!(
+            "{}: {} of {} steps (and {} packing) did not reach rest within \
+             solver.max_substeps; see steps.csv",
+            dir.display(),
+            outcome.info.totals.unsettled_steps,
+            scene.intruder.steps,
+            if outcome.info.totals.packing_settled {
+                "not the"
+            } else {
+                "the"
+            }
+        ));
+    }
+    Ok(())
 }
 
 fn progress(quiet: bool) -> Progress {

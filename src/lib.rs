@@ -7,6 +7,7 @@
 //! folder; [`analysis`], the figures and [`seeing`] read run folders only.
 
 pub mod analysis;
+pub mod batch;
 pub mod cli;
 pub mod contacts;
 pub mod figures;

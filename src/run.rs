@@ -24,6 +24,9 @@ pub enum RunError {
     /// Writing the run failed.
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// The run folder holds (part of) a run of another scene.
+    #[error("{0}: belongs to a run of another scene (or seed); use another --out, or --force to start afresh")]
+    OtherScene(PathBuf),
 }
 
 /// How a run reports its progress.
@@ -46,7 +49,31 @@ pub struct RunOptions {
     pub force: bool,
     /// How to report progress.
     pub progress: Progress,
+    /// Continue an interrupted run from its checkpoint; skip a finished one.
+    pub resume: bool,
+    /// Folder of the packing cache (`None`: build the packing every time).
+    pub packing_cache: Option<PathBuf>,
+    /// Least wall-clock time between two checkpoints, s (0: after every step).
+    pub checkpoint_interval: f64,
 }
+
+impl RunOptions {
+    /// A fresh run into `dir`: no overwrite, no resume, no cache, quiet, checkpoints every 10 s.
+    pub fn new(dir: impl Into<PathBuf>) -> RunOptions {
+        RunOptions {
+            dir: dir.into(),
+            force: false,
+            progress: Progress::Quiet,
+            resume: false,
+            packing_cache: None,
+            checkpoint_interval: DEFAULT_CHECKPOINT_INTERVAL,
+        }
+    }
+}
+
+/// Default least wall-clock time between checkpoints, s: at most this much work is lost
+/// when a run is killed.
+pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 10.0;
 
 /// What a finished run leaves in memory besides its folder.
 #[derive(Debug, Clone)]
@@ -55,6 +82,10 @@ pub struct RunOutcome {
     pub info: RunInfo,
     /// The per-step table.
     pub steps: Vec<StepRow>,
+    /// The state a resumed run continued from (`None`: started afresh).
+    pub resumed_from: Option<usize>,
+    /// The run was already finished (with `resume`): nothing was done.
+    pub already_finished: bool,
 }
 
 /// A progress bar of `len` items drawn with `template` (hidden when quiet).
@@ -98,62 +129,238 @@ fn median(values: &mut [f64]) -> f64 {
     }
 }
 
-/// Runs a scene: packing, withdrawal, and the run folder. Refuses to overwrite a finished
-/// run unless `force` is set.
-pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> {
-    let folder = RunFolder::new(&options.dir);
-    if folder.is_finished() && !options.force {
-        return Err(RunError::Finished(options.dir.clone()));
-    }
-    folder.create()?;
-    if options.force {
-        // The old record goes first, so a crash now cannot leave a mix of old and new files
-        // that looks finished.
-        let _ = std::fs::remove_file(folder.file(crate::record::files::RUN));
-    }
+/// Name of the checkpoint file in a run folder while the run is in progress.
+pub const CHECKPOINT: &str = "checkpoint.bin";
 
-    // The packing: state 0.
+/// Everything a run in progress needs to continue exactly where it was: written to
+/// `checkpoint.bin` (atomically) as the run goes, removed when it is finished.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Checkpoint {
+    scene: Scene,
+    world: Vec<u8>,
+    radii: Vec<f32>,
+    states: Vec<Vec<[f32; 2]>>,
+    lid_states: Vec<Vec<f32>>,
+    rows: Vec<StepRow>,
+    packing: PackingRecord,
+    withdrawal_wall_time: f64,
+}
+
+/// How the packing of a run was made.
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+struct PackingRecord {
+    wall_time: f64,
+    substeps: usize,
+    settled: bool,
+}
+
+/// A settled packing kept in the packing cache.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct CachedPacking {
+    world: Vec<u8>,
+    radii: Vec<f32>,
+    packing: PackingRecord,
+}
+
+/// What defines a packing: everything of the scene that the deposit depends on, and the
+/// versions that made it. Solver bounds of the withdrawal (`max_substeps`), the number and
+/// length of steps and the output folder do not enter, so runs that differ only in those
+/// share a packing; anything else makes another packing.
+#[derive(serde::Serialize)]
+struct PackingKey<'a> {
+    seed: u64,
+    discs: &'a crate::scene::Discs,
+    cell: &'a crate::scene::Cell,
+    intruder_width: f64,
+    tip_height: f64,
+    lids: &'a crate::scene::Lids,
+    material: &'a crate::scene::Material,
+    solver: crate::scene::Solver,
+    intruder_version: &'a str,
+    rapier2d_version: &'a str,
+}
+
+/// File of a scene's packing in the packing cache `dir`.
+pub fn packing_cache_file(scene: &Scene, dir: &std::path::Path) -> PathBuf {
+    use sha2::Digest;
+    let key = PackingKey {
+        seed: scene.seed,
+        discs: &scene.discs,
+        cell: &scene.cell,
+        intruder_width: scene.intruder.width,
+        tip_height: scene.intruder.tip_height,
+        lids: &scene.lids,
+        material: &scene.material,
+        solver: crate::scene::Solver {
+            max_substeps: 0,
+            ..scene.solver.clone()
+        },
+        intruder_version: crate::record::INTRUDER_VERSION,
+        rapier2d_version: crate::record::RAPIER_VERSION,
+    };
+    let text = ron::to_string(&key).expect("a packing key always serialises");
+    let digest = sha2::Sha256::digest(text.as_bytes());
+    let hex: String = digest[..8].iter().map(|b| format!("{b:02x}")).collect();
+    dir.join(format!("{}-seed-{}-{hex}.packing", scene.name, scene.seed))
+}
+
+/// State 0: from the packing cache when it holds this scene's packing, else built (and
+/// stored in the cache).
+fn packing(
+    scene: &Scene,
+    options: &RunOptions,
+) -> Result<(World, Vec<f32>, PackingRecord), RunError> {
+    let cache_file = options
+        .packing_cache
+        .as_ref()
+        .map(|d| packing_cache_file(scene, d));
+    if let Some(file) = &cache_file {
+        if let Ok(bytes) = std::fs::read(file) {
+            // An unreadable cache entry is rebuilt, never trusted.
+            if let Ok(c) = postcard::from_bytes::<CachedPacking>(&bytes) {
+                if let Ok(world) = World::restore(&c.world) {
+                    if options.progress == Progress::Lines {
+                        eprintln!("packing: from the cache {}", file.display());
+                    }
+                    return Ok((world, c.radii, c.packing));
+                }
+            }
+        }
+    }
     let packing_bar = bar(
         options.progress,
         scene.solver.packing_max_substeps as u64,
         "packing   [{bar:40}] {pos}/{len} substeps  {msg}  {elapsed_precise}",
     );
     let started = Instant::now();
-    let packing = packing::build(scene, |substeps, awake| {
+    let built = packing::build(scene, |substeps, awake| {
         packing_bar.set_position(substeps as u64);
         packing_bar.set_message(format!("{awake} bodies moving"));
     });
     packing_bar.finish_and_clear();
+    let record = PackingRecord {
+        wall_time: started.elapsed().as_secs_f64(),
+        substeps: built.settling.substeps,
+        settled: built.settling.settled,
+    };
     if options.progress == Progress::Lines {
         eprintln!(
             "packing: {} substeps, {:.1} s{}",
-            packing.settling.substeps,
-            started.elapsed().as_secs_f64(),
-            if packing.settling.settled {
-                ""
-            } else {
-                ", UNSETTLED"
-            }
+            record.substeps,
+            record.wall_time,
+            if record.settled { "" } else { ", UNSETTLED" }
         );
     }
-    let packing_wall_time = started.elapsed().as_secs_f64();
-    let mut world = packing.world;
-    let radii = packing.radii;
+    if let (Some(file), true) = (&cache_file, record.settled) {
+        let cached = CachedPacking {
+            world: built.world.save(),
+            radii: built.radii.clone(),
+            packing: record,
+        };
+        let bytes = postcard::to_stdvec(&cached).expect("a packing always serialises");
+        if let Some(dir) = file.parent() {
+            std::fs::create_dir_all(dir).map_err(|source| RecordError::Io {
+                path: dir.to_owned(),
+                source,
+            })?;
+        }
+        crate::record::write_atomic(file, |w| std::io::Write::write_all(w, &bytes))?;
+    }
+    Ok((built.world, built.radii, record))
+}
 
-    let mut states = vec![world.disc_positions()];
-    let mut lid_states = vec![world.lid_boxes().iter().map(|b| b[2]).collect::<Vec<_>>()];
-    let o = overlaps(&states[0], &radii, &boundaries(scene, &world));
-    let mut rows = vec![StepRow {
-        step: 0,
-        tip_y: world.tip_y(),
-        substeps: packing.settling.substeps,
-        sim_time: world.time(),
-        wall_time: packing_wall_time,
-        avalanche_size: 0,
-        settled: packing.settling.settled,
-        max_overlap: o.max,
-        mean_overlap: o.mean,
-    }];
+fn read_checkpoint(folder: &RunFolder, scene: &Scene) -> Result<Option<Checkpoint>, RunError> {
+    let path = folder.file(CHECKPOINT);
+    let Ok(bytes) = std::fs::read(&path) else {
+        return Ok(None);
+    };
+    let c: Checkpoint = postcard::from_bytes(&bytes).map_err(|e| {
+        RunError::Record(RecordError::Invalid {
+            path: path.clone(),
+            reason: format!("unreadable checkpoint ({e}); remove it to start the run afresh"),
+        })
+    })?;
+    if &c.scene != scene {
+        return Err(RunError::OtherScene(path));
+    }
+    Ok(Some(c))
+}
+
+/// Runs a scene: packing, withdrawal, and the run folder. Refuses to overwrite a finished
+/// run unless `force` is set; with `resume`, skips a finished run and continues an
+/// interrupted one from its last checkpoint, ending byte-identical to an uninterrupted run.
+pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> {
+    let folder = RunFolder::new(&options.dir);
+    if folder.is_finished() && !options.force {
+        if options.resume {
+            let info = folder.read_info()?;
+            if &info.scene != scene {
+                return Err(RunError::OtherScene(folder.file(crate::record::files::RUN)));
+            }
+            let steps = folder.read_steps()?;
+            return Ok(RunOutcome {
+                info,
+                steps,
+                resumed_from: None,
+                already_finished: true,
+            });
+        }
+        return Err(RunError::Finished(options.dir.clone()));
+    }
+    folder.create()?;
+    if options.force {
+        // The old record goes first, so a crash now cannot leave a mix of old and new files
+        // that looks finished; an old checkpoint would resume another run.
+        let _ = std::fs::remove_file(folder.file(crate::record::files::RUN));
+        let _ = std::fs::remove_file(folder.file(CHECKPOINT));
+    }
+    let checkpoint = if options.resume {
+        read_checkpoint(&folder, scene)?
+    } else {
+        None
+    };
+    let resumed_from = checkpoint.as_ref().map(|c| c.states.len() - 1);
+    let (mut world, radii, packing, mut states, mut lid_states, mut rows, mut withdrawal_wall_time) =
+        match checkpoint {
+            Some(c) => {
+                let world = World::restore(&c.world).map_err(|e| {
+                    RunError::Record(RecordError::Invalid {
+                        path: folder.file(CHECKPOINT),
+                        reason: e.to_string(),
+                    })
+                })?;
+                (
+                    world,
+                    c.radii,
+                    c.packing,
+                    c.states,
+                    c.lid_states,
+                    c.rows,
+                    c.withdrawal_wall_time,
+                )
+            }
+            None => {
+                let (mut world, radii, packing) = packing(scene, options)?;
+                // A cached packing may come from a scene with another step bound: the
+                // scene's own solver settings hold from here on.
+                world.apply_solver(scene);
+                let state0 = world.disc_positions();
+                let o = overlaps(&state0, &radii, &boundaries(scene, &world));
+                let rows = vec![StepRow {
+                    step: 0,
+                    tip_y: world.tip_y(),
+                    substeps: packing.substeps,
+                    sim_time: world.time(),
+                    wall_time: packing.wall_time,
+                    avalanche_size: 0,
+                    settled: packing.settled,
+                    max_overlap: o.max,
+                    mean_overlap: o.mean,
+                }];
+                let lids = vec![world.lid_boxes().iter().map(|b| b[2]).collect::<Vec<_>>()];
+                (world, radii, packing, vec![state0], lids, rows, 0.0)
+            }
+        };
 
     // The withdrawal.
     let steps_bar = bar(
@@ -161,8 +368,32 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
         scene.intruder.steps as u64,
         "withdrawal [{bar:40}] {pos}/{len} steps  {msg}  eta {eta}",
     );
+    let first = states.len();
+    steps_bar.set_position((first - 1) as u64);
+    steps_bar.reset_eta();
+    let mut last_checkpoint: Option<Instant> = None;
     let started = Instant::now();
-    for step in 1..=scene.intruder.steps {
+    let withdrawal_before = withdrawal_wall_time;
+    for step in first..=scene.intruder.steps {
+        // A checkpoint of the state reached so far, at most every `checkpoint_interval`.
+        if last_checkpoint.is_none_or(|t| t.elapsed().as_secs_f64() >= options.checkpoint_interval)
+        {
+            let c = Checkpoint {
+                scene: scene.clone(),
+                world: world.save(),
+                radii: radii.clone(),
+                states: states.clone(),
+                lid_states: lid_states.clone(),
+                rows: rows.clone(),
+                packing,
+                withdrawal_wall_time: withdrawal_before + started.elapsed().as_secs_f64(),
+            };
+            let bytes = postcard::to_stdvec(&c).expect("a checkpoint always serialises");
+            crate::record::write_atomic(&folder.file(CHECKPOINT), |w| {
+                std::io::Write::write_all(w, &bytes)
+            })?;
+            last_checkpoint = Some(Instant::now());
+        }
         let t0 = Instant::now();
         let sim0 = world.time();
         world.move_tip_to(-(step as f64) * scene.intruder.step);
@@ -201,14 +432,14 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
         }
     }
     steps_bar.finish_and_clear();
-    let withdrawal_wall_time = started.elapsed().as_secs_f64();
+    withdrawal_wall_time += started.elapsed().as_secs_f64();
 
     let step_rows = &rows[1..];
     let withdrawal_substeps: usize = step_rows.iter().map(|r| r.substeps).sum();
     let totals = Totals {
-        packing_wall_time,
-        packing_substeps: packing.settling.substeps,
-        packing_settled: packing.settling.settled,
+        packing_wall_time: packing.wall_time,
+        packing_substeps: packing.substeps,
+        packing_settled: packing.settled,
         withdrawal_wall_time,
         withdrawal_substeps,
         unsettled_steps: step_rows.iter().filter(|r| !r.settled).count(),
@@ -242,5 +473,11 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
     folder.write_lids(&lid_states)?;
     folder.write_steps(&rows)?;
     folder.write_info(&info)?;
-    Ok(RunOutcome { info, steps: rows })
+    let _ = std::fs::remove_file(folder.file(CHECKPOINT));
+    Ok(RunOutcome {
+        info,
+        steps: rows,
+        resumed_from,
+        already_finished: false,
+    })
 }

@@ -4,7 +4,7 @@
 use intruder::analysis::avalanche::avalanche_sizes;
 use intruder::packing;
 use intruder::record::{files, RecordedRun};
-use intruder::run::{run, Progress, RunOptions};
+use intruder::run::{run, RunOptions};
 use intruder::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -34,15 +34,7 @@ fn shared() -> &'static Shared {
     RUN.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
         let run_dir = dir.path().join("run");
-        run(
-            &small(),
-            &RunOptions {
-                dir: run_dir.clone(),
-                force: false,
-                progress: Progress::Quiet,
-            },
-        )
-        .unwrap();
+        run(&small(), &RunOptions::new(run_dir.clone())).unwrap();
         let run = RecordedRun::load(&run_dir).unwrap();
         Shared {
             _dir: dir,
@@ -151,15 +143,7 @@ fn a_run_is_bit_for_bit_reproducible() {
     let s = shared();
     let dir = tempfile::tempdir().unwrap();
     let again = dir.path().join("again");
-    run(
-        &small(),
-        &RunOptions {
-            dir: again.clone(),
-            force: false,
-            progress: Progress::Quiet,
-        },
-    )
-    .unwrap();
+    run(&small(), &RunOptions::new(again.clone())).unwrap();
     for f in [files::POSITIONS, files::RADII, files::LIDS] {
         let a = std::fs::read(s.run_dir.join(f)).unwrap();
         let b = std::fs::read(again.join(f)).unwrap();

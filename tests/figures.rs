@@ -4,7 +4,7 @@
 use intruder::analysis::ensemble::{AnalysisOptions, Results};
 use intruder::figures::figures;
 use intruder::record::files;
-use intruder::run::{run, Progress, RunOptions};
+use intruder::run::{run, RunOptions};
 use intruder::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -23,15 +23,7 @@ fn runs() -> &'static (tempfile::TempDir, Vec<PathBuf>) {
             let mut scene = small();
             scene.seed = seed;
             let d = dir.path().join("small").join(format!("seed-{seed}"));
-            run(
-                &scene,
-                &RunOptions {
-                    dir: d.clone(),
-                    force: false,
-                    progress: Progress::Quiet,
-                },
-            )
-            .unwrap();
+            run(&scene, &RunOptions::new(d.clone())).unwrap();
             dirs.push(d);
         }
         (dir, dirs)
@@ -129,15 +121,7 @@ fn bad_runs_are_reported_by_file_and_the_others_analysed() {
     let mut scene = small();
     scene.discs.count = 450;
     scene.intruder.steps = 4;
-    run(
-        &scene,
-        &RunOptions {
-            dir: fewer.clone(),
-            force: false,
-            progress: Progress::Quiet,
-        },
-    )
-    .unwrap();
+    run(&scene, &RunOptions::new(fewer.clone())).unwrap();
     let out = tempfile::tempdir().unwrap();
     let report = figures(
         &[dirs[1].clone(), broken.clone(), fewer.clone()],

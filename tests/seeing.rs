@@ -24,15 +24,7 @@ fn shared() -> &'static Shared {
             Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let run_dir = dir.path().join("run");
-        run(
-            &scene,
-            &RunOptions {
-                dir: run_dir.clone(),
-                force: false,
-                progress: Progress::Quiet,
-            },
-        )
-        .unwrap();
+        run(&scene, &RunOptions::new(run_dir.clone())).unwrap();
         let run = RecordedRun::load(&run_dir).unwrap();
         Shared { dir, run_dir, run }
     })

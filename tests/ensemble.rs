@@ -1,0 +1,244 @@
+//! Ensembles, resuming and the packing cache, through the binary as a user runs them:
+//! parallel runs equal serial ones, a run killed at any moment (kill -9, in the packing too)
+//! resumes to the very bytes of an uninterrupted run, finished runs are skipped, and the
+//! packing cache is reused exactly when the packing's physics is the same.
+
+use intruder::record::files;
+use intruder::run::{run, RunOptions, CHECKPOINT};
+use intruder::scene::Scene;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::OnceLock;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn small() -> Scene {
+    Scene::load(&Path::new(ROOT).join("scenes/small.ron")).unwrap()
+}
+
+fn intruder() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_intruder"));
+    c.current_dir(ROOT);
+    c
+}
+
+/// Positions of uninterrupted runs of the small scene (seeds 1 and 2), made in-process.
+fn reference(seed: u64) -> &'static [u8] {
+    static REF: OnceLock<(tempfile::TempDir, Vec<Vec<u8>>)> = OnceLock::new();
+    let (_, bytes) = REF.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let bytes = [1, 2]
+            .iter()
+            .map(|&seed| {
+                let d = dir.path().join(format!("seed-{seed}"));
+                run(&Scene { seed, ..small() }, &RunOptions::new(&d)).unwrap();
+                std::fs::read(d.join(files::POSITIONS)).unwrap()
+            })
+            .collect();
+        (dir, bytes)
+    });
+    &bytes[seed as usize - 1]
+}
+
+fn positions(dir: &Path) -> Vec<u8> {
+    std::fs::read(dir.join(files::POSITIONS)).unwrap()
+}
+
+#[test]
+fn an_ensemble_runs_every_seed_in_parallel_as_it_would_alone() {
+    let out = tempfile::tempdir().unwrap();
+    let status = intruder()
+        .args([
+            "run",
+            "scenes/small.ron",
+            "--seeds",
+            "1..2",
+            "--jobs",
+            "2",
+            "--quiet",
+        ])
+        .args(["--no-figures", "--no-packing-cache", "--out"])
+        .arg(out.path())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    for seed in [1, 2] {
+        let d = out.path().join("small").join(format!("seed-{seed}"));
+        assert_eq!(
+            positions(&d),
+            reference(seed),
+            "seed {seed} differs from a lone run"
+        );
+        assert!(
+            !d.join(CHECKPOINT).exists(),
+            "a finished run keeps no checkpoint"
+        );
+    }
+    // Running it again with --resume skips both, touching nothing.
+    let before = positions(&out.path().join("small/seed-1"));
+    let o = intruder()
+        .args([
+            "run",
+            "scenes/small.ron",
+            "--seeds",
+            "1..2",
+            "--resume",
+            "--quiet",
+        ])
+        .args(["--no-figures", "--no-packing-cache", "--out"])
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("already finished"));
+    assert_eq!(before, positions(&out.path().join("small/seed-1")));
+}
+
+/// Starts a run in a child process logging one line per step, and kills it with SIGKILL
+/// as soon as it prints a line for which `now(line)` holds and `also(dir)` holds.
+fn kill_run_at(dir: &Path, now: impl Fn(&str) -> bool, also: impl Fn(&Path) -> bool) {
+    use std::io::BufRead;
+    let mut child = intruder()
+        .args([
+            "run",
+            "scenes/small.ron",
+            "--log",
+            "--no-figures",
+            "--no-packing-cache",
+        ])
+        .args(["--checkpoint-interval", "0", "--out"])
+        .arg(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    for line in stderr.lines() {
+        if now(&line.unwrap()) {
+            break;
+        }
+    }
+    // Polling a condition, not timing: the sleep only spares the CPU.
+    while !also(dir) && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    child.kill().unwrap(); // SIGKILL on unix
+    child.wait().unwrap();
+}
+
+fn resume(dir: &Path) -> String {
+    let o = intruder()
+        .args([
+            "run",
+            "scenes/small.ron",
+            "--resume",
+            "--quiet",
+            "--no-figures",
+        ])
+        .args(["--no-packing-cache", "--out"])
+        .arg(dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn a_run_killed_during_the_withdrawal_resumes_to_identical_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    // Killed as step 20 ends, before its state reaches the disk: the checkpoint of
+    // state 19 (or one just before) is what it resumes from.
+    kill_run_at(&dir, |l| l.starts_with("step 20/"), |_| true);
+    assert!(
+        !dir.join(files::RUN).exists(),
+        "the run finished before it was killed"
+    );
+    let stdout = resume(&dir);
+    let from: usize = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("resumed:    from state "))
+        .expect("the run resumed from a checkpoint")
+        .trim()
+        .parse()
+        .unwrap();
+    assert!(from > 0, "{stdout}");
+    assert_eq!(positions(&dir), reference(1));
+}
+
+#[test]
+fn a_run_killed_during_the_packing_resumes_to_identical_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    // Killed once the run folder exists, the packing under way (its line comes when the
+    // packing is done).
+    kill_run_at(&dir, |l| l.starts_with("small:"), |d| d.exists());
+    assert!(!dir.join(CHECKPOINT).exists(), "killed after the packing");
+    resume(&dir);
+    assert_eq!(positions(&dir), reference(1));
+}
+
+fn cached_run(cache: &Path, scene: &Scene, dir: PathBuf) -> Vec<u8> {
+    run(
+        scene,
+        &RunOptions {
+            packing_cache: Some(cache.to_owned()),
+            ..RunOptions::new(&dir)
+        },
+    )
+    .unwrap();
+    positions(&dir)
+}
+
+fn cache_entries(cache: &Path) -> usize {
+    std::fs::read_dir(cache).map_or(0, |d| d.count())
+}
+
+#[test]
+fn the_packing_cache_is_reused_only_for_the_same_packing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cache = tmp.path().join("packings");
+    let scene = small();
+    // Built and stored; the run is the same as without a cache.
+    assert_eq!(
+        cached_run(&cache, &scene, tmp.path().join("a")),
+        reference(1)
+    );
+    assert_eq!(cache_entries(&cache), 1);
+    // Read back: still the same run, bit for bit.
+    assert_eq!(
+        cached_run(&cache, &scene, tmp.path().join("b")),
+        reference(1)
+    );
+    // Fewer steps and another step bound use the same packing...
+    let shorter = Scene {
+        intruder: intruder::scene::Intruder {
+            steps: 4,
+            ..scene.intruder.clone()
+        },
+        solver: intruder::scene::Solver {
+            max_substeps: 3000,
+            ..scene.solver.clone()
+        },
+        ..scene.clone()
+    };
+    cached_run(&cache, &shorter, tmp.path().join("c"));
+    assert_eq!(cache_entries(&cache), 1);
+    // ...while other friction or another seed never reuse a stale one.
+    let rougher = Scene {
+        material: intruder::scene::Material {
+            friction: 0.3,
+            ..scene.material.clone()
+        },
+        intruder: shorter.intruder.clone(),
+        ..scene.clone()
+    };
+    cached_run(&cache, &rougher, tmp.path().join("d"));
+    assert_eq!(cache_entries(&cache), 2);
+    let other_seed = Scene {
+        seed: 2,
+        ..shorter.clone()
+    };
+    cached_run(&cache, &other_seed, tmp.path().join("e"));
+    assert_eq!(cache_entries(&cache), 3);
+}
