@@ -88,6 +88,34 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Sweep scene fields over lists of values: one derived scene per combination, its
+    /// ensemble of runs, and every fitted quantity against the swept value.
+    Sweep {
+        /// The base scene (RON).
+        scene: PathBuf,
+        /// A field and its values, FIELD=V1,V2,... (e.g. intruder.width=2.5,3,3.5); repeat
+        /// for several fields (every combination is run).
+        #[arg(long = "set", required = true, value_name = "FIELD=V1,V2,...")]
+        set: Vec<String>,
+        /// Seeds of each ensemble, A..B inclusive.
+        #[arg(long, value_name = "A..B", default_value = "1..4")]
+        seeds: String,
+        /// Runs at a time (default: the number of cores).
+        #[arg(long, short = 'j')]
+        jobs: Option<usize>,
+        /// The sweep folder (default: <scene output>/sweep-<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Continue an interrupted sweep: finished runs are skipped.
+        #[arg(long)]
+        resume: bool,
+        /// Bootstrap resamples for the uncertainty of the avalanche exponent.
+        #[arg(long, default_value_t = 200)]
+        bootstrap: usize,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Validate a scene and print what it resolves to.
     Check {
         /// The scene file (RON).
@@ -317,6 +345,85 @@ fn execute(command: Command) -> Result<(), String> {
             }
             Ok(())
         }
+        Command::Sweep {
+            scene,
+            set,
+            seeds,
+            jobs,
+            out,
+            resume,
+            bootstrap,
+            quiet,
+        } => {
+            let base = Scene::load(&scene).map_err(|e| e.to_string())?;
+            let axes = set
+                .iter()
+                .map(|s| crate::sweep::parse_set(s))
+                .collect::<Result<Vec<_>, _>>()?;
+            // Every derived scene is validated before anything runs.
+            let (sweep, scenes) = crate::sweep::derive(&base, &axes)
+                .map_err(|e| format!("{}: {e}", scene.display()))?;
+            let seeds = crate::batch::parse_seeds(&seeds)?;
+            let root = out.unwrap_or_else(|| base.output.join(format!("sweep-{}", base.name)));
+            std::fs::create_dir_all(&root).map_err(|e| format!("{}: {e}", root.display()))?;
+            for s in &scenes {
+                let path = root.join(format!("{}.ron", s.name));
+                crate::record::write_atomic(&path, |w| {
+                    std::io::Write::write_all(w, s.to_ron().as_bytes())
+                })
+                .map_err(|e| e.to_string())?;
+            }
+            let sweep_text = ron::ser::to_string_pretty(&sweep, Default::default())
+                .map_err(|e| e.to_string())?;
+            crate::record::write_atomic(&root.join(crate::sweep::SWEEP_FILE), |w| {
+                std::io::Write::write_all(w, sweep_text.as_bytes())
+            })
+            .map_err(|e| e.to_string())?;
+            let runs = crate::batch::jobs(&scenes, &seeds, &root);
+            eprintln!(
+                "sweep of {}: {} scenes x {} seeds = {} runs into {}",
+                base.name,
+                scenes.len(),
+                seeds.len(),
+                runs.len(),
+                root.display()
+            );
+            let options = crate::batch::BatchOptions {
+                jobs: jobs_or_cores(jobs),
+                force: false,
+                resume,
+                packing_cache: Some(root.join("packings")),
+                max_unsettled: 0,
+                figures: false,
+                progress: !quiet,
+            };
+            let results = crate::batch::run_all(&runs, &options);
+            let failed = results.iter().filter(|r| r.outcome.is_err()).count();
+            let out = root.join("figures");
+            let report = figures(
+                std::slice::from_ref(&root),
+                &out,
+                AnalysisOptions {
+                    bootstrap,
+                    ..AnalysisOptions::default()
+                },
+                !quiet,
+            )
+            .map_err(|e| e.to_string())?;
+            print!("{}", summary(&report.results));
+            println!(
+                "{} files written to {}",
+                report.written.len(),
+                out.display()
+            );
+            if failed > 0 {
+                return Err(format!(
+                    "{failed} of {} runs failed (see above)",
+                    results.len()
+                ));
+            }
+            Ok(())
+        }
         Command::Check { scene: path } => {
             let scene = Scene::load(&path).map_err(|e| e.to_string())?;
             let r = scene.resolve();
@@ -516,6 +623,11 @@ fn run_one(
         ));
     }
     Ok(())
+}
+
+/// `--jobs`, or the number of cores.
+fn jobs_or_cores(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
 fn progress(quiet: bool) -> Progress {

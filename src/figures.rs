@@ -107,7 +107,9 @@ pub fn figures(
                 .join(", "),
         ));
     }
-    let mut ensembles: BTreeMap<i64, Ensemble> = BTreeMap::new();
+    // Grouped by width, then by scene name: the four widths of the study, or the points of
+    // a sweep over any other field (same width, one scene per value).
+    let mut ensembles: BTreeMap<(i64, String), Ensemble> = BTreeMap::new();
     let mut skipped = Vec::new();
     let b = bar(progress, runs.len() as u64);
     for dir in &runs {
@@ -120,7 +122,10 @@ pub fn figures(
                 continue;
             }
         };
-        let key = width_key(run.info.scene.intruder.width);
+        let key = (
+            width_key(run.info.scene.intruder.width),
+            run.info.scene.name.clone(),
+        );
         let result = match ensembles.get_mut(&key) {
             Some(e) => e.add_run(&run),
             None => Ensemble::new(&run, options).and_then(|mut e| {
@@ -158,6 +163,20 @@ pub fn figures(
     };
     draw_all(&ensembles, &results, &mut writer);
     writer.results(&results);
+    for root in roots {
+        if let Ok(text) = std::fs::read_to_string(root.join(crate::sweep::SWEEP_FILE)) {
+            match ron::from_str::<crate::sweep::Sweep>(&text) {
+                Ok(sweep) => match crate::sweep::summary_figures(&sweep, &results, out) {
+                    Ok(files) => writer.written.extend(files),
+                    Err(e) => writer.problems.push(e),
+                },
+                Err(e) => writer.problems.push(format!(
+                    "{}: not a sweep description: {e}",
+                    root.join(crate::sweep::SWEEP_FILE).display()
+                )),
+            }
+        }
+    }
     if !writer.problems.is_empty() {
         return Err(FiguresError::Write(writer.problems.join("\n")));
     }
@@ -298,6 +317,36 @@ fn tail_curve(r: &WidthResults, n: usize, x_max: f64) -> Option<pdf::PowerLawTai
     })
 }
 
+/// Legend label of an ensemble: its width, or its scene name when several ensembles share
+/// the width (a sweep over another field).
+fn label_of(ensembles: &[Ensemble], e: &Ensemble) -> String {
+    let shared = ensembles
+        .iter()
+        .filter(|o| width_key(o.width) == width_key(e.width))
+        .count()
+        > 1;
+    if shared {
+        e.scene_name.clone()
+    } else {
+        format!("D = {}", width_label(e.width))
+    }
+}
+
+/// File-name tag of an ensemble: its width, and its scene name when the width is shared.
+fn tag_of(ensembles: &[Ensemble], e: &Ensemble) -> String {
+    let d = width_label(e.width);
+    if ensembles
+        .iter()
+        .filter(|o| width_key(o.width) == width_key(e.width))
+        .count()
+        > 1
+    {
+        format!("D{d}-{}", e.scene_name)
+    } else {
+        format!("D{d}")
+    }
+}
+
 fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     // 1. Maps of the mean vertical displacement, one per width.
     for e in ensembles {
@@ -316,15 +365,21 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                 .collect(),
         };
         let d = width_label(e.width);
+        let tag = tag_of(ensembles, e);
         let title = format!(
-            "Mean vertical displacement, D = {d} d_g ({} run{})",
+            "Mean vertical displacement, {} ({} run{})",
+            if tag.contains('-') {
+                e.scene_name.clone()
+            } else {
+                format!("D = {d} d_g")
+            },
             e.runs.len(),
             if e.runs.len() == 1 { "" } else { "s" }
         );
-        w.png(&format!("displacement_map_D{d}.png"), |p| {
+        w.png(&format!("displacement_map_{tag}.png"), |p| {
             plot::map::displacement_map(p, &map, &title, e.width)
         });
-        w.csv(&format!("displacement_map_D{d}.csv"), &g.records());
+        w.csv(&format!("displacement_map_{tag}.csv"), &g.records());
     }
 
     // 2. Profiles along y = 3 and x = 0 with the fitted model.
@@ -374,7 +429,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                 });
             }
             curves.push(ProfileCurve {
-                label: format!("D = {}", width_label(e.width)),
+                label: label_of(ensembles, e),
                 points: profile_points(&points),
                 model,
             });
@@ -420,7 +475,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         .iter()
         .filter_map(|e| e.runs.first().map(|r| (e, r)))
         .map(|(e, r)| Panel {
-            label: format!("D = {} d_g, seed {}", width_label(e.width), r.seed),
+            label: format!("{}, seed {}", label_of(ensembles, e), r.seed),
             y_label: "N_A".into(),
             series: r
                 .avalanche_sizes
@@ -464,7 +519,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         let x_max = points.iter().map(|p| p.hi).fold(0.0, f64::max);
         rows.extend(pdf_rows(e.width, &points));
         curves.push(pdf::PdfCurve {
-            label: format!("D = {}", width_label(e.width)),
+            label: label_of(ensembles, e),
             points: points.iter().map(|p| (p.x, p.density)).collect(),
             fit: tail_curve(r, n, x_max),
         });
@@ -549,12 +604,13 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     let mut size_curves = Vec::new();
     let mut rows = Vec::new();
     for e in ensembles {
-        let d = width_label(e.width);
+        let tag = tag_of(ensembles, e);
+        let label = label_of(ensembles, e);
         if let Some(r) = e.runs.first() {
             let arch_rows = r.arch_rows();
             let panels = vec![
                 Panel {
-                    label: format!("D = {d} d_g, seed {}: arch size", r.seed),
+                    label: format!("{label}, seed {}: arch size", r.seed),
                     y_label: "arch size (discs)".into(),
                     series: arch_rows
                         .iter()
@@ -575,12 +631,8 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                 },
             ];
             if arch_rows.iter().any(|a| a.size > 0) {
-                w.png(&format!("arch_series_D{d}.png"), |p| {
-                    plot::series::time_series(
-                        p,
-                        &format!("Arches above the tip, D = {d} d_g"),
-                        &panels,
-                    )
+                w.png(&format!("arch_series_{tag}.png"), |p| {
+                    plot::series::time_series(p, &format!("Arches above the tip, {label}"), &panels)
                 });
             }
         }
@@ -593,7 +645,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
             let points = crate::analysis::avalanche::linear_binned_pdf(&sizes, 1.0);
             rows.extend(pdf_rows(e.width, &points));
             size_curves.push(pdf::WaitingCurve {
-                label: format!("D = {d} ({} states with an arch)", sizes.len()),
+                label: format!("{label} ({} states with an arch)", sizes.len()),
                 points: points.iter().map(|p| (p.x, p.density)).collect(),
                 exponential: None,
                 power_law: None,

@@ -17,4 +17,5 @@ pub mod record;
 pub mod run;
 pub mod scene;
 pub mod seeing;
+pub mod sweep;
 pub mod world;

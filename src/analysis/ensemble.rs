@@ -247,7 +247,9 @@ impl Ensemble {
         let above_50 = self.waiting(true);
         WidthResults {
             width: self.width,
+            scene: self.scene_name.clone(),
             runs: self.runs.len(),
+            states_per_run: self.runs.first().map_or(0, |r| r.arches.len()),
             gamma_0: fit.map_or(NAN_ESTIMATE, |f| f.gamma_0),
             d_p: fit.map_or(NAN_ESTIMATE, |f| f.d_p),
             avalanche_tail: TailResult::from(tail),
@@ -445,8 +447,12 @@ pub struct WidthResults {
     /// Intruder width, `d_g`.
     #[serde(rename = "D")]
     pub width: f64,
+    /// Name of the scene of these runs.
+    pub scene: String,
     /// Number of runs.
     pub runs: usize,
+    /// Rest states per run (steps + 1).
+    pub states_per_run: usize,
     /// Amplitude of the kinematic model, `d_g`.
     pub gamma_0: Estimate,
     /// Diffusion length of the kinematic model, `d_g`.

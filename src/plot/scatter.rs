@@ -16,6 +16,21 @@ pub fn parameter_vs_width(
     y_label: &str,
     points: &[(f64, f64, f64)],
 ) -> Result<(), PlotError> {
+    parameter_vs(path, title, &style::length_label("D"), y_label, points)
+}
+
+/// Draws `(x, value, uncertainty)` points as markers with error bars against any scene
+/// quantity `x` (a swept field), axes `x_label` and `y_label`; the horizontal axis starts at
+/// 0 when every `x` is positive, the vertical one includes 0 when all values have one sign.
+///
+/// Errors: no finite point ([`PlotError::NoData`]); drawing or writing failures.
+pub fn parameter_vs(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(f64, f64, f64)],
+) -> Result<(), PlotError> {
     let data: Vec<(f64, f64, f64)> = points
         .iter()
         .copied()
@@ -32,12 +47,16 @@ pub fn parameter_vs_width(
     if data.is_empty() {
         return Err(PlotError::no_data(path, "no finite point"));
     }
-    let (Some((_, x1)), Some((y0, y1))) =
+    let (Some((x_lo, x1)), Some((y0, y1))) =
         (style::padded_range(xs, 0.1), style::padded_range(ys, 0.1))
     else {
         return Err(PlotError::no_data(path, "no finite point"));
     };
-    let x0 = 0.0;
+    let x0 = if data.iter().all(|p| p.0 >= 0.0) {
+        0.0
+    } else {
+        x_lo
+    };
     let y0 = if same_sign && y0 < 0.0 && data.iter().all(|p| p.1 >= 0.0) {
         0.0
     } else {
@@ -59,7 +78,7 @@ pub fn parameter_vs_width(
             .configure_mesh()
             .light_line_style(WHITE)
             .bold_line_style(RGBColor(230, 230, 230))
-            .x_desc(style::length_label("D"))
+            .x_desc(x_label)
             .y_desc(y_label)
             .x_label_formatter(&style::tick_label)
             .y_label_formatter(&style::tick_label)
