@@ -17,6 +17,8 @@ use serde::{Deserialize, Serialize};
 
 /// Avalanches larger than this many discs are "large" when checked against arch collapses.
 pub const LARGE_AVALANCHE: u32 = 100;
+/// Fewest waiting times on which the exponential and power-law forms are compared.
+pub const MIN_WAITING_TIMES: usize = 10;
 /// Height of the horizontal displacement profile above the tip's initial height, `d_g`.
 pub const PROFILE_Y: f64 = 3.0;
 /// Half-width of the band of initial positions averaged into a profile, `d_g`.
@@ -213,7 +215,13 @@ impl Ensemble {
         } else {
             ThresholdRule::EnsembleMean
         };
-        analyse_waiting_times(&per_run, rule, 1)
+        let mut w = analyse_waiting_times(&per_run, rule, 1);
+        // Below a handful of times a likelihood ratio says nothing (two times gave p = 0):
+        // the verdict is then "undetermined".
+        if w.count < MIN_WAITING_TIMES {
+            w.comparison = None;
+        }
+        w
     }
 
     /// The kinematic model fitted to the field above the tip.
