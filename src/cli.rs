@@ -119,6 +119,27 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Measure speed against error: run the scene under a ladder of solver settings and
+    /// compare each with the tightest (table, accuracy.csv, speed_vs_error.png).
+    Accuracy {
+        /// The scene file (RON).
+        scene: PathBuf,
+        /// Where to write (default: <scene output>/accuracy/<scene name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Seeds per setting (the scene's seed and the following ones).
+        #[arg(long, default_value_t = 3)]
+        seeds: usize,
+        /// Steps of each run (the scene's steps cut to this).
+        #[arg(long, default_value_t = 16)]
+        steps: usize,
+        /// Run all the scene's steps (ignores --steps).
+        #[arg(long)]
+        full: bool,
+        /// No line per run on stderr.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Write a commented scene template that `check` accepts.
     New {
         /// Where to write it.
@@ -358,6 +379,36 @@ fn execute(command: Command) -> Result<(), String> {
                 export.dir.display(),
                 export.states,
                 export.collection.display()
+            );
+            Ok(())
+        }
+        Command::Accuracy {
+            scene,
+            out,
+            seeds,
+            steps,
+            full,
+            quiet,
+        } => {
+            let scene = Scene::load(&scene).map_err(|e| e.to_string())?;
+            let out = out.unwrap_or_else(|| scene.output.join("accuracy").join(&scene.name));
+            let options = crate::accuracy::AccuracyOptions {
+                out: out.clone(),
+                seeds,
+                steps,
+                full,
+                verbose: !quiet,
+            };
+            let report = crate::accuracy::measure(&scene, &options).map_err(|e| e.to_string())?;
+            print!("{}", crate::accuracy::table_text(&report));
+            match report.fastest_within_floor() {
+                Some(r) => println!("fastest setting within the noise floor: {}", r.rung.name),
+                None => println!("no setting is within the noise floor"),
+            }
+            println!(
+                "written: {}, {}",
+                out.join("accuracy.csv").display(),
+                out.join("speed_vs_error.png").display()
             );
             Ok(())
         }

@@ -6,6 +6,7 @@
 //! [`world::World`], [`run`] withdraws the intruder step by step and [`record`] writes the run
 //! folder; [`analysis`], the figures and [`seeing`] read run folders only.
 
+pub mod accuracy;
 pub mod analysis;
 pub mod cli;
 pub mod contacts;

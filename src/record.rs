@@ -114,6 +114,11 @@ pub struct StepRow {
     pub max_overlap: f32,
     /// Mean overlap of the overlapping contacts at rest, `d_g`.
     pub mean_overlap: f32,
+    /// Residual speed at the accepted rest, `d_g`/s: the largest disc or lid speed on the
+    /// last substep before the sleep rule stopped every body (see `world::Settling`).
+    /// Absent from the tables of older runs, read as 0.
+    #[serde(default)]
+    pub rest_speed: f64,
 }
 
 /// Totals of a run, for the record and for the summary printed at its end.

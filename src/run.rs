@@ -98,19 +98,24 @@ fn median(values: &mut [f64]) -> f64 {
     }
 }
 
-/// Runs a scene: packing, withdrawal, and the run folder. Refuses to overwrite a finished
-/// run unless `force` is set.
-pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> {
+/// Prepares the run folder: refuses a finished run unless `force`, creates it, and removes
+/// an old record first so a crash cannot leave a mix of old and new files that looks finished.
+fn prepare(options: &RunOptions) -> Result<RunFolder, RunError> {
     let folder = RunFolder::new(&options.dir);
     if folder.is_finished() && !options.force {
         return Err(RunError::Finished(options.dir.clone()));
     }
     folder.create()?;
     if options.force {
-        // The old record goes first, so a crash now cannot leave a mix of old and new files
-        // that looks finished.
         let _ = std::fs::remove_file(folder.file(crate::record::files::RUN));
     }
+    Ok(folder)
+}
+
+/// Runs a scene: packing, withdrawal, and the run folder. Refuses to overwrite a finished
+/// run unless `force` is set.
+pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> {
+    let folder = prepare(options)?;
 
     // The packing: state 0.
     let packing_bar = bar(
@@ -137,6 +142,31 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
         );
     }
     let packing_wall_time = started.elapsed().as_secs_f64();
+    withdraw(scene, packing, packing_wall_time, &folder, options)
+}
+
+/// Runs the withdrawal of a scene from a packing built beforehand (e.g. a packing restored
+/// with [`World::restore`] and given other solver settings with [`World::apply_solver`]):
+/// `packing.settling` and `packing_wall_time` are recorded as state 0's. The world is used
+/// with the solver settings it has; the scene gives the withdrawal and the substep bound.
+pub fn run_from(
+    scene: &Scene,
+    packing: packing::Packing,
+    packing_wall_time: f64,
+    options: &RunOptions,
+) -> Result<RunOutcome, RunError> {
+    let folder = prepare(options)?;
+    withdraw(scene, packing, packing_wall_time, &folder, options)
+}
+
+/// The withdrawal and the record, from a settled packing.
+fn withdraw(
+    scene: &Scene,
+    packing: packing::Packing,
+    packing_wall_time: f64,
+    folder: &RunFolder,
+    options: &RunOptions,
+) -> Result<RunOutcome, RunError> {
     let mut world = packing.world;
     let radii = packing.radii;
 
@@ -153,6 +183,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
         settled: packing.settling.settled,
         max_overlap: o.max,
         mean_overlap: o.mean,
+        rest_speed: packing.settling.rest_speed,
     }];
 
     // The withdrawal.
@@ -181,6 +212,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
             settled: settling.settled,
             max_overlap: o.max,
             mean_overlap: o.mean,
+            rest_speed: settling.rest_speed,
         });
         states.push(positions);
         lid_states.push(world.lid_boxes().iter().map(|b| b[2]).collect());

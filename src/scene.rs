@@ -18,6 +18,13 @@ use std::path::{Path, PathBuf};
 /// A random dense packing of bidisperse discs sits near 0.82–0.84; 0.82 is the cautious end.
 pub const EXPECTED_PACKING_FRACTION: f64 = 0.82;
 
+/// Largest time step `check` accepts, s. Measured (`tests/stability.rs` and `intruder
+/// accuracy`): with the default contacts (1 kHz, damping ratio 1) a step of 1.5 ms still comes
+/// to rest on the small and the full-size scene, while at 2 ms (and 2.5, 3 ms) the contacts
+/// jitter, neither the packing nor any step ever reaches rest, and overlaps grow with the
+/// step (0.17 `d_g` at 3 ms). The stability limit lies between 1.5 and 2 ms.
+pub const MAX_DT: f64 = 1.5e-3;
+
 /// A complete, validated description of one simulated experiment.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -475,10 +482,11 @@ impl Scene {
         )?;
         within("material.restitution", self.material.restitution, 0.0, 1.0)?;
         let s = &self.solver;
-        within("solver.dt", s.dt, 1e-6, 5e-3).map_err(|e| Invalid {
-            allowed: "must lie in [1e-6, 5e-3] s: above 5 ms the stiff grain contacts \
-                          cannot hold the pile (its time scale is sqrt(d_g/g) = 20 ms)"
-                .into(),
+        within("solver.dt", s.dt, 1e-6, MAX_DT).map_err(|e| Invalid {
+            allowed: format!(
+                "must lie in [1e-6, {MAX_DT}] s: beyond the stability limit of the stiff \
+                 grain contacts (measured between 1.5 and 2 ms) the pile never comes to rest"
+            ),
             ..e
         })?;
         if s.iterations == 0 || s.iterations > 1000 {

@@ -75,12 +75,17 @@ pub struct LidSpec {
 }
 
 /// How a settling to rest ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settling {
     /// Engine substeps taken.
     pub substeps: usize,
     /// Whether every disc and lid came to rest (else the bound was reached).
     pub settled: bool,
+    /// Residual speed at the accepted rest, `d_g`/s: the largest speed of any disc or lid
+    /// on the last substep before the sleep rule stopped them all (the engine zeroes the
+    /// velocity of a body it puts to sleep, so the speed after rest is always 0). For an
+    /// unsettled settling, the largest speed on the last substep.
+    pub rest_speed: f64,
 }
 
 /// The rigid-body world of one experiment. It can be saved whole ([`World::save`]) and
@@ -285,6 +290,7 @@ impl World {
         // At least one substep: a move of the intruder is only carried out by the next one,
         // and only then does the engine wake what the move touches.
         let mut substeps = 0;
+        let mut last_speed = 0.0;
         loop {
             self.substep();
             substeps += 1;
@@ -298,8 +304,15 @@ impl World {
                 return Settling {
                     substeps,
                     settled: at_rest,
+                    rest_speed: if at_rest {
+                        last_speed
+                    } else {
+                        self.max_speed()
+                    },
                 };
             }
+            // O(bodies), small against a substep of the engine.
+            last_speed = self.max_speed();
         }
     }
 

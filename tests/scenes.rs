@@ -51,7 +51,7 @@ const BAD: &[(&str, &[&str])] = &[
         "too_many_discs.ron",
         &["discs.count", "5500", "too many discs"],
     ),
-    ("zero_dt.ron", &["solver.dt", "= 0", "[1e-6, 5e-3]"]),
+    ("zero_dt.ron", &["solver.dt", "= 0", "[1e-6, 0.0015]"]),
     (
         "negative_friction.ron",
         &["material.friction", "-0.1", "[0, 10]"],

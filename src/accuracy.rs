@@ -1,0 +1,806 @@
+//! Speed against error: a ladder of solver settings, each run on the same packings, its
+//! cost (wall time, substeps) and its errors against the tightest setting, the reference.
+//!
+//! Every rung varies one solver setting from the scene's own; the reference is the
+//! tightest of all (dt 0.5 ms, 8 iterations, rest below 0.05 `d_g`/s for 0.1 s). Each seed's
+//! packing is built once, with the reference settings, saved, and restored for every rung
+//! with that rung's solver settings applied: the rungs differ by the withdrawal only, and
+//! their errors are paired differences on the same packings. The noise floor is the same
+//! errors between two disjoint halves of the reference's seeds (averaged over the ways of
+//! splitting them): the spread a different choice of packings alone produces.
+
+use crate::analysis::ensemble::{AnalysisOptions, Ensemble};
+use crate::packing::{self, Packing};
+use crate::plot::{style, write_atomically, PlotError};
+use crate::record::{RecordedRun, StepRow};
+use crate::run::{run_from, Progress, RunError, RunOptions};
+use crate::scene::{Scene, Solver};
+use crate::world::World;
+use plotters::prelude::*;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of `intruder accuracy`.
+#[derive(Debug, Clone)]
+pub struct AccuracyOptions {
+    /// Where the runs, the table and the figure go.
+    pub out: PathBuf,
+    /// Number of seeds (the scene's seed and the following ones).
+    pub seeds: usize,
+    /// Steps of each run (ignored with `full`).
+    pub steps: usize,
+    /// Run all the scene's steps.
+    pub full: bool,
+    /// Print a line per run on stderr.
+    pub verbose: bool,
+}
+
+/// Why the ladder could not be measured.
+#[derive(Debug, thiserror::Error)]
+pub enum AccuracyError {
+    /// A run failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// A run folder could not be read back.
+    #[error(transparent)]
+    Record(#[from] crate::record::RecordError),
+    /// The analysis of a rung failed.
+    #[error("{0}")]
+    Analysis(String),
+    /// The figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// The options make no sense.
+    #[error("{0}")]
+    Options(String),
+}
+
+/// One setting of the ladder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rung {
+    /// Short name, also the folder name, e.g. `dt-1.5ms`.
+    pub name: String,
+    /// The solver settings.
+    pub solver: Solver,
+}
+
+/// The reference: the tightest solver settings of the ladder.
+pub fn reference_solver(base: &Solver) -> Solver {
+    with_bounds(
+        base,
+        Solver {
+            dt: 0.5e-3,
+            iterations: 8,
+            sleep_velocity: 0.05,
+            sleep_time: 0.1,
+            ..base.clone()
+        },
+    )
+}
+
+/// Scales the substep bounds with the time step so that every rung gets the same bound in
+/// simulated time as the scene (a 0.5 ms rung gets twice the substeps of a 1 ms scene).
+fn with_bounds(base: &Solver, s: Solver) -> Solver {
+    let scale = base.dt / s.dt;
+    Solver {
+        max_substeps: ((base.max_substeps as f64) * scale).ceil() as usize,
+        packing_max_substeps: ((base.packing_max_substeps as f64) * scale).ceil() as usize,
+        ..s
+    }
+}
+
+fn ms(dt: f64) -> String {
+    let v = dt * 1e3;
+    style::tick_label(&v)
+}
+
+/// The ladder: the reference, the scene's own settings (`default`) and one rung for each
+/// value of one setting that differs from the scene's. A rung whose settings equal another's
+/// is dropped. The contact-frequency rungs keep the scene's ratio of the fixed-body contact
+/// frequency to the moving-body one.
+pub fn ladder(base: &Solver) -> Vec<Rung> {
+    let mut rungs = vec![
+        Rung {
+            name: "reference".into(),
+            solver: reference_solver(base),
+        },
+        Rung {
+            name: "default".into(),
+            solver: base.clone(),
+        },
+    ];
+    let mut push = |name: String, s: Solver| {
+        let s = with_bounds(base, s);
+        if !rungs.iter().any(|r| r.solver == s) {
+            rungs.push(Rung { name, solver: s });
+        }
+    };
+    for dt in [0.5e-3, 1.0e-3, 1.5e-3] {
+        push(format!("dt-{}ms", ms(dt)), Solver { dt, ..base.clone() });
+    }
+    for iterations in [4, 6, 8] {
+        push(
+            format!("iter-{iterations}"),
+            Solver {
+                iterations,
+                ..base.clone()
+            },
+        );
+    }
+    for v in [0.05, 0.2, 0.5, 1.0] {
+        push(
+            format!("sleepv-{v}"),
+            Solver {
+                sleep_velocity: v,
+                ..base.clone()
+            },
+        );
+    }
+    for t in [0.01, 0.02, 0.05, 0.1] {
+        push(
+            format!("sleept-{t}"),
+            Solver {
+                sleep_time: t,
+                ..base.clone()
+            },
+        );
+    }
+    let ratio = base.static_contact_frequency / base.contact_frequency;
+    for f in [1000.0, 3000.0] {
+        push(
+            format!("contact-{f}Hz"),
+            Solver {
+                contact_frequency: f,
+                static_contact_frequency: f * ratio,
+                ..base.clone()
+            },
+        );
+    }
+    rungs
+}
+
+/// The errors of one ensemble against another.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Errors {
+    /// Relative L2 error of the mean vertical displacement field over the bins both have
+    /// data in: `sqrt(sum (a - b)^2 / sum b^2)`.
+    pub field: f64,
+    /// Kolmogorov-Smirnov distance between the pooled `N_A` distributions.
+    pub ks: f64,
+    /// `|gamma_0(a) - gamma_0(b)| / |gamma_0(b)|` (NaN if a fit failed).
+    pub gamma_0: f64,
+    /// `|D_p(a) - D_p(b)| / |D_p(b)|` (NaN if a fit failed).
+    pub d_p: f64,
+}
+
+impl Errors {
+    fn values(&self) -> [f64; 4] {
+        [self.field, self.ks, self.gamma_0, self.d_p]
+    }
+}
+
+/// Names of the four errors, for the table and the figure.
+pub const ERROR_NAMES: [&str; 4] = [
+    "field error (rel. L2)",
+    "KS distance of N_A",
+    "|Δγ₀| / γ₀",
+    "|ΔD_p| / D_p",
+];
+
+/// What one rung measured.
+#[derive(Debug, Clone)]
+pub struct RungReport {
+    /// The rung.
+    pub rung: Rung,
+    /// Median wall time of a step, s (all steps of all seeds).
+    pub median_step_wall_time: f64,
+    /// Total wall time of the withdrawals of all seeds, s.
+    pub total_wall_time: f64,
+    /// Median substeps of a step.
+    pub median_substeps: f64,
+    /// Largest overlap at any rest after a step, `d_g`.
+    pub max_overlap: f64,
+    /// Mean of the steps' mean overlaps, `d_g`.
+    pub mean_overlap: f64,
+    /// Largest residual speed at an accepted rest, `d_g`/s.
+    pub max_rest_speed: f64,
+    /// Median residual speed at an accepted rest, `d_g`/s.
+    pub median_rest_speed: f64,
+    /// Steps that did not reach rest within the bound.
+    pub unsettled_steps: usize,
+    /// Steps in all.
+    pub steps: usize,
+    /// Errors against the reference.
+    pub errors: Errors,
+}
+
+impl RungReport {
+    /// Whether every error is within the noise floor (an error that could not be computed,
+    /// NaN, counts as within only if the floor's is NaN too) and every step came to rest.
+    pub fn within(&self, floor: &Errors) -> bool {
+        self.unsettled_steps == 0
+            && self
+                .errors
+                .values()
+                .iter()
+                .zip(floor.values())
+                .all(|(e, f)| if e.is_nan() { f.is_nan() } else { *e <= f })
+    }
+}
+
+/// The whole measurement.
+#[derive(Debug, Clone)]
+pub struct AccuracyReport {
+    /// One report per rung, the reference first.
+    pub rungs: Vec<RungReport>,
+    /// The errors between halves of the reference's seeds.
+    pub noise_floor: Errors,
+    /// Seeds per rung.
+    pub seeds: usize,
+    /// Steps per run.
+    pub steps: usize,
+    /// Wall time of the whole measurement, s.
+    pub wall_time: f64,
+}
+
+impl AccuracyReport {
+    /// The fastest rung (by median wall time per step) whose errors are within the noise
+    /// floor and whose steps all came to rest; the reference is always a candidate.
+    pub fn fastest_within_floor(&self) -> Option<&RungReport> {
+        self.rungs
+            .iter()
+            .filter(|r| r.within(&self.noise_floor))
+            .min_by(|a, b| a.median_step_wall_time.total_cmp(&b.median_step_wall_time))
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// Two-sample Kolmogorov-Smirnov distance: the largest gap between the empirical
+/// distribution functions (1 if one sample is empty and the other not, 0 if both are).
+pub fn ks_distance(a: &[u32], b: &[u32]) -> f64 {
+    if a.is_empty() || b.is_empty() {
+        return if a.is_empty() && b.is_empty() {
+            0.0
+        } else {
+            1.0
+        };
+    }
+    let mut a = a.to_vec();
+    let mut b = b.to_vec();
+    a.sort_unstable();
+    b.sort_unstable();
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let (mut i, mut j, mut d) = (0usize, 0usize, 0.0f64);
+    while i < a.len() && j < b.len() {
+        let x = a[i].min(b[j]);
+        while i < a.len() && a[i] == x {
+            i += 1;
+        }
+        while j < b.len() && b[j] == x {
+            j += 1;
+        }
+        d = d.max((i as f64 / na - j as f64 / nb).abs());
+    }
+    d
+}
+
+fn relative(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// The errors of ensemble `a` against ensemble `b` (same scene geometry).
+pub fn errors(a: &Ensemble, b: &Ensemble) -> Errors {
+    let (mut num, mut den) = (0.0, 0.0);
+    let (nx, ny) = (a.grid.nx().min(b.grid.nx()), a.grid.ny().min(b.grid.ny()));
+    for ix in 0..nx {
+        for iy in 0..ny {
+            if let (Some(x), Some(y)) = (a.grid.mean(ix, iy), b.grid.mean(ix, iy)) {
+                num += (x - y) * (x - y);
+                den += y * y;
+            }
+        }
+    }
+    let field = if den > 0.0 {
+        (num / den).sqrt()
+    } else {
+        f64::NAN
+    };
+    let ks = ks_distance(&a.pooled_avalanche_sizes(), &b.pooled_avalanche_sizes());
+    let (gamma_0, d_p) = match (a.kinematic_fit(), b.kinematic_fit()) {
+        (Some(fa), Some(fb)) => (
+            relative(fa.gamma_0.value, fb.gamma_0.value),
+            relative(fa.d_p.value, fb.d_p.value),
+        ),
+        _ => (f64::NAN, f64::NAN),
+    };
+    Errors {
+        field,
+        ks,
+        gamma_0,
+        d_p,
+    }
+}
+
+fn ensemble(runs: &[&RecordedRun]) -> Result<Ensemble, AccuracyError> {
+    let first = runs
+        .first()
+        .ok_or_else(|| AccuracyError::Analysis("no run".into()))?;
+    let mut e = Ensemble::new(first, AnalysisOptions::default())
+        .map_err(|e| AccuracyError::Analysis(e.to_string()))?;
+    for r in runs {
+        e.add_run(r)
+            .map_err(|e| AccuracyError::Analysis(e.to_string()))?;
+    }
+    Ok(e)
+}
+
+/// The noise floor: the errors between two disjoint halves of the reference's seeds,
+/// averaged (ignoring NaN) over every split of `floor(n/2)` seeds against the rest.
+/// NaN everywhere with fewer than two seeds.
+pub fn noise_floor(reference: &[RecordedRun]) -> Result<Errors, AccuracyError> {
+    let n = reference.len();
+    if n < 2 {
+        return Ok(Errors {
+            field: f64::NAN,
+            ks: f64::NAN,
+            gamma_0: f64::NAN,
+            d_p: f64::NAN,
+        });
+    }
+    let k = n / 2;
+    let mut sums = [0.0; 4];
+    let mut counts = [0usize; 4];
+    // Subsets of size k as bit masks (n is small: a handful of seeds); at most 64 splits.
+    let mut splits = 0;
+    for mask in 0u64..(1u64 << n.min(20)) {
+        if mask.count_ones() as usize != k || splits >= 64 {
+            continue;
+        }
+        splits += 1;
+        let a: Vec<&RecordedRun> = (0..n)
+            .filter(|i| mask & (1 << i) != 0)
+            .map(|i| &reference[i])
+            .collect();
+        let b: Vec<&RecordedRun> = (0..n)
+            .filter(|i| mask & (1 << i) == 0)
+            .map(|i| &reference[i])
+            .collect();
+        let e = errors(&ensemble(&a)?, &ensemble(&b)?);
+        for (q, v) in e.values().iter().enumerate() {
+            if v.is_finite() {
+                sums[q] += v;
+                counts[q] += 1;
+            }
+        }
+    }
+    let avg = |q: usize| {
+        if counts[q] > 0 {
+            sums[q] / counts[q] as f64
+        } else {
+            f64::NAN
+        }
+    };
+    Ok(Errors {
+        field: avg(0),
+        ks: avg(1),
+        gamma_0: avg(2),
+        d_p: avg(3),
+    })
+}
+
+fn summarise(rung: &Rung, runs: &[RecordedRun], errors: Errors) -> RungReport {
+    let rows: Vec<&StepRow> = runs.iter().flat_map(|r| r.steps.iter().skip(1)).collect();
+    let settled: Vec<&&StepRow> = rows.iter().filter(|r| r.settled).collect();
+    RungReport {
+        rung: rung.clone(),
+        median_step_wall_time: median(rows.iter().map(|r| r.wall_time).collect()),
+        total_wall_time: rows.iter().map(|r| r.wall_time).sum(),
+        median_substeps: median(rows.iter().map(|r| r.substeps as f64).collect()),
+        max_overlap: rows
+            .iter()
+            .map(|r| r.max_overlap as f64)
+            .fold(0.0, f64::max),
+        mean_overlap: rows.iter().map(|r| r.mean_overlap as f64).sum::<f64>()
+            / rows.len().max(1) as f64,
+        max_rest_speed: settled.iter().map(|r| r.rest_speed).fold(0.0, f64::max),
+        median_rest_speed: median(settled.iter().map(|r| r.rest_speed).collect()),
+        unsettled_steps: rows.iter().filter(|r| !r.settled).count(),
+        steps: rows.len(),
+        errors,
+    }
+}
+
+/// Runs the ladder on `scene` and writes `accuracy.csv` and `speed_vs_error.png` into
+/// `options.out` (runs in `out/<rung>/seed-<n>`).
+pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyReport, AccuracyError> {
+    if options.seeds == 0 {
+        return Err(AccuracyError::Options("--seeds must be at least 1".into()));
+    }
+    let steps = if options.full {
+        scene.intruder.steps
+    } else {
+        options.steps.min(scene.intruder.steps)
+    };
+    if steps == 0 {
+        return Err(AccuracyError::Options("--steps must be at least 1".into()));
+    }
+    let started = Instant::now();
+    let mut base = scene.clone();
+    base.intruder.steps = steps;
+    let rungs = ladder(&scene.solver);
+    let seeds: Vec<u64> = (0..options.seeds as u64).map(|k| scene.seed + k).collect();
+    std::fs::create_dir_all(&options.out).map_err(|source| crate::record::RecordError::Io {
+        path: options.out.clone(),
+        source,
+    })?;
+
+    // Run folders, per rung, per seed.
+    let mut dirs: Vec<Vec<PathBuf>> = vec![Vec::new(); rungs.len()];
+    for &seed in &seeds {
+        let mut packing_scene = base.clone();
+        packing_scene.seed = seed;
+        packing_scene.solver = rungs[0].solver.clone();
+        let t0 = Instant::now();
+        let packing = packing::build(&packing_scene, |_, _| {});
+        let packing_wall_time = t0.elapsed().as_secs_f64();
+        if options.verbose {
+            eprintln!(
+                "seed {seed}: packing {} substeps, {:.1} s{}",
+                packing.settling.substeps,
+                packing_wall_time,
+                if packing.settling.settled {
+                    ""
+                } else {
+                    " (NOT at rest)"
+                }
+            );
+        }
+        let saved = packing.world.save();
+        for (k, rung) in rungs.iter().enumerate() {
+            let mut s = base.clone();
+            s.seed = seed;
+            s.solver = rung.solver.clone();
+            let mut world = World::restore(&saved)
+                .map_err(|e| AccuracyError::Analysis(format!("restoring the packing: {e}")))?;
+            world.apply_solver(&s);
+            let dir = options.out.join(&rung.name).join(format!("seed-{seed}"));
+            let outcome = run_from(
+                &s,
+                Packing {
+                    world,
+                    radii: packing.radii.clone(),
+                    settling: packing.settling,
+                },
+                packing_wall_time,
+                &RunOptions {
+                    dir: dir.clone(),
+                    force: true,
+                    progress: Progress::Quiet,
+                },
+            )?;
+            if options.verbose {
+                let t = &outcome.info.totals;
+                eprintln!(
+                    "seed {seed} {:<14} {:>7.1} s, median {:>6} substeps a step, {} unsettled",
+                    rung.name, t.withdrawal_wall_time, t.median_step_substeps, t.unsettled_steps
+                );
+            }
+            dirs[k].push(dir);
+        }
+    }
+
+    let mut loaded: Vec<Vec<RecordedRun>> = Vec::new();
+    for d in &dirs {
+        loaded.push(
+            d.iter()
+                .map(|p| RecordedRun::load(p))
+                .collect::<Result<_, _>>()?,
+        );
+    }
+    let reference = ensemble(&loaded[0].iter().collect::<Vec<_>>())?;
+    let floor = noise_floor(&loaded[0])?;
+    let mut reports = Vec::new();
+    for (rung, runs) in rungs.iter().zip(&loaded) {
+        let e = errors(&ensemble(&runs.iter().collect::<Vec<_>>())?, &reference);
+        reports.push(summarise(rung, runs, e));
+    }
+    let report = AccuracyReport {
+        rungs: reports,
+        noise_floor: floor,
+        seeds: options.seeds,
+        steps,
+        wall_time: started.elapsed().as_secs_f64(),
+    };
+    let csv = options.out.join("accuracy.csv");
+    crate::record::write_atomic(&csv, |w| {
+        std::io::Write::write_all(w, table_csv(&report).as_bytes())
+    })?;
+    speed_vs_error(&options.out.join("speed_vs_error.png"), &report)?;
+    Ok(report)
+}
+
+fn num(v: f64) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else {
+        format!("{v:.6}")
+    }
+}
+
+/// The table as CSV: one row per rung, then the noise floor.
+pub fn table_csv(report: &AccuracyReport) -> String {
+    let mut s = String::from(
+        "rung,dt,iterations,contact_frequency,sleep_velocity,sleep_time,seeds,steps,\
+         median_step_wall_time,total_wall_time,median_substeps,max_overlap,mean_overlap,\
+         max_rest_speed,median_rest_speed,unsettled_steps,field_error,ks_na,gamma_0_change,\
+         d_p_change,within_noise_floor\n",
+    );
+    for r in &report.rungs {
+        let v = &r.rung.solver;
+        let e = &r.errors;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.rung.name,
+            v.dt,
+            v.iterations,
+            v.contact_frequency,
+            v.sleep_velocity,
+            v.sleep_time,
+            report.seeds,
+            r.steps,
+            num(r.median_step_wall_time),
+            num(r.total_wall_time),
+            r.median_substeps,
+            num(r.max_overlap),
+            num(r.mean_overlap),
+            num(r.max_rest_speed),
+            num(r.median_rest_speed),
+            r.unsettled_steps,
+            num(e.field),
+            num(e.ks),
+            num(e.gamma_0),
+            num(e.d_p),
+            r.within(&report.noise_floor)
+        );
+    }
+    let f = &report.noise_floor;
+    let _ = writeln!(
+        s,
+        "noise-floor,,,,,,{},{},,,,,,,,,{},{},{},{},",
+        report.seeds,
+        report.steps,
+        num(f.field),
+        num(f.ks),
+        num(f.gamma_0),
+        num(f.d_p)
+    );
+    s
+}
+
+/// The table as text for the terminal.
+pub fn table_text(report: &AccuracyReport) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7}  within",
+        "rung",
+        "step(ms)",
+        "total(s)",
+        "substeps",
+        "maxovl",
+        "meanovl",
+        "restspd",
+        "unset",
+        "field",
+        "KS",
+        "dgamma0",
+        "dD_p"
+    );
+    let e4 = |v: f64| {
+        if v.is_nan() {
+            "-".to_string()
+        } else {
+            format!("{v:.3}")
+        }
+    };
+    for r in &report.rungs {
+        let e = &r.errors;
+        let _ = writeln!(
+            s,
+            "{:<14} {:>9.1} {:>8.1} {:>8} {:>7.4} {:>7.4} {:>8.3} {:>5} {:>7} {:>6} {:>7} {:>7}  {}",
+            r.rung.name,
+            r.median_step_wall_time * 1e3,
+            r.total_wall_time,
+            r.median_substeps,
+            r.max_overlap,
+            r.mean_overlap,
+            r.max_rest_speed,
+            r.unsettled_steps,
+            e4(e.field),
+            e4(e.ks),
+            e4(e.gamma_0),
+            e4(e.d_p),
+            if r.within(&report.noise_floor) {
+                "yes"
+            } else {
+                "no"
+            }
+        );
+    }
+    let f = &report.noise_floor;
+    let _ = writeln!(
+        s,
+        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7}",
+        "noise floor",
+        "",
+        "",
+        "",
+        "",
+        "",
+        "",
+        "",
+        e4(f.field),
+        e4(f.ks),
+        e4(f.gamma_0),
+        e4(f.d_p)
+    );
+    let _ = writeln!(
+        s,
+        "{} seeds x {} steps per rung; noise floor: the errors between halves of the \
+         reference's seeds; measured in {:.0} s",
+        report.seeds, report.steps, report.wall_time
+    );
+    s
+}
+
+/// Log range covering `values` (positive, finite), padded by a fraction of a decade.
+fn log_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !lo.is_finite() {
+        return None;
+    }
+    let (lo, hi) = if hi / lo < 3.0 {
+        let mid = (lo * hi).sqrt();
+        (mid / 2.0, mid * 2.0)
+    } else {
+        (lo, hi)
+    };
+    Some((lo / 1.6, hi * 1.6))
+}
+
+/// Draws wall time per step against each error, four panels, log axes, points labelled by
+/// rung, the noise floor as a dashed line. An error of 0 (the reference against itself) or
+/// NaN (a fit that failed) is not drawn.
+pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotError> {
+    let size = (1400u32, 1100u32);
+    let xs = || report.rungs.iter().map(|r| r.median_step_wall_time * 1e3);
+    let Some((x0, x1)) = log_range(xs()) else {
+        return Err(PlotError::no_data(path, "no wall time"));
+    };
+    write_atomically(path, |tmp| {
+        let e = |err| PlotError::draw(path, err);
+        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        style::draw_title(
+            &root,
+            &format!(
+                "Speed against error: {} seeds × {} steps per setting; dashed: noise floor",
+                report.seeds, report.steps
+            ),
+        )
+        .map_err(e)?;
+        let area = root.margin(style::TITLE_HEIGHT, 5, 5, 5);
+        let panels = area.split_evenly((2, 2));
+        for (q, panel) in panels.iter().enumerate() {
+            let floor = report.noise_floor.values()[q];
+            let points: Vec<(f64, f64, &str)> = report
+                .rungs
+                .iter()
+                .map(|r| {
+                    (
+                        r.median_step_wall_time * 1e3,
+                        r.errors.values()[q],
+                        r.rung.name.as_str(),
+                    )
+                })
+                .filter(|p| p.1.is_finite() && p.1 > 0.0)
+                .collect();
+            let ys = points.iter().map(|p| p.1).chain([floor]);
+            let (y0, y1) = log_range(ys).unwrap_or((1e-3, 1.0));
+            let mut chart = ChartBuilder::on(panel)
+                .margin(12)
+                .caption(ERROR_NAMES[q], style::label_font())
+                .x_label_area_size(style::X_LABEL_AREA)
+                .y_label_area_size(style::Y_LABEL_AREA)
+                .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                .map_err(e)?;
+            let (xd, yd) = ((x1 / x0).log10(), (y1 / y0).log10());
+            chart
+                .configure_mesh()
+                .light_line_style(WHITE)
+                .bold_line_style(RGBColor(230, 230, 230))
+                .x_desc("wall time per step, median (ms)")
+                .y_desc("error against the reference")
+                .x_label_formatter(&|v| style::log_tick_label(*v, xd))
+                .y_label_formatter(&|v| style::log_tick_label(*v, yd))
+                .label_style(style::tick_font())
+                .axis_desc_style(style::label_font())
+                .draw()
+                .map_err(e)?;
+            if floor.is_finite() && floor > 0.0 {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        [(x0, floor), (x1, floor)],
+                        10,
+                        6,
+                        ShapeStyle::from(&style::curve_colour(1)).stroke_width(2),
+                    ))
+                    .map_err(e)?;
+            }
+            let colour = style::curve_colour(0);
+            chart
+                .draw_series(points.iter().map(|p| {
+                    EmptyElement::at((p.0, p.1))
+                        + Circle::new((0, 0), style::MARKER_SIZE, colour.filled())
+                        + Text::new(p.2.to_string(), (8, -8), style::tick_font())
+                }))
+                .map_err(e)?;
+        }
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ks_distance_of_samples() {
+        assert_eq!(ks_distance(&[1, 2, 3], &[1, 2, 3]), 0.0);
+        assert_eq!(ks_distance(&[1, 1], &[5, 5]), 1.0);
+        assert!((ks_distance(&[1, 2, 3, 4], &[3, 4, 5, 6]) - 0.5).abs() < 1e-12);
+        assert_eq!(ks_distance(&[], &[]), 0.0);
+    }
+
+    #[test]
+    fn ladder_varies_one_setting_at_a_time() {
+        let base = Solver::default();
+        let l = ladder(&base);
+        assert_eq!(l[0].name, "reference");
+        assert_eq!(l[1].solver, base);
+        let names: Vec<&str> = l.iter().map(|r| r.name.as_str()).collect();
+        for n in [
+            "dt-0.5ms",
+            "dt-1.5ms",
+            "iter-8",
+            "sleepv-0.05",
+            "sleept-0.1",
+        ] {
+            assert!(names.contains(&n), "{names:?}");
+        }
+        // The defaults' own values are not repeated.
+        assert!(!names.contains(&"dt-1ms") && !names.contains(&"iter-4"));
+        let dt05 = l.iter().find(|r| r.name == "dt-0.5ms").unwrap();
+        assert_eq!(dt05.solver.max_substeps, 2 * base.max_substeps);
+        assert_eq!(dt05.solver.iterations, base.iterations);
+    }
+}

@@ -1,0 +1,333 @@
+//! Numerical stability on the hard cases of a granular simulation, on small scenes: heavy
+//! lids, the narrowest intruder, a time step near the stability limit, a disc pinched as the
+//! tip passes the floor, a long run, and determinism under load. Each test asserts the
+//! invariant it names; none reads the clock.
+
+use intruder::analysis::arch::{detect_arch, ArchParams};
+use intruder::contacts::{overlaps, Boundaries};
+use intruder::packing;
+use intruder::record::files;
+use intruder::run::{run, Progress, RunOptions};
+use intruder::scene::Scene;
+use intruder::world::{CellGeometry, World};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+fn small() -> Scene {
+    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap()
+}
+
+/// A disc may press into a boundary by this much at rest, `d_g`, before it counts as pushed
+/// through it: far above the overlaps of a sound contact (hundredths of a grain), far below
+/// a disc that has crossed a wall (at least its radius, 0.5).
+const THROUGH: f32 = 0.1;
+
+/// What the world looked like at one rest state.
+struct State {
+    positions: Vec<[f32; 2]>,
+    tip_y: f64,
+    lid_bottoms: Vec<f32>,
+    bounds: Boundaries,
+    settled: bool,
+    kinetic_energy: f64,
+    max_speed: f64,
+}
+
+/// Builds the packing of `scene` and withdraws the intruder step by step, driving the world
+/// directly so that every rest state can be inspected: state 0 and one per step.
+fn withdraw(scene: &Scene) -> (Vec<f32>, Vec<State>) {
+    let packing = packing::build(scene, |_, _| {});
+    let mut world = packing.world;
+    let cell = CellGeometry::of(scene);
+    let state = |w: &World, settled: bool| {
+        let lids = w.lid_boxes();
+        State {
+            positions: w.disc_positions(),
+            tip_y: w.tip_y(),
+            lid_bottoms: lids.iter().map(|b| b[2]).collect(),
+            bounds: Boundaries {
+                half_width: cell.half_width as f32,
+                floor_y: cell.floor_y as f32,
+                intruder_width: cell.intruder_width as f32,
+                tip_y: w.tip_y() as f32,
+                lids,
+            },
+            settled,
+            kinetic_energy: w.kinetic_energy(),
+            max_speed: w.max_speed(),
+        }
+    };
+    let mut states = vec![state(&world, packing.settling.settled)];
+    for step in 1..=scene.intruder.steps {
+        world.move_tip_to(-(step as f64) * scene.intruder.step);
+        let s = world.settle(scene.solver.max_substeps, |_, _| {});
+        states.push(state(&world, s.settled));
+    }
+    (packing.radii, states)
+}
+
+/// No NaN, no disc pushed into or through a wall, the floor, the intruder or a lid, none
+/// escaped above the lids.
+fn assert_contained(radii: &[f32], s: &State, label: &str) {
+    let lid_top = s
+        .lid_bottoms
+        .iter()
+        .copied()
+        .fold(f32::NEG_INFINITY, f32::max);
+    for (i, (p, &r)) in s.positions.iter().zip(radii).enumerate() {
+        assert!(
+            p[0].is_finite() && p[1].is_finite(),
+            "{label}: disc {i} at {p:?}"
+        );
+        let o = s.bounds.overlap(*p, r);
+        assert!(
+            o < THROUGH,
+            "{label}: disc {i} at {p:?} (r {r}) is {o} d_g into a boundary (tip at {})",
+            s.tip_y
+        );
+        if lid_top.is_finite() {
+            assert!(
+                p[1] - r <= lid_top + THROUGH,
+                "{label}: disc {i} at {p:?} escaped above the lids"
+            );
+        }
+    }
+}
+
+/// Heavy lids (100 times the default weight): the pile holds (every step rests, the lids
+/// stay up), overlaps stay bounded, and no disc is pushed through a wall, the floor, the
+/// intruder or a lid.
+#[test]
+fn heavy_lids_the_pile_holds() {
+    let mut scene = small();
+    scene.lids.weight *= 100.0;
+    scene.intruder.steps = 12;
+    scene.validate().unwrap();
+    let (radii, states) = withdraw(&scene);
+    let floor = -scene.intruder.tip_height as f32;
+    let h0 = states[0]
+        .lid_bottoms
+        .iter()
+        .copied()
+        .fold(f32::MAX, f32::min)
+        - floor;
+    assert!(h0 > 10.0, "the packing is {h0} d_g high under the lids");
+    for (k, s) in states.iter().enumerate() {
+        let label = format!("heavy lids, state {k}");
+        assert!(s.settled, "{label}: no rest");
+        assert_contained(&radii, s, &label);
+        let o = overlaps(&s.positions, &radii, &s.bounds);
+        assert!(o.max < 0.08, "{label}: largest overlap {}", o.max);
+        assert!(o.mean < 0.02, "{label}: mean overlap {}", o.mean);
+        for &b in &s.lid_bottoms {
+            assert!(
+                b - floor > 0.95 * h0,
+                "{label}: a lid sank to {} d_g above the floor (packing {h0})",
+                b - floor
+            );
+        }
+    }
+}
+
+/// The narrowest intruder (D = 2.5): arches form above the tip (and break again), and every
+/// step still reaches rest within its bound.
+#[test]
+fn narrow_intruder_arches_form_and_every_step_rests() {
+    let mut scene = small();
+    scene.intruder.width = 2.5;
+    scene.intruder.steps = 40;
+    scene.validate().unwrap();
+    let (radii, states) = withdraw(&scene);
+    let params = ArchParams::default();
+    let arches: Vec<bool> = states
+        .iter()
+        .map(|s| detect_arch(&s.positions, &radii, 2.5, s.tip_y, &params).is_some())
+        .collect();
+    for (k, s) in states.iter().enumerate() {
+        assert!(s.settled, "D = 2.5, state {k}: no rest within the bound");
+        assert_contained(&radii, s, &format!("D = 2.5, state {k}"));
+    }
+    let formed = arches.iter().filter(|&&a| a).count();
+    assert!(formed > 0, "no arch in {} states", states.len());
+    let collapsed = arches.windows(2).any(|w| w[0] && !w[1]);
+    assert!(collapsed, "arches never broke: {arches:?}");
+}
+
+/// A time step at the stability limit (1.5 ms, the largest `check` accepts; at 2 ms no
+/// step of the small scene ever comes to rest): the run stays physical — every step rests,
+/// positions stay finite and inside the cell, the energy stays bounded, overlaps small.
+#[test]
+fn time_step_near_the_limit_stays_physical() {
+    let mut scene = small();
+    scene.solver.dt = intruder::scene::MAX_DT;
+    scene.intruder.steps = 12;
+    scene.validate().unwrap();
+    let (radii, states) = withdraw(&scene);
+    let ke0 = states[0].kinetic_energy;
+    for (k, s) in states.iter().enumerate() {
+        let label = format!("dt 1.5 ms, state {k}");
+        assert!(s.settled, "{label}: no rest");
+        assert_contained(&radii, s, &label);
+        assert!(s.kinetic_energy.is_finite() && s.kinetic_energy <= ke0.max(1e-9));
+        let o = overlaps(&s.positions, &radii, &s.bounds);
+        assert!(o.max < 0.05, "{label}: largest overlap {}", o.max);
+    }
+}
+
+/// Above the stability limit (2 ms: nothing ever rests), `check` refuses the time step and
+/// says why.
+#[test]
+fn check_rejects_a_time_step_above_the_limit() {
+    let text = "Scene(name: \"fast\", discs: (count: 500), cell: (width: 30.0, height: 30.0), \
+                intruder: (width: 5.0, tip_height: 8.0, steps: 48), lids: (count: 2), \
+                solver: (dt: 0.002))";
+    let e = Scene::parse(text, Path::new("fast.ron"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("solver.dt"), "{e}");
+    assert!(e.contains("stability"), "{e}");
+}
+
+/// A disc pinched between the intruder and the slot's edge as the tip passes the floor: the
+/// tip starts 2 d_g above the floor and goes 1 d_g below it. No disc tunnels into the
+/// floor or the intruder, nothing explodes (every step rests, positions stay finite).
+#[test]
+fn pinched_at_the_slot_no_tunnelling() {
+    let mut scene = small();
+    scene.intruder.tip_height = 2.0;
+    scene.intruder.steps = 48;
+    scene.discs.count = 420;
+    // steps * step passes the floor: `validate` refuses this on purpose, so it is not called.
+    let (radii, states) = withdraw(&scene);
+    assert!(states.last().unwrap().tip_y < -scene.intruder.tip_height);
+    for (k, s) in states.iter().enumerate() {
+        let label = format!("pinch, state {k} (tip at {})", s.tip_y);
+        assert!(s.settled, "{label}: no rest");
+        assert_contained(&radii, s, &label);
+        assert!(s.max_speed < 1.0, "{label}: speed {}", s.max_speed);
+    }
+    // Discs did follow the tip into the slot: the test exercised the pinch.
+    let floor = -scene.intruder.tip_height as f32;
+    let last = states.last().unwrap();
+    assert!(
+        last.positions
+            .iter()
+            .zip(&radii)
+            .any(|(p, &r)| p[1] - r < floor),
+        "no disc entered the slot"
+    );
+}
+
+/// A long run: the kinetic energy returns to rest after every step, the disc area inside
+/// the cell does not drift, and no recorded state holds a NaN.
+#[test]
+fn long_run_returns_to_rest_without_drift() {
+    let mut scene = small();
+    scene.intruder.steps = 96;
+    scene.intruder.step = 1.0 / 16.0;
+    scene.validate().unwrap();
+    let (radii, states) = withdraw(&scene);
+    let cell = CellGeometry::of(&scene);
+    let area_inside = |s: &State| -> f64 {
+        s.positions
+            .iter()
+            .zip(&radii)
+            .filter(|(p, _)| {
+                let (x, y) = (p[0] as f64, p[1] as f64);
+                x.abs() < cell.half_width && y > cell.floor_y && y < cell.top_y
+            })
+            .map(|(_, &r)| std::f64::consts::PI * (r as f64).powi(2))
+            .sum()
+    };
+    let a0 = area_inside(&states[0]);
+    let total: f64 = radii
+        .iter()
+        .map(|&r| std::f64::consts::PI * (r as f64).powi(2))
+        .sum();
+    assert!((a0 - total).abs() < 1e-9, "state 0: {a0} of {total} inside");
+    for (k, s) in states.iter().enumerate() {
+        let label = format!("long run, state {k}");
+        assert!(s.settled, "{label}: no rest");
+        assert_eq!(s.kinetic_energy, 0.0, "{label}: not at rest");
+        assert!(
+            s.positions.iter().flatten().all(|v| v.is_finite()),
+            "{label}: NaN"
+        );
+        assert!(
+            s.lid_bottoms.iter().all(|v| v.is_finite()),
+            "{label}: NaN lid"
+        );
+        assert!(
+            (area_inside(s) - a0).abs() < 1e-9,
+            "{label}: disc area inside the cell drifted from {a0} to {}",
+            area_inside(s)
+        );
+        assert_contained(&radii, s, &label);
+    }
+}
+
+/// Two runs of one scene and seed give identical bytes, also when another thread loads the
+/// CPU during the second run (the wall times of steps.csv excepted, which are measurements).
+#[test]
+fn determinism_under_load() {
+    let mut scene = small();
+    scene.intruder.steps = 8;
+    let dir = tempfile::tempdir().unwrap();
+    let go = |name: &str| {
+        let d = dir.path().join(name);
+        run(
+            &scene,
+            &RunOptions {
+                dir: d.clone(),
+                force: false,
+                progress: Progress::Quiet,
+            },
+        )
+        .unwrap();
+        d
+    };
+    let a = go("a");
+    let stop = Arc::new(AtomicBool::new(false));
+    let busy = {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            let mut x = 1u64;
+            let mut v = vec![0u64; 1 << 16];
+            while !stop.load(Ordering::Relaxed) {
+                for (i, e) in v.iter_mut().enumerate() {
+                    x = x.wrapping_mul(6364136223846793005).wrapping_add(i as u64);
+                    *e ^= x;
+                }
+            }
+            v[0]
+        })
+    };
+    let b = go("b");
+    stop.store(true, Ordering::Relaxed);
+    busy.join().unwrap();
+    for f in [files::POSITIONS, files::RADII, files::LIDS] {
+        assert_eq!(
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    let without_wall_time = |d: &Path| -> Vec<String> {
+        let text = std::fs::read_to_string(d.join(files::STEPS)).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "wall_time").unwrap();
+        std::iter::once(header.join(","))
+            .chain(lines.map(|l| {
+                l.split(',')
+                    .enumerate()
+                    .filter(|(i, _)| *i != col)
+                    .map(|(_, v)| v)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            }))
+            .collect()
+    };
+    assert_eq!(without_wall_time(&a), without_wall_time(&b));
+}
