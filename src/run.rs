@@ -152,6 +152,7 @@ struct PackingRecord {
     wall_time: f64,
     substeps: usize,
     settled: bool,
+    rest_speed: f64,
 }
 
 /// A settled packing kept in the packing cache.
@@ -242,6 +243,7 @@ fn packing(
         wall_time: started.elapsed().as_secs_f64(),
         substeps: built.settling.substeps,
         settled: built.settling.settled,
+        rest_speed: built.settling.rest_speed,
     };
     if options.progress == Progress::Lines {
         eprintln!(
@@ -290,6 +292,33 @@ fn read_checkpoint(folder: &RunFolder, scene: &Scene) -> Result<Option<Checkpoin
 /// run unless `force` is set; with `resume`, skips a finished run and continues an
 /// interrupted one from its last checkpoint, ending byte-identical to an uninterrupted run.
 pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> {
+    run_inner(scene, options, None)
+}
+
+/// Runs the withdrawal of a scene from a packing built beforehand (e.g. one packing per
+/// seed restored with [`World::restore`] for every rung of a solver ladder):
+/// `packing.settling` and `packing_wall_time` are recorded as state 0's, and the scene's
+/// solver settings are applied to the world.
+pub fn run_from(
+    scene: &Scene,
+    packing: packing::Packing,
+    packing_wall_time: f64,
+    options: &RunOptions,
+) -> Result<RunOutcome, RunError> {
+    let record = PackingRecord {
+        wall_time: packing_wall_time,
+        substeps: packing.settling.substeps,
+        settled: packing.settling.settled,
+        rest_speed: packing.settling.rest_speed,
+    };
+    run_inner(scene, options, Some((packing.world, packing.radii, record)))
+}
+
+fn run_inner(
+    scene: &Scene,
+    options: &RunOptions,
+    given: Option<(World, Vec<f32>, PackingRecord)>,
+) -> Result<RunOutcome, RunError> {
     let folder = RunFolder::new(&options.dir);
     if folder.is_finished() && !options.force {
         if options.resume {
@@ -340,7 +369,10 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
                 )
             }
             None => {
-                let (mut world, radii, packing) = packing(scene, options)?;
+                let (mut world, radii, packing) = match given {
+                    Some(p) => p,
+                    None => packing(scene, options)?,
+                };
                 // A cached packing may come from a scene with another step bound: the
                 // scene's own solver settings hold from here on.
                 world.apply_solver(scene);
@@ -356,6 +388,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
                     settled: packing.settled,
                     max_overlap: o.max,
                     mean_overlap: o.mean,
+                    rest_speed: packing.rest_speed,
                 }];
                 let lids = vec![world.lid_boxes().iter().map(|b| b[2]).collect::<Vec<_>>()];
                 (world, radii, packing, vec![state0], lids, rows, 0.0)
@@ -412,6 +445,7 @@ pub fn run(scene: &Scene, options: &RunOptions) -> Result<RunOutcome, RunError> 
             settled: settling.settled,
             max_overlap: o.max,
             mean_overlap: o.mean,
+            rest_speed: settling.rest_speed,
         });
         states.push(positions);
         lid_states.push(world.lid_boxes().iter().map(|b| b[2]).collect());
