@@ -347,6 +347,21 @@ fn tag_of(ensembles: &[Ensemble], e: &Ensemble) -> String {
     }
 }
 
+/// A panel of `N_A` against step (log scale) for one run.
+fn avalanche_panel(label: String, run: &crate::analysis::ensemble::RunSummary) -> Panel {
+    Panel {
+        label,
+        y_label: "N_A".into(),
+        series: run
+            .avalanche_sizes
+            .iter()
+            .enumerate()
+            .map(|(i, &n)| ((i + 1) as f64, n as f64))
+            .collect(),
+        log_y: true,
+    }
+}
+
 fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     // 1. Maps of the mean vertical displacement, one per width.
     for e in ensembles {
@@ -474,17 +489,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     let panels: Vec<Panel> = ensembles
         .iter()
         .filter_map(|e| e.runs.first().map(|r| (e, r)))
-        .map(|(e, r)| Panel {
-            label: format!("{}, seed {}", label_of(ensembles, e), r.seed),
-            y_label: "N_A".into(),
-            series: r
-                .avalanche_sizes
-                .iter()
-                .enumerate()
-                .map(|(i, &n)| ((i + 1) as f64, n as f64))
-                .collect(),
-            log_y: true,
-        })
+        .map(|(e, r)| avalanche_panel(format!("{}, seed {}", label_of(ensembles, e), r.seed), r))
         .collect();
     w.png("avalanche_series.png", |p| {
         plot::series::time_series(p, "Avalanche size N_A at each step", &panels)
@@ -618,17 +623,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                         .collect(),
                     log_y: false,
                 },
-                Panel {
-                    label: "avalanche size".into(),
-                    y_label: "N_A".into(),
-                    series: r
-                        .avalanche_sizes
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &n)| ((i + 1) as f64, n as f64))
-                        .collect(),
-                    log_y: true,
-                },
+                avalanche_panel("avalanche size".into(), r),
             ];
             if arch_rows.iter().any(|a| a.size > 0) {
                 w.png(&format!("arch_series_{tag}.png"), |p| {
