@@ -24,7 +24,8 @@
 //!    step 2 pass through them. (After a collapse, a few discs often lie on the tip under
 //!    a new, higher arch; this step lets that arch be seen.)
 //! 2. **Ceiling.** Vertical rays are cast upward from points of the cap, every
-//!    [`RAY_SPACING`] `d_g` across `-D/2 < x < D/2` (at least 16 rays), against the discs
+//!    [`RAY_SPACING`] `d_g` across `-D/2 + tol < x < D/2 - tol` (at least 16 rays; the
+//!    margin keeps discs leaning on the intruder's sides out of the ceiling), against the discs
 //!    swollen by half the contact tolerance (so that no ray slips through the slit
 //!    between two discs in contact). Each ray meets a first disc that is not resting on
 //!    the tip, no higher than `y_tip + max_height`. If
@@ -224,8 +225,12 @@ pub fn classify_arch(
     let n_rays = ((width / RAY_SPACING).ceil() as usize).clamp(16, 4096);
     let mut ceiling: Vec<usize> = Vec::new();
     let mut seen = vec![false; n];
+    // Rays stop a tolerance short of the column's edges: discs leaning on the intruder's
+    // sides reach |x| = D/2 (swollen, D/2 - tol/2), and as the tip passes below them the
+    // edge rays would meet them instead of the arch above.
+    let inner = (half - tol).max(0.5 * half);
     for ray in 0..n_rays {
-        let x = -half + (ray as f64 + 0.5) * width / n_rays as f64;
+        let x = -inner + (ray as f64 + 0.5) * 2.0 * inner / n_rays as f64;
         let y_start = cap[1] + (half * half - x * x).max(0.0).sqrt();
         let mut first: Option<(f64, usize)> = None;
         let mut crossed_pile = false;
