@@ -34,6 +34,8 @@ pub struct AccuracyOptions {
     pub full: bool,
     /// Print a line per run on stderr.
     pub verbose: bool,
+    /// Rungs to run besides the reference, by name (empty: all of them).
+    pub only: Vec<String>,
 }
 
 /// Why the ladder could not be measured.
@@ -440,7 +442,27 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
     let started = Instant::now();
     let mut base = scene.clone();
     base.intruder.steps = steps;
-    let rungs = ladder(&scene.solver);
+    let all = ladder(&scene.solver);
+    if let Some(unknown) = options
+        .only
+        .iter()
+        .find(|name| !all.iter().any(|r| &r.name == *name))
+    {
+        return Err(AccuracyError::Options(format!(
+            "--only {unknown}: no such rung; the rungs are {}",
+            all.iter()
+                .map(|r| r.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    // The reference is always run: every error is measured against it.
+    let rungs: Vec<Rung> = all
+        .into_iter()
+        .enumerate()
+        .filter(|(i, r)| *i == 0 || options.only.is_empty() || options.only.contains(&r.name))
+        .map(|(_, r)| r)
+        .collect();
     let seeds: Vec<u64> = (0..options.seeds as u64).map(|k| scene.seed + k).collect();
     std::fs::create_dir_all(&options.out).map_err(|source| crate::record::RecordError::Io {
         path: options.out.clone(),

@@ -189,6 +189,9 @@ pub enum Command {
         /// Run all the scene's steps (ignores --steps).
         #[arg(long)]
         full: bool,
+        /// Only these rungs besides the reference (comma-separated names; default: all).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
         /// No line per run on stderr.
         #[arg(long)]
         quiet: bool,
@@ -568,6 +571,7 @@ fn execute(command: Command) -> Result<(), String> {
             seeds,
             steps,
             full,
+            only,
             quiet,
         } => {
             let scene = Scene::load(&scene).map_err(|e| e.to_string())?;
@@ -578,6 +582,7 @@ fn execute(command: Command) -> Result<(), String> {
                 steps,
                 full,
                 verbose: !quiet,
+                only,
             };
             let report = crate::accuracy::measure(&scene, &options).map_err(|e| e.to_string())?;
             print!("{}", crate::accuracy::table_text(&report));

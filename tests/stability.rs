@@ -99,9 +99,11 @@ fn assert_contained(radii: &[f32], s: &State, label: &str) {
 /// stay up), overlaps stay bounded, and no disc is pushed through a wall, the floor, the
 /// intruder or a lid.
 #[test]
-#[ignore = "FAILS (open): with 100x the lid weight a disc ends up 0.76 d_g inside the \
-            intruder's bar already in the packing (state 0): the heavy lids falling onto the \
-            loose deposit push it through the kinematic intruder's soft contact"]
+#[ignore = "FAILS (open): with 100x the lid weight two discs near the floor end up 1.1-1.2 d_g \
+            into each other already in the packing (state 0). Not the lids' impact: loading \
+            them in x4 stages, each settled, gave the same; nor cured by 2000/4000 Hz contacts \
+            at dt 0.5 ms. The soft contacts' compliance lets a disc pass through another under \
+            25x the pile's weight"]
 fn heavy_lids_the_pile_holds() {
     let mut scene = small();
     scene.lids.weight *= 100.0;
