@@ -100,3 +100,27 @@ fn new_writes_a_template_that_check_accepts() {
     assert!(stderr.contains("intruder.width"), "{stderr}");
     assert!(!wide.exists());
 }
+
+#[test]
+fn accuracy_refuses_an_unknown_rung_naming_the_known_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("acc");
+    let (ok, _, stderr) = intruder(&[
+        "accuracy",
+        "scenes/small.ron",
+        "--only",
+        "sleept-0.01,nope",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(stderr.contains("--only nope: no such rung"), "{stderr}");
+    assert!(
+        stderr.contains("sleept-0.01") && stderr.contains("dt-0.5ms"),
+        "{stderr}"
+    );
+    assert!(
+        !out.join("reference").exists(),
+        "nothing runs before the check"
+    );
+}
