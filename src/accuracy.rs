@@ -257,17 +257,9 @@ impl AccuracyReport {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
+/// Median, NaN for an empty sample (a rung with no settled step has no rest speed).
+fn median(v: Vec<f64>) -> f64 {
+    crate::analysis::median(v).unwrap_or(f64::NAN)
 }
 
 /// Two-sample Kolmogorov-Smirnov distance: the largest gap between the empirical

@@ -35,6 +35,8 @@ pub mod files {
     pub const STEPS: &str = "steps.csv";
     /// Provenance and totals; its presence marks a finished run.
     pub const RUN: &str = "run.ron";
+    /// Every file of a finished run.
+    pub const ALL: [&str; 5] = [POSITIONS, RADII, LIDS, STEPS, RUN];
 }
 
 /// Why a run folder could not be written or read. Each message names the file.

@@ -4,6 +4,7 @@
 //! rest state. A step that reaches the bound is recorded as unsettled and counted, never hidden.
 
 use crate::analysis::avalanche::avalanche_size;
+use crate::analysis::median;
 use crate::contacts::{overlaps, Boundaries};
 use crate::packing;
 use crate::record::{RecordError, RunFolder, RunInfo, StepRow, Totals};
@@ -113,19 +114,6 @@ fn boundaries(scene: &Scene, world: &World) -> Boundaries {
         intruder_width: cell.intruder_width as f32,
         tip_y: world.tip_y() as f32,
         lids: world.lid_boxes(),
-    }
-}
-
-fn median(values: &mut [f64]) -> f64 {
-    if values.is_empty() {
-        return 0.0;
-    }
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        (values[n / 2 - 1] + values[n / 2]) / 2.0
     }
 }
 
@@ -477,16 +465,9 @@ fn run_inner(
         withdrawal_wall_time,
         withdrawal_substeps,
         unsettled_steps: step_rows.iter().filter(|r| !r.settled).count(),
-        median_step_wall_time: median(
-            &mut step_rows.iter().map(|r| r.wall_time).collect::<Vec<_>>(),
-        ),
+        median_step_wall_time: median(step_rows.iter().map(|r| r.wall_time)).unwrap_or(0.0),
         max_step_wall_time: step_rows.iter().map(|r| r.wall_time).fold(0.0, f64::max),
-        median_step_substeps: median(
-            &mut step_rows
-                .iter()
-                .map(|r| r.substeps as f64)
-                .collect::<Vec<_>>(),
-        ),
+        median_step_substeps: median(step_rows.iter().map(|r| r.substeps as f64)).unwrap_or(0.0),
         wall_time_per_substep: if withdrawal_substeps > 0 {
             step_rows.iter().map(|r| r.wall_time).sum::<f64>() / withdrawal_substeps as f64
         } else {

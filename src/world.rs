@@ -354,20 +354,9 @@ impl World {
         self.tip_y
     }
 
-    /// Actual height of the intruder's tip as the engine has it, `d_g`.
-    pub fn engine_tip_y(&self) -> f64 {
-        let b = &self.physics.bodies[self.intruder];
-        (b.translation().y + self.intruder_half_length + self.intruder_radius) as f64
-    }
-
     /// Simulated time since the world was built, s.
     pub fn time(&self) -> f64 {
         self.time
-    }
-
-    /// Number of discs.
-    pub fn disc_count(&self) -> usize {
-        self.discs.len()
     }
 
     /// Centres of all discs, in the order of the population, `d_g`.
@@ -414,21 +403,6 @@ impl World {
                 ]
             })
             .collect()
-    }
-
-    /// Moves every lid so that its bottom face sits at the given height, at rest.
-    pub fn place_lids(&mut self, bottom_y: f32) {
-        for (&h, spec) in self.lids.iter().zip(&self.lid_specs) {
-            let b = &mut self.physics.bodies[h];
-            b.set_translation(
-                Vector::new(
-                    (spec.x_range[0] + spec.x_range[1]) / 2.0,
-                    bottom_y + spec.thickness / 2.0,
-                ),
-                true,
-            );
-            b.set_linvel(Vector::ZERO, true);
-        }
     }
 }
 

@@ -174,13 +174,7 @@ fn a_finished_run_is_not_overwritten_without_force() {
 fn a_damaged_run_folder_is_refused_naming_the_file() {
     let s = shared();
     let dir = tempfile::tempdir().unwrap();
-    for f in [
-        files::POSITIONS,
-        files::RADII,
-        files::LIDS,
-        files::STEPS,
-        files::RUN,
-    ] {
+    for f in files::ALL {
         std::fs::copy(s.run_dir.join(f), dir.path().join(f)).unwrap();
     }
     let pos = dir.path().join(files::POSITIONS);

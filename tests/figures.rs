@@ -104,13 +104,7 @@ fn bad_runs_are_reported_by_file_and_the_others_analysed() {
     // A copy of run 1 with a truncated positions file.
     let broken = root.path().join("broken");
     std::fs::create_dir_all(&broken).unwrap();
-    for f in [
-        files::POSITIONS,
-        files::RADII,
-        files::LIDS,
-        files::STEPS,
-        files::RUN,
-    ] {
+    for f in files::ALL {
         std::fs::copy(dirs[0].join(f), broken.join(f)).unwrap();
     }
     let pos = broken.join(files::POSITIONS);

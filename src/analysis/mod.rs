@@ -23,3 +23,29 @@ pub mod ensemble;
 pub mod kinematic_fit;
 pub mod powerlaw;
 pub mod waiting;
+
+/// Median of a sample (the mean of the two middle values for an even count); `None` when
+/// the sample is empty. NaN values sort last.
+pub fn median(values: impl IntoIterator<Item = f64>) -> Option<f64> {
+    let mut v: Vec<f64> = values.into_iter().collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn median_of_odd_even_and_empty_samples() {
+        assert_eq!(super::median([3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(super::median([4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(super::median(std::iter::empty()), None);
+    }
+}
