@@ -493,6 +493,22 @@ fn execute(command: Command) -> Result<(), String> {
                 scene.solver.sleep_time,
                 scene.solver.max_substeps
             );
+            let load = crate::scene::ContactLoad::of(&scene);
+            println!(
+                "  contacts     at the floor about {:.0} disc weights each ({:.0} in strong chains), \
+                 held up to {:.0}; overlap there about {:.4} d_g",
+                load.bottom_contact_load,
+                crate::scene::STRONG_CHAIN_FACTOR * load.bottom_contact_load,
+                load.contact_hold_limit,
+                load.bottom_overlap
+            );
+            if load.bottom_overlap > crate::scene::SOFT_CONTACT_OVERLAP {
+                println!(
+                    "  warning      the contacts are soft for this load (overlap above {} d_g): \
+                     raise solver.contact_frequency (with a smaller solver.dt to keep it stable)",
+                    crate::scene::SOFT_CONTACT_OVERLAP
+                );
+            }
             println!("  run folder   {}", scene.default_run_dir().display());
             Ok(())
         }

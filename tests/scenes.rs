@@ -57,6 +57,14 @@ const BAD: &[(&str, &[&str])] = &[
         &["material.friction", "-0.1", "[0, 10]"],
     ),
     ("wrong_type.ron", &["wrong_type.ron:1:", "integer"]),
+    (
+        "heavy_lids.ron",
+        &[
+            "solver.max_corrective_velocity",
+            "must be at least 298",
+            "crushed",
+        ],
+    ),
 ];
 
 #[test]

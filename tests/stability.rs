@@ -8,7 +8,7 @@ use intruder::contacts::{overlaps, Boundaries};
 use intruder::packing;
 use intruder::record::files;
 use intruder::run::{run, RunOptions};
-use intruder::scene::Scene;
+use intruder::scene::{ContactLoad, Scene, SOFT_CONTACT_OVERLAP};
 use intruder::world::{CellGeometry, World};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -95,20 +95,30 @@ fn assert_contained(radii: &[f32], s: &State, label: &str) {
     }
 }
 
-/// Heavy lids (100 times the default weight): the pile holds (every step rests, the lids
-/// stay up), overlaps stay bounded, and no disc is pushed through a wall, the floor, the
-/// intruder or a lid.
+/// Heavy lids (100 times the default weight, 25 times the weight of the pile): the pile
+/// holds (every step rests, the lids stay up), overlaps stay bounded, and no disc is pushed
+/// through a wall, the floor, the intruder or a lid. Such a load needs the settings that
+/// `check` asks for: a `max_corrective_velocity` that lets the contacts hold the force chains
+/// (validation refuses less), and stiffer contacts at a smaller time step so that the
+/// overlaps stay hundredths of a grain (2000/4000 Hz at 0.5 ms; at the default 1000 Hz the
+/// pile holds with overlaps up to 0.17 d_g).
 #[test]
-#[ignore = "FAILS (open): with 100x the lid weight two discs near the floor end up 1.1-1.2 d_g \
-            into each other already in the packing (state 0). Not the lids' impact: loading \
-            them in x4 stages, each settled, gave the same; nor cured by 2000/4000 Hz contacts \
-            at dt 0.5 ms. The soft contacts' compliance lets a disc pass through another under \
-            25x the pile's weight"]
 fn heavy_lids_the_pile_holds() {
     let mut scene = small();
     scene.lids.weight *= 100.0;
     scene.intruder.steps = 12;
+    let refused = scene.validate().unwrap_err();
+    assert_eq!(refused.field, "solver.max_corrective_velocity", "{refused}");
+    scene.solver.dt = 0.0005;
+    scene.solver.contact_frequency = 2000.0;
+    scene.solver.static_contact_frequency = 4000.0;
+    let load = ContactLoad::of(&scene);
+    scene.solver.max_corrective_velocity = 2.0 * load.min_max_corrective_velocity;
     scene.validate().unwrap();
+    assert!(
+        ContactLoad::of(&scene).bottom_overlap < SOFT_CONTACT_OVERLAP,
+        "{load:?}"
+    );
     let (radii, states) = withdraw(&scene);
     let floor = -scene.intruder.tip_height as f32;
     let h0 = states[0]
@@ -117,7 +127,12 @@ fn heavy_lids_the_pile_holds() {
         .copied()
         .fold(f32::MAX, f32::min)
         - floor;
-    assert!(h0 > 10.0, "the packing is {h0} d_g high under the lids");
+    // The pile compacts under the load, but by a few per cent, not by crushing.
+    let expected = scene.resolve().expected_pile_height as f32;
+    assert!(
+        h0 > 0.85 * expected,
+        "the packing is {h0} d_g high under the lids (expected about {expected})"
+    );
     for (k, s) in states.iter().enumerate() {
         let label = format!("heavy lids, state {k}");
         assert!(s.settled, "{label}: no rest");
@@ -133,6 +148,27 @@ fn heavy_lids_the_pile_holds() {
             );
         }
     }
+}
+
+/// The limit that validation enforces is the real one: with heavy lids and a
+/// `max_corrective_velocity` far below it (a third of the minimum), the contacts cannot hold
+/// the load and the pile is crushed, discs passing into each other. This is what validation
+/// protects a user from; the test drives the world directly, past validation.
+#[test]
+fn heavy_lids_below_the_hold_limit_crush_the_pile() {
+    let mut scene = small();
+    scene.lids.weight *= 100.0;
+    scene.intruder.steps = 0;
+    let load = ContactLoad::of(&scene);
+    scene.solver.max_corrective_velocity = load.min_max_corrective_velocity / 3.0;
+    assert!(scene.validate().is_err());
+    let (radii, states) = withdraw(&scene);
+    let o = overlaps(&states[0].positions, &radii, &states[0].bounds);
+    assert!(
+        o.max > 0.5,
+        "below the hold limit the pile held: largest overlap {} ({load:?})",
+        o.max
+    );
 }
 
 /// The narrowest intruder (D = 2.5): arches form above the tip (and break again), and every
