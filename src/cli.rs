@@ -353,6 +353,9 @@ fn execute(command: Command) -> Result<(), String> {
             };
             let report = figures(&runs, &out, options, !quiet).map_err(|e| e.to_string())?;
             print!("{}", summary(&report.results));
+            for c in &report.change_points {
+                println!("{c}");
+            }
             println!(
                 "{} files written to {}",
                 report.written.len(),
@@ -435,6 +438,9 @@ fn execute(command: Command) -> Result<(), String> {
             )
             .map_err(|e| e.to_string())?;
             print!("{}", summary(&report.results));
+            for c in &report.change_points {
+                println!("{c}");
+            }
             println!(
                 "{} files written to {}",
                 report.written.len(),

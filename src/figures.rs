@@ -33,6 +33,8 @@ pub struct FiguresReport {
     pub written: Vec<PathBuf>,
     /// Runs that could not be analysed, with the reason (naming the file).
     pub skipped: Vec<String>,
+    /// Over a sweep: where each fitted quantity steps along the swept field.
+    pub change_points: Vec<crate::sweep::ChangePoint>,
 }
 
 /// Finished run folders under `roots` (a root may itself be a run), sorted.
@@ -163,11 +165,15 @@ pub fn figures(
     };
     draw_all(&ensembles, &results, &mut writer);
     writer.results(&results);
+    let mut change_points = Vec::new();
     for root in roots {
         if let Ok(text) = std::fs::read_to_string(root.join(crate::sweep::SWEEP_FILE)) {
             match ron::from_str::<crate::sweep::Sweep>(&text) {
                 Ok(sweep) => match crate::sweep::summary_figures(&sweep, &results, out) {
-                    Ok(files) => writer.written.extend(files),
+                    Ok(summary) => {
+                        writer.written.extend(summary.written);
+                        change_points.extend(summary.change_points);
+                    }
                     Err(e) => writer.problems.push(e),
                 },
                 Err(e) => writer.problems.push(format!(
@@ -184,6 +190,7 @@ pub fn figures(
         results,
         written: writer.written,
         skipped,
+        change_points,
     })
 }
 

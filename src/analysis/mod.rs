@@ -10,6 +10,8 @@
 //! - [`powerlaw`]: maximum-likelihood power-law tails with an objective lower cut-off
 //!   (Clauset, Shalizi & Newman 2009), exponential tails, and their comparison.
 //! - [`waiting`]: waiting times between avalanches larger than a threshold.
+//! - [`change_point`]: where a quantity steps between two plateaus along a swept
+//!   parameter (the critical width).
 //! - [`arch`]: arches spanning the column above a narrow intruder's tip, and their
 //!   collapses.
 //!
@@ -18,6 +20,7 @@
 
 pub mod arch;
 pub mod avalanche;
+pub mod change_point;
 pub mod displacement;
 pub mod ensemble;
 pub mod kinematic_fit;

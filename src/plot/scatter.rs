@@ -2,6 +2,7 @@
 
 use super::style;
 use super::{write_atomically, PlotError};
+use crate::analysis::change_point::StepChange;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -16,12 +17,21 @@ pub fn parameter_vs_width(
     y_label: &str,
     points: &[(f64, f64, f64)],
 ) -> Result<(), PlotError> {
-    parameter_vs(path, title, &style::length_label("D"), y_label, points)
+    parameter_vs(
+        path,
+        title,
+        &style::length_label("D"),
+        y_label,
+        points,
+        None,
+    )
 }
 
 /// Draws `(x, value, uncertainty)` points as markers with error bars against any scene
 /// quantity `x` (a swept field), axes `x_label` and `y_label`; the horizontal axis starts at
 /// 0 when every `x` is positive, the vertical one includes 0 when all values have one sign.
+/// With a fitted `step`, its two plateaus are drawn as lines, the change point as a dashed
+/// vertical line and its one-sigma interval as a shaded band, all named in a legend.
 ///
 /// Errors: no finite point ([`PlotError::NoData`]); drawing or writing failures.
 pub fn parameter_vs(
@@ -30,6 +40,7 @@ pub fn parameter_vs(
     x_label: &str,
     y_label: &str,
     points: &[(f64, f64, f64)],
+    step: Option<&StepChange>,
 ) -> Result<(), PlotError> {
     let data: Vec<(f64, f64, f64)> = points
         .iter()
@@ -90,6 +101,57 @@ pub fn parameter_vs(
         style::draw_error_bars(&mut chart, &data, colour).map_err(e)?;
         let markers: Vec<(f64, f64)> = data.iter().map(|p| (p.0, p.1)).collect();
         style::draw_markers(&mut chart, &markers, 0, colour, None, false).map_err(e)?;
+        if let Some(s) = step {
+            let fit = style::curve_colour(1);
+            let (lo, hi) = (s.location_low, s.location_high);
+            if lo.is_finite() && hi.is_finite() && hi > lo {
+                chart
+                    .draw_series([Rectangle::new([(lo, y0), (hi, y1)], fit.mix(0.15).filled())])
+                    .map_err(e)?
+                    .label(format!("change point, 16-84% interval {lo:.2}-{hi:.2}"))
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 5), (x + 18, y + 5)], fit.mix(0.15).filled())
+                    });
+            }
+            let x_min = data.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+            let x_max = data.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(s.location, y0), (s.location, y1)],
+                    6,
+                    4,
+                    fit.stroke_width(2),
+                ))
+                .map_err(e)?
+                .label(format!("change at {:.2}", s.location))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], fit.stroke_width(2)));
+            chart
+                .draw_series([
+                    PathElement::new(
+                        [(x_min, s.below.0), (s.location, s.below.0)],
+                        fit.stroke_width(3),
+                    ),
+                    PathElement::new(
+                        [(s.location, s.above.0), (x_max, s.above.0)],
+                        fit.stroke_width(3),
+                    ),
+                ])
+                .map_err(e)?
+                .label(format!(
+                    "plateaus {} and {}",
+                    style::format_with_error(s.below.0, s.below.1),
+                    style::format_with_error(s.above.0, s.above.1)
+                ))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], fit.stroke_width(3)));
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.9))
+                .border_style(RGBColor(120, 120, 120))
+                .label_font(style::legend_font())
+                .draw()
+                .map_err(e)?;
+        }
         root.present().map_err(e)?;
         Ok(())
     })
