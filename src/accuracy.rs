@@ -67,7 +67,10 @@ pub struct Rung {
     pub solver: Solver,
 }
 
-/// The reference: the tightest solver settings of the ladder.
+/// The reference: the tightest solver settings of the ladder. Its contacts may push
+/// overlaps out ten times faster than the scene's (`max_corrective_velocity`), because at
+/// its smaller sub-substep the same cap holds less force: with the scene's cap the
+/// full-size pile's strongest force chains would yield (see [`crate::scene::ContactLoad`]).
 pub fn reference_solver(base: &Solver) -> Solver {
     with_bounds(
         base,
@@ -76,6 +79,7 @@ pub fn reference_solver(base: &Solver) -> Solver {
             iterations: 8,
             sleep_velocity: 0.05,
             sleep_time: 0.1,
+            max_corrective_velocity: 10.0 * base.max_corrective_velocity,
             ..base.clone()
         },
     )
@@ -148,6 +152,13 @@ pub fn ladder(base: &Solver) -> Vec<Rung> {
             },
         );
     }
+    push(
+        "mcv-10x".into(),
+        Solver {
+            max_corrective_velocity: 10.0 * base.max_corrective_velocity,
+            ..base.clone()
+        },
+    );
     let ratio = base.static_contact_frequency / base.contact_frequency;
     for f in [1000.0, 3000.0] {
         push(
@@ -455,6 +466,14 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         .filter(|(i, r)| *i == 0 || options.only.is_empty() || options.only.contains(&r.name))
         .map(|(_, r)| r)
         .collect();
+    // A rung whose settings the scene's validation refuses (e.g. contacts that cannot hold
+    // this pile's load) would measure a broken pile, not an error: refuse before running.
+    for rung in &rungs {
+        let mut s = base.clone();
+        s.solver = rung.solver.clone();
+        s.validate()
+            .map_err(|e| AccuracyError::Options(format!("rung {}: {e}", rung.name)))?;
+    }
     let seeds: Vec<u64> = (0..options.seeds as u64).map(|k| scene.seed + k).collect();
     std::fs::create_dir_all(&options.out).map_err(|source| crate::record::RecordError::Io {
         path: options.out.clone(),
