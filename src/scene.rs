@@ -133,7 +133,9 @@ pub struct Solver {
     pub contact_damping: f64,
     /// Natural frequency of contacts with a fixed or kinematic body (walls, floor, intruder), Hz.
     pub static_contact_frequency: f64,
-    /// Largest speed at which an overlap is pushed out, `d_g`/s.
+    /// Largest speed at which an overlap is pushed out, `d_g`/s. It also caps the force a
+    /// contact can hold at rest ([`ContactLoad`]): too low for the pile's load and the pile
+    /// is crushed, so validation refuses it.
     pub max_corrective_velocity: f64,
     /// A body is still when its fastest point moves slower than this, `d_g`/s.
     pub sleep_velocity: f64,
@@ -723,7 +725,7 @@ Scene(
         contact_frequency: {cf:?},       // Hz, contact stiffness between moving bodies
         contact_damping: {cd:?},            // damping ratio of contacts
         static_contact_frequency: {sf:?}, // Hz, contacts with walls and the intruder
-        max_corrective_velocity: {mc:?},   // d_g/s, speed at which overlaps are pushed out
+        max_corrective_velocity: {mc:?},   // d_g/s, speed at which overlaps are pushed out; caps contact forces
         sleep_velocity: {sv:?},             // d_g/s, a body slower than this is still
         sleep_time: {stime:?},                // s a body must stay still to be at rest
         max_substeps: {ms},              // a step not at rest after this many is unsettled
