@@ -226,7 +226,7 @@ impl Default for Solver {
             static_contact_frequency: 2000.0,
             max_corrective_velocity: 50.0,
             sleep_velocity: 0.5,
-            sleep_time: 0.02,
+            sleep_time: 0.01,
             max_substeps: 4000,
             packing_max_substeps: 20000,
         }

@@ -407,9 +407,12 @@ mod tests {
         assert_eq!(s.material.friction, 0.2);
         // An integer is accepted for a real field.
         assert_eq!(
-            set_field(&base, "lids.weight", "1").unwrap().lids.weight,
-            1.0
+            set_field(&base, "lids.weight", "0").unwrap().lids.weight,
+            0.0
         );
+        // A value that the contacts could not hold is refused, naming the solver field.
+        let heavy = set_field(&base, "lids.weight", "1").unwrap_err();
+        assert!(heavy.contains("solver.max_corrective_velocity"), "{heavy}");
     }
 
     #[test]

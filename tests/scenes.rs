@@ -117,14 +117,14 @@ fn accuracy_refuses_an_unknown_rung_naming_the_known_ones() {
         "accuracy",
         "scenes/small.ron",
         "--only",
-        "sleept-0.01,nope",
+        "sleept-0.02,nope",
         "--out",
         out.to_str().unwrap(),
     ]);
     assert!(!ok);
     assert!(stderr.contains("--only nope: no such rung"), "{stderr}");
     assert!(
-        stderr.contains("sleept-0.01") && stderr.contains("dt-0.5ms"),
+        stderr.contains("sleept-0.02") && stderr.contains("dt-0.5ms"),
         "{stderr}"
     );
     assert!(
