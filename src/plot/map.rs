@@ -19,7 +19,7 @@ pub struct MapData {
 
 /// Draws the map of the mean vertical displacement `grid` (in `d_g`) as a heat map of
 /// [`style::MAP_SIZE`] pixels: a diverging colour map symmetric about 0 (blue downward,
-/// red upward, scaled to the largest `|Δy|`), empty bins light grey, axes `x (d_g)` and
+/// red upward, scaled to the 99th percentile of `|Δy|`, beyond which colours saturate), empty bins light grey, axes `x (d_g)` and
 /// `y (d_g)` with the same length per `d_g` on both, a colour bar labelled `Δy (d_g)`,
 /// and the outline of the intruder of width `intruder_width` in its initial position
 /// (tip at `y = 0`).
@@ -59,7 +59,12 @@ pub fn displacement_map(
     if finite().next().is_none() {
         return Err(PlotError::no_data(path, "no bin holds a value"));
     }
-    let scale = DivergingScale::new(f64::NAN, finite());
+    // Scaled to the 99th percentile of |Δy|, not the largest: one bin of a disc that fell
+    // far would otherwise wash out the whole field (the rare bins beyond saturate).
+    let mut magnitudes: Vec<f64> = finite().map(f64::abs).collect();
+    magnitudes.sort_by(f64::total_cmp);
+    let p99 = magnitudes[((magnitudes.len() - 1) as f64 * 0.99).round() as usize];
+    let scale = DivergingScale::new(f64::NAN, std::iter::once(p99));
 
     // Plotting area with equal scales: as large as fits beside the colour bar.
     let (w, h) = style::MAP_SIZE;

@@ -242,11 +242,11 @@ impl DivergingScale {
     }
 }
 
-/// The smallest of 1, 2, 2.5, 5 times a power of ten that is at least `v` (> 0), so that
+/// The smallest of 1, 1.5, 2, 2.5, 3, 4, 5, 6, 8 times a power of ten that is at least `v` (> 0), so
 /// an automatic colour scale ends on a labelled tick.
 fn nice_ceil(v: f64) -> f64 {
     let p = 10f64.powf(v.log10().floor());
-    [1.0, 2.0, 2.5, 5.0, 10.0]
+    [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]
         .iter()
         .map(|m| m * p)
         .find(|&c| c >= v * (1.0 - 1e-12))
