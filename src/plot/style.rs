@@ -550,10 +550,10 @@ mod tests {
         assert!(blue.2 > blue.0 && red.0 > red.2);
         assert_eq!(diverging(-5.0), blue, "clamped");
         assert_eq!(diverging(f64::NAN), EMPTY_BIN);
-        let s = DivergingScale::new(f64::NAN, [-3.0, 2.0].into_iter());
+        let s = DivergingScale::new(f64::NAN, [-3.3, 2.0].into_iter());
         assert_eq!(
-            s.half_range, 5.0,
-            "largest |value| 3 rounded up to a nice 5"
+            s.half_range, 4.0,
+            "largest |value| 3.3 rounded up to a nice 4"
         );
         assert_eq!(
             DivergingScale::new(f64::NAN, [9.6].into_iter()).half_range,
