@@ -84,6 +84,10 @@ pub enum Command {
         /// Bootstrap resamples for the uncertainty of the avalanche exponent.
         #[arg(long, default_value_t = 200)]
         bootstrap: usize,
+        /// Fit the avalanche-size tail from this size up, at every width, instead of the
+        /// cut-off that the KS distance chooses for each (to compare exponents over one range).
+        #[arg(long, value_name = "N_A")]
+        tail_from: Option<u32>,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -341,14 +345,21 @@ fn execute(command: Command) -> Result<(), String> {
             out,
             bin,
             bootstrap,
+            tail_from,
             quiet,
         } => {
             if !(bin.is_finite() && bin > 0.0) {
                 return Err(format!("--bin {bin}: must be a length > 0 (d_g)"));
             }
+            if tail_from == Some(0) {
+                return Err(
+                    "--tail-from 0: the tail starts at an avalanche of at least 1 disc".into(),
+                );
+            }
             let options = AnalysisOptions {
                 bin,
                 bootstrap,
+                tail_x_min: tail_from,
                 ..AnalysisOptions::default()
             };
             let report = figures(&runs, &out, options, !quiet).map_err(|e| e.to_string())?;

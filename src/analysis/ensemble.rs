@@ -36,6 +36,9 @@ pub struct AnalysisOptions {
     pub bootstrap: usize,
     /// Arch detection settings.
     pub arch: ArchParams,
+    /// A fixed lower cut-off of the avalanche-size tail (`None`: chosen by the KS
+    /// distance for each width), so that exponents along a sweep share one range of sizes.
+    pub tail_x_min: Option<u32>,
 }
 
 impl Default for AnalysisOptions {
@@ -44,6 +47,7 @@ impl Default for AnalysisOptions {
             bin: 1.0,
             bootstrap: 200,
             arch: ArchParams::default(),
+            tail_x_min: None,
         }
     }
 }
@@ -248,6 +252,7 @@ impl Ensemble {
             &sizes,
             &PowerLawOptions {
                 bootstrap: self.options.bootstrap,
+                x_min: self.options.tail_x_min,
                 ..PowerLawOptions::default()
             },
         );

@@ -48,6 +48,9 @@ pub struct PowerLawOptions {
     pub bootstrap: usize,
     /// Seed of the bootstrap's random generator: same data and seed, same error.
     pub seed: u64,
+    /// A fixed lower cut-off of the tail of integer data, instead of the KS choice: to
+    /// compare exponents over the same range of sizes (e.g. along a sweep). Default `None`.
+    pub x_min: Option<u32>,
 }
 
 impl Default for PowerLawOptions {
@@ -56,6 +59,7 @@ impl Default for PowerLawOptions {
             min_tail: 10,
             bootstrap: 200,
             seed: 0x5EED_A1FA,
+            x_min: None,
         }
     }
 }
@@ -232,7 +236,11 @@ pub fn discrete_alpha_mle(data: &[u32], x_min: u32) -> Option<f64> {
 }
 
 /// Best `(alpha, x_min, n_tail, ks)` for sorted data, or `None` if no candidate.
-fn discrete_select(sorted: &[u32], min_tail: usize) -> Option<(f64, u32, usize, f64)> {
+fn discrete_select(
+    sorted: &[u32],
+    min_tail: usize,
+    fixed_x_min: Option<u32>,
+) -> Option<(f64, u32, usize, f64)> {
     let d = distinct_counts(sorted);
     let m = d.len();
     // Suffix counts and log sums, so each candidate's tail statistics cost O(1).
@@ -250,6 +258,12 @@ fn discrete_select(sorted: &[u32], min_tail: usize) -> Option<(f64, u32, usize, 
         if u == 0 || n_t < min_tail.max(2) {
             continue;
         }
+        // With a fixed cut-off the only candidate is the tail of the values at or above it.
+        let u = match fixed_x_min {
+            Some(x) if u < x || (j > 0 && d[j - 1].0 >= x) => continue,
+            Some(x) => x.max(1),
+            None => u,
+        };
         let x_min = f64::from(u);
         let alpha = discrete_alpha(n_t as f64, suffix_ln[j], x_min);
         let z0 = hurwitz_zeta(alpha, x_min);
@@ -310,10 +324,10 @@ fn bootstrap_error<T: Copy>(
 pub fn fit_discrete_power_law(data: &[u32], options: &PowerLawOptions) -> Option<PowerLawFit> {
     let mut sorted = data.to_vec();
     sorted.sort_unstable();
-    let (alpha, x_min, n_tail, ks) = discrete_select(&sorted, options.min_tail)?;
+    let (alpha, x_min, n_tail, ks) = discrete_select(&sorted, options.min_tail, options.x_min)?;
     let alpha_error = bootstrap_error(data, options, |buf| {
         buf.sort_unstable();
-        discrete_select(buf, options.min_tail).map(|r| r.0)
+        discrete_select(buf, options.min_tail, options.x_min).map(|r| r.0)
     })
     .unwrap_or((alpha - 1.0) / (n_tail as f64).sqrt());
     Some(PowerLawFit {
@@ -583,6 +597,28 @@ mod tests {
         assert!((hurwitz_zeta(2.0, 3.0) - (pi2_6 - 1.25)).abs() < 1e-13);
         assert!(hurwitz_zeta(1.0, 1.0).is_nan());
         assert!(hurwitz_zeta(2.0, 0.0).is_nan());
+    }
+
+    #[test]
+    fn a_fixed_cut_off_fits_the_tail_from_there() {
+        let data = mixed_sample(2.2, 10, 3000, 1000, 11);
+        let fixed = |x| PowerLawOptions {
+            bootstrap: 50,
+            x_min: Some(x),
+            ..Default::default()
+        };
+        let at_12 = fit_discrete_power_law(&data, &fixed(12)).expect("fit");
+        assert_eq!(at_12.x_min, 12.0);
+        assert_eq!(at_12.n_tail, data.iter().filter(|&&v| v >= 12).count());
+        assert!(
+            (at_12.alpha - 2.2).abs() < 3.0 * at_12.alpha_error,
+            "{at_12:?}"
+        );
+        // Below the power-law range the exponent is biased: the fixed cut-off is honoured.
+        let at_1 = fit_discrete_power_law(&data, &fixed(1)).expect("fit");
+        assert_eq!(at_1.x_min, 1.0);
+        assert!((at_1.alpha - 2.2).abs() > 0.1, "{at_1:?}");
+        assert!(fit_discrete_power_law(&data, &fixed(u32::MAX)).is_none());
     }
 
     fn check_recovery(alpha: f64, seed: u64) {
