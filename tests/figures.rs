@@ -141,3 +141,30 @@ fn bad_runs_are_reported_by_file_and_the_others_analysed() {
     );
     assert_eq!(report.results.widths[0].runs, 1);
 }
+
+#[test]
+fn a_fixed_tail_cut_off_is_used_for_the_exponent() {
+    let (root, _) = runs();
+    let out = tempfile::tempdir().unwrap();
+    let report = figures(
+        &[root.path().to_owned()],
+        out.path(),
+        AnalysisOptions {
+            tail_x_min: Some(2),
+            ..options()
+        },
+        false,
+    )
+    .unwrap();
+    let tail = &report.results.widths[0].avalanche_tail;
+    assert_eq!(tail.x_min, 2.0, "{tail:?}");
+    // `--tail-from 0` is refused by the command, naming the option.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_intruder"))
+        .args(["figures", "--tail-from", "0", "--out"])
+        .arg(out.path())
+        .arg(root.path())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--tail-from 0"));
+}

@@ -360,7 +360,7 @@ pub struct TailResult {
     pub alpha: f64,
     /// Bootstrap standard error of `alpha`.
     pub error: f64,
-    /// Lower cut-off chosen by the Kolmogorov-Smirnov criterion.
+    /// Lower cut-off: chosen by the Kolmogorov-Smirnov criterion, or the fixed one asked for.
     pub x_min: f64,
     /// Number of avalanches in the tail.
     pub n_tail: usize,
