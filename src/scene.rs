@@ -554,8 +554,8 @@ impl Scene {
                 format!(
                     "must be at least {:.0} d_g/s for this load: the contacts at the floor carry \
                      about {:.0} disc weights ({:.0} in the strongest force chains), but at {} d_g/s \
-                     a contact holds at most {:.0} and beyond that the pile is crushed (see \
-                     intruder check)",
+                     a contact holds at most {:.0} and beyond that the pile is crushed; raise \
+                     it, or lighten lids.weight (README: Heavy confining weights)",
                     load.min_max_corrective_velocity.ceil(),
                     load.bottom_contact_load,
                     STRONG_CHAIN_FACTOR * load.bottom_contact_load,
