@@ -363,15 +363,7 @@ fn execute(command: Command) -> Result<(), String> {
                 ..AnalysisOptions::default()
             };
             let report = figures(&runs, &out, options, !quiet).map_err(|e| e.to_string())?;
-            print!("{}", summary(&report.results));
-            for c in &report.change_points {
-                println!("{c}");
-            }
-            println!(
-                "{} files written to {}",
-                report.written.len(),
-                out.display()
-            );
+            print_figures_report(&report, &out);
             if !report.skipped.is_empty() {
                 for s in &report.skipped {
                     eprintln!("skipped: {s}");
@@ -448,15 +440,7 @@ fn execute(command: Command) -> Result<(), String> {
                 !quiet,
             )
             .map_err(|e| e.to_string())?;
-            print!("{}", summary(&report.results));
-            for c in &report.change_points {
-                println!("{c}");
-            }
-            println!(
-                "{} files written to {}",
-                report.written.len(),
-                out.display()
-            );
+            print_figures_report(&report, &out);
             if failed > 0 {
                 return Err(format!(
                     "{failed} of {} runs failed (see above)",
@@ -752,5 +736,19 @@ fn print_summary(info: &RunInfo) {
     println!(
         "rest:       {} unsettled steps; largest overlap {:.4} d_g",
         t.unsettled_steps, t.max_overlap
+    );
+}
+
+/// The summary of a `figures` pass: every width's results, the sweep's change points, and
+/// where the files went.
+fn print_figures_report(report: &crate::figures::FiguresReport, out: &std::path::Path) {
+    print!("{}", summary(&report.results));
+    for c in &report.change_points {
+        println!("{c}");
+    }
+    println!(
+        "{} files written to {}",
+        report.written.len(),
+        out.display()
     );
 }

@@ -172,6 +172,9 @@ pub fn figures(
                 Ok(sweep) => match crate::sweep::summary_figures(&sweep, &results, out) {
                     Ok(summary) => {
                         writer.written.extend(summary.written);
+                        if !summary.change_points.is_empty() {
+                            writer.csv("sweep_change_points.csv", &summary.change_points);
+                        }
                         change_points.extend(summary.change_points);
                     }
                     Err(e) => writer.problems.push(e),

@@ -210,7 +210,7 @@ pub fn layout(
 }
 
 /// Half range of the colour scale of every picture of a run, `d_g`: the 99th percentile
-/// of `|Δy|` in the last state, rounded up to 1, 2, 2.5 or 5 times a power of ten. The
+/// of `|Δy|` in the last state, rounded up to a nice value ([`DivergingScale::at_99th_percentile`]). The
 /// same for all states of a run, so that pictures of different states compare; the few
 /// discs that moved farther (those that followed the tip all the way) take the end
 /// colours of the scale. 1 when nothing moved.
@@ -218,17 +218,7 @@ pub fn colour_range(run: &RecordedRun) -> f64 {
     let Some(last) = run.positions.len().checked_sub(1) else {
         return 1.0;
     };
-    let mut moved: Vec<f64> = vertical_displacement(run, last)
-        .into_iter()
-        .filter(|v| v.is_finite())
-        .map(f64::abs)
-        .collect();
-    if moved.is_empty() {
-        return 1.0;
-    }
-    moved.sort_by(f64::total_cmp);
-    let p99 = moved[((moved.len() - 1) as f64 * 0.99).round() as usize];
-    DivergingScale::new(f64::NAN, std::iter::once(p99)).half_range
+    DivergingScale::at_99th_percentile(vertical_displacement(run, last).into_iter()).half_range
 }
 
 /// Text above a picture of state `k`.

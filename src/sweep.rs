@@ -259,7 +259,7 @@ impl std::fmt::Display for ChangePoint {
 /// What [`summary_figures`] made.
 #[derive(Debug, Clone, Default)]
 pub struct SweepSummary {
-    /// Figures and tables written.
+    /// Figures written.
     pub written: Vec<std::path::PathBuf>,
     /// The change point of the tail exponent, where one could be fitted.
     pub change_points: Vec<ChangePoint>,
@@ -268,8 +268,8 @@ pub struct SweepSummary {
 /// Draws every fitted quantity of a sweep against the first swept field (one curve; with
 /// several fields, the points of every combination at their first-field value). For the
 /// quantities with errors (`gamma_0`, `D_p`, the tail exponent) it fits the step between two
-/// plateaus ([`crate::analysis::change_point`]), draws it, and writes every change point to
-/// `sweep_change_points.csv`.
+/// plateaus ([`crate::analysis::change_point`]) and draws it; the caller writes the change
+/// points (`figures` puts them in `sweep_change_points.csv`).
 pub fn summary_figures(
     sweep: &Sweep,
     results: &Results,
@@ -368,18 +368,6 @@ pub fn summary_figures(
             Err(crate::plot::PlotError::NoData { .. }) => {}
             Err(e) => return Err(e.to_string()),
         }
-    }
-    if !change_points.is_empty() {
-        let path = out.join("sweep_change_points.csv");
-        crate::record::write_atomic(&path, |w| {
-            let mut csv = csv::Writer::from_writer(w);
-            for c in &change_points {
-                csv.serialize(c).map_err(std::io::Error::other)?;
-            }
-            csv.flush()
-        })
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-        written.push(path);
     }
     Ok(SweepSummary {
         written,

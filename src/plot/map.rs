@@ -61,10 +61,7 @@ pub fn displacement_map(
     }
     // Scaled to the 99th percentile of |Δy|, not the largest: one bin of a disc that fell
     // far would otherwise wash out the whole field (the rare bins beyond saturate).
-    let mut magnitudes: Vec<f64> = finite().map(f64::abs).collect();
-    magnitudes.sort_by(f64::total_cmp);
-    let p99 = magnitudes[((magnitudes.len() - 1) as f64 * 0.99).round() as usize];
-    let scale = DivergingScale::new(f64::NAN, std::iter::once(p99));
+    let scale = DivergingScale::at_99th_percentile(finite());
 
     // Plotting area with equal scales: as large as fits beside the colour bar.
     let (w, h) = style::MAP_SIZE;

@@ -236,6 +236,19 @@ impl DivergingScale {
         }
     }
 
+    /// The scale whose half range is the 99th percentile of `|value|` (finite values only),
+    /// rounded up as in [`DivergingScale::new`]: the few values beyond it take the end
+    /// colours, so that one outlier does not wash out the field. 1 when no value is finite.
+    pub fn at_99th_percentile(values: impl Iterator<Item = f64>) -> Self {
+        let mut magnitudes: Vec<f64> = values.filter(|v| v.is_finite()).map(f64::abs).collect();
+        if magnitudes.is_empty() {
+            return Self { half_range: 1.0 };
+        }
+        magnitudes.sort_by(f64::total_cmp);
+        let p99 = magnitudes[((magnitudes.len() - 1) as f64 * 0.99).round() as usize];
+        Self::new(f64::NAN, std::iter::once(p99))
+    }
+
     /// Colour of `value`.
     pub fn colour(&self, value: f64) -> RGBColor {
         diverging(value / self.half_range)
