@@ -2,7 +2,7 @@
 //! cost (wall time, substeps) and its errors against the tightest setting, the reference.
 //!
 //! Every rung varies one solver setting from the scene's own; the reference is the
-//! tightest of all (dt 0.5 ms, 8 iterations, rest below 0.05 `d_g`/s for 0.1 s). Each seed's
+//! tightest of all (dt 0.5 ms, 8 iterations, rest below 0.1 `d_g`/s for 0.1 s). Each seed's
 //! packing is built once, with the reference settings, saved, and restored for every rung
 //! with that rung's solver settings applied: the rungs differ by the withdrawal only, and
 //! their errors are paired differences on the same packings. The noise floor is the same
@@ -36,6 +36,61 @@ pub struct AccuracyOptions {
     pub verbose: bool,
     /// Rungs to run besides the reference, by name (empty: all of them).
     pub only: Vec<String>,
+    /// The reference's rest rule (default [`ReferenceRest::TIGHT`]).
+    pub reference_rest: ReferenceRest,
+    /// Rungs of one's own, each a comma-separated list of solver settings changed from the
+    /// scene's, e.g. `sleep_velocity=1,sleep_time=0.005` (see [`custom_rung`]).
+    pub custom: Vec<String>,
+}
+
+/// A rung of one's own from `field=value[,field=value...]`, the fields those of the scene's
+/// `solver` (with or without the `solver.` prefix). Its name is the text with `=` written
+/// `-` and `,` written `+` (`sleep_velocity-1+sleep_time-0.005`); its substep bounds are
+/// scaled with its time step like every rung's unless it sets them itself.
+pub fn custom_rung(base: &Scene, text: &str) -> Result<Rung, String> {
+    let mut scene = base.clone();
+    let mut sets_bounds = false;
+    for assignment in text.split(',') {
+        let Some((field, value)) = assignment.split_once('=') else {
+            return Err(format!(
+                "--rung {text}: `{assignment}` is not field=value (e.g. sleep_time=0.005)"
+            ));
+        };
+        let field = field.trim();
+        let field = field.strip_prefix("solver.").unwrap_or(field);
+        sets_bounds |= field == "max_substeps" || field == "packing_max_substeps";
+        scene = crate::sweep::set_field(&scene, &format!("solver.{field}"), value.trim())
+            .map_err(|e| format!("--rung {text}: {e}"))?;
+    }
+    let solver = if sets_bounds {
+        scene.solver
+    } else {
+        with_bounds(&base.solver, scene.solver)
+    };
+    Ok(Rung {
+        name: text.replace('=', "-").replace(',', "+").replace(' ', ""),
+        solver,
+    })
+}
+
+/// The rest rule of the reference: a body is still below `velocity` (`d_g`/s) held for
+/// `time` (s). The tight default is met by the small scenes; a full-size pile never gets
+/// that still (its tall force chains keep a residual creep above 0.1 `d_g`/s), so a
+/// full-size ladder needs a looser one, and its report says which it used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceRest {
+    /// Sleep velocity, `d_g`/s.
+    pub velocity: f64,
+    /// Sleep time, s.
+    pub time: f64,
+}
+
+impl ReferenceRest {
+    /// 0.1 `d_g`/s for 0.1 s: ten times stiller, ten times longer than the defaults.
+    pub const TIGHT: ReferenceRest = ReferenceRest {
+        velocity: 0.1,
+        time: 0.1,
+    };
 }
 
 /// Why the ladder could not be measured.
@@ -71,14 +126,14 @@ pub struct Rung {
 /// overlaps out ten times faster than the scene's (`max_corrective_velocity`), because at
 /// its smaller sub-substep the same cap holds less force: with the scene's cap the
 /// full-size pile's strongest force chains would yield (see [`crate::scene::ContactLoad`]).
-pub fn reference_solver(base: &Solver) -> Solver {
+pub fn reference_solver(base: &Solver, rest: ReferenceRest) -> Solver {
     with_bounds(
         base,
         Solver {
             dt: 0.5e-3,
             iterations: 8,
-            sleep_velocity: 0.05,
-            sleep_time: 0.1,
+            sleep_velocity: rest.velocity,
+            sleep_time: rest.time,
             max_corrective_velocity: 10.0 * base.max_corrective_velocity,
             ..base.clone()
         },
@@ -105,11 +160,11 @@ fn ms(dt: f64) -> String {
 /// value of one setting that differs from the scene's. A rung whose settings equal another's
 /// is dropped. The contact-frequency rungs keep the scene's ratio of the fixed-body contact
 /// frequency to the moving-body one.
-pub fn ladder(base: &Solver) -> Vec<Rung> {
+pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
     let mut rungs = vec![
         Rung {
             name: "reference".into(),
-            solver: reference_solver(base),
+            solver: reference_solver(base, reference_rest),
         },
         Rung {
             name: "default".into(),
@@ -125,7 +180,7 @@ pub fn ladder(base: &Solver) -> Vec<Rung> {
     for dt in [0.5e-3, 1.0e-3, 1.5e-3] {
         push(format!("dt-{}ms", ms(dt)), Solver { dt, ..base.clone() });
     }
-    for iterations in [4, 6, 8] {
+    for iterations in [3, 4, 6, 8] {
         push(
             format!("iter-{iterations}"),
             Solver {
@@ -134,7 +189,7 @@ pub fn ladder(base: &Solver) -> Vec<Rung> {
             },
         );
     }
-    for v in [0.05, 0.2, 0.5, 1.0] {
+    for v in [0.1, 0.4, 1.0, 2.0] {
         push(
             format!("sleepv-{v}"),
             Solver {
@@ -143,7 +198,7 @@ pub fn ladder(base: &Solver) -> Vec<Rung> {
             },
         );
     }
-    for t in [0.01, 0.02, 0.05, 0.1] {
+    for t in [0.005, 0.01, 0.02, 0.05, 0.1] {
         push(
             format!("sleept-{t}"),
             Solver {
@@ -445,7 +500,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
     let started = Instant::now();
     let mut base = scene.clone();
     base.intruder.steps = steps;
-    let all = ladder(&scene.solver);
+    let all = ladder(&scene.solver, options.reference_rest);
     if let Some(unknown) = options
         .only
         .iter()
@@ -459,13 +514,30 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
                 .join(", ")
         )));
     }
-    // The reference is always run: every error is measured against it.
-    let rungs: Vec<Rung> = all
+    // The reference is always run: every error is measured against it. Rungs of one's own
+    // alone (no --only) mean: the reference, the defaults and those.
+    let only_custom = options.only.is_empty() && !options.custom.is_empty();
+    let mut rungs: Vec<Rung> = all
         .into_iter()
         .enumerate()
-        .filter(|(i, r)| *i == 0 || options.only.is_empty() || options.only.contains(&r.name))
+        .filter(|(i, r)| {
+            *i == 0
+                || (only_custom && *i == 1)
+                || (!only_custom && options.only.is_empty())
+                || options.only.contains(&r.name)
+        })
         .map(|(_, r)| r)
         .collect();
+    for text in &options.custom {
+        let rung = custom_rung(scene, text).map_err(AccuracyError::Options)?;
+        if let Some(same) = rungs.iter().find(|r| r.solver == rung.solver) {
+            return Err(AccuracyError::Options(format!(
+                "--rung {text}: the same settings as the rung {}",
+                same.name
+            )));
+        }
+        rungs.push(rung);
+    }
     // A rung whose settings the scene's validation refuses (e.g. contacts that cannot hold
     // this pile's load) would measure a broken pile, not an error: refuse before running.
     for rung in &rungs {
@@ -696,6 +768,19 @@ pub fn table_text(report: &AccuracyReport) -> String {
          reference's seeds; measured in {:.0} s",
         report.seeds, report.steps, report.wall_time
     );
+    if let Some(r) = report.rungs.first() {
+        let v = &r.rung.solver;
+        let _ = writeln!(
+            s,
+            "reference: dt {} ms, {} iterations, overlaps pushed out at {} d_g/s, rest below \
+             {} d_g/s for {} s",
+            ms(v.dt),
+            v.iterations,
+            v.max_corrective_velocity,
+            v.sleep_velocity,
+            v.sleep_time
+        );
+    }
     s
 }
 
@@ -715,7 +800,14 @@ fn log_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     } else {
         (lo, hi)
     };
-    Some((lo / 1.6, hi * 1.6))
+    // Ends on one significant digit: plotters' log scale steps its key points from the
+    // range's start, and only a round start puts them on the 1, 2, 5 that get labels.
+    let (lo, hi) = (lo / 1.6, hi * 1.6);
+    let unit = |v: f64| 10f64.powf(v.log10().floor());
+    Some((
+        (lo / unit(lo)).floor() * unit(lo),
+        (hi / unit(hi)).ceil() * unit(hi),
+    ))
 }
 
 /// Draws wall time per step against each error, four panels, log axes, points labelled by
@@ -743,14 +835,16 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
         let panels = area.split_evenly((2, 2));
         for (q, panel) in panels.iter().enumerate() {
             let floor = report.noise_floor.values()[q];
-            let points: Vec<(f64, f64, &str)> = report
+            let points: Vec<(f64, f64, &str, usize)> = report
                 .rungs
                 .iter()
-                .map(|r| {
+                .enumerate()
+                .map(|(k, r)| {
                     (
                         r.median_step_wall_time * 1e3,
                         r.errors.values()[q],
                         r.rung.name.as_str(),
+                        k,
                     )
                 })
                 .filter(|p| p.1.is_finite() && p.1 > 0.0)
@@ -771,6 +865,10 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
                 .bold_line_style(RGBColor(230, 230, 230))
                 .x_desc("wall time per step, median (ms)")
                 .y_desc("error against the reference")
+                // Ask for many key points: plotters' log scale otherwise puts none below the
+                // first power of ten, and the formatter keeps only 1, 2, 5 of each decade.
+                .x_labels(40)
+                .y_labels(40)
                 .x_label_formatter(&|v| style::log_tick_label(*v, xd))
                 .y_label_formatter(&|v| style::log_tick_label(*v, yd))
                 .label_style(style::tick_font())
@@ -792,7 +890,12 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
                 .draw_series(points.iter().map(|p| {
                     EmptyElement::at((p.0, p.1))
                         + Circle::new((0, 0), style::MARKER_SIZE, colour.filled())
-                        + Text::new(p.2.to_string(), (8, -8), style::tick_font())
+                        // Above and below by turns, so that close points keep legible names.
+                        + Text::new(
+                            p.2.to_string(),
+                            (8, if p.3 % 2 == 0 { -20 } else { 4 }),
+                            style::tick_font(),
+                        )
                 }))
                 .map_err(e)?;
         }
@@ -816,23 +919,101 @@ mod tests {
     #[test]
     fn ladder_varies_one_setting_at_a_time() {
         let base = Solver::default();
-        let l = ladder(&base);
+        let l = ladder(&base, ReferenceRest::TIGHT);
         assert_eq!(l[0].name, "reference");
         assert_eq!(l[1].solver, base);
         let names: Vec<&str> = l.iter().map(|r| r.name.as_str()).collect();
-        for n in [
-            "dt-0.5ms",
-            "dt-1.5ms",
-            "iter-8",
-            "sleepv-0.05",
-            "sleept-0.1",
-        ] {
+        for n in ["dt-0.5ms", "dt-1.5ms", "iter-8", "sleepv-0.1", "sleept-0.1"] {
             assert!(names.contains(&n), "{names:?}");
         }
         // The defaults' own values are not repeated.
         assert!(!names.contains(&"dt-1ms") && !names.contains(&"iter-4"));
+        assert_eq!(l[0].solver.sleep_velocity, ReferenceRest::TIGHT.velocity);
+        assert_eq!(l[0].solver.sleep_time, ReferenceRest::TIGHT.time);
+        let loose = ReferenceRest {
+            velocity: 0.2,
+            time: 0.05,
+        };
+        let reference = &ladder(&base, loose)[0].solver;
+        assert_eq!(
+            (reference.sleep_velocity, reference.sleep_time),
+            (0.2, 0.05)
+        );
+        assert_eq!((reference.dt, reference.iterations), (0.5e-3, 8));
         let dt05 = l.iter().find(|r| r.name == "dt-0.5ms").unwrap();
         assert_eq!(dt05.solver.max_substeps, 2 * base.max_substeps);
         assert_eq!(dt05.solver.iterations, base.iterations);
+    }
+
+    #[test]
+    fn a_rung_of_ones_own_changes_the_named_solver_settings() {
+        let scene = Scene::default();
+        let r = custom_rung(&scene, "sleep_velocity=1,solver.sleep_time=0.005").unwrap();
+        assert_eq!(r.name, "sleep_velocity-1+solver.sleep_time-0.005");
+        assert_eq!((r.solver.sleep_velocity, r.solver.sleep_time), (1.0, 0.005));
+        assert_eq!(r.solver.dt, scene.solver.dt);
+        let half = custom_rung(&scene, "dt=0.0005").unwrap();
+        assert_eq!(half.solver.max_substeps, 2 * scene.solver.max_substeps);
+        let own = custom_rung(&scene, "dt=0.0005,max_substeps=10").unwrap();
+        assert_eq!(own.solver.max_substeps, 10);
+        let e = custom_rung(&scene, "sleep_speed=1").unwrap_err();
+        assert!(
+            e.contains("sleep_speed") && e.contains("sleep_velocity"),
+            "{e}"
+        );
+        let e = custom_rung(&scene, "sleep_time").unwrap_err();
+        assert!(e.contains("not field=value"), "{e}");
+    }
+
+    #[test]
+    fn speed_vs_error_draws_a_report() {
+        let rung = |name: &str, ms: f64, e: f64| RungReport {
+            rung: Rung {
+                name: name.into(),
+                solver: Solver::default(),
+            },
+            median_step_wall_time: ms / 1e3,
+            total_wall_time: 1.0,
+            median_substeps: 40.0,
+            max_overlap: 0.04,
+            mean_overlap: 0.004,
+            max_rest_speed: 0.9,
+            median_rest_speed: 0.3,
+            unsettled_steps: 0,
+            steps: 10,
+            errors: Errors {
+                field: e,
+                ks: e,
+                gamma_0: e,
+                d_p: e,
+            },
+        };
+        let report = AccuracyReport {
+            rungs: vec![
+                rung("reference", 2900.0, 0.0),
+                rung("default", 430.0, 0.03),
+                rung("fast", 280.0, 0.05),
+                rung("slow", 700.0, 0.01),
+            ],
+            noise_floor: Errors {
+                field: 0.2,
+                ks: 0.15,
+                gamma_0: 0.05,
+                d_p: 0.1,
+            },
+            seeds: 2,
+            steps: 10,
+            wall_time: 1.0,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("speed_vs_error.png");
+        speed_vs_error(&path, &report).unwrap();
+        if let Ok(keep) = std::env::var("INTRUDER_KEEP_TEST_FIGURE") {
+            std::fs::copy(&path, keep).unwrap();
+        }
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let files = std::fs::read_dir(dir.path()).unwrap().count();
+        assert_eq!(files, 1, "only the figure, no temporary file left");
     }
 }

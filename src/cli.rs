@@ -196,6 +196,14 @@ pub enum Command {
         /// Only these rungs besides the reference (comma-separated names; default: all).
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
+        /// The reference's rest rule, `VELOCITY,TIME` (d_g/s, s). The default 0.1,0.1 is
+        /// never met by a full-size pile; 0.4,0.05 is.
+        #[arg(long, value_delimiter = ',', value_name = "VELOCITY,TIME")]
+        reference_rest: Option<Vec<f64>>,
+        /// A rung of one's own: solver settings changed from the scene's, e.g.
+        /// `--rung sleep_velocity=2,sleep_time=0.005` (repeatable).
+        #[arg(long = "rung", value_name = "FIELD=VALUE,...")]
+        rungs: Vec<String>,
         /// No line per run on stderr.
         #[arg(long)]
         quiet: bool,
@@ -589,6 +597,8 @@ fn execute(command: Command) -> Result<(), String> {
             steps,
             full,
             only,
+            reference_rest,
+            rungs,
             quiet,
         } => {
             let scene = Scene::load(&scene).map_err(|e| e.to_string())?;
@@ -600,6 +610,14 @@ fn execute(command: Command) -> Result<(), String> {
                 full,
                 verbose: !quiet,
                 only,
+                reference_rest: match reference_rest.as_deref() {
+                    None => crate::accuracy::ReferenceRest::TIGHT,
+                    Some(&[velocity, time]) => crate::accuracy::ReferenceRest { velocity, time },
+                    Some(_) => {
+                        return Err("--reference-rest takes two numbers: VELOCITY,TIME".into())
+                    }
+                },
+                custom: rungs,
             };
             let report = crate::accuracy::measure(&scene, &options).map_err(|e| e.to_string())?;
             print!("{}", crate::accuracy::table_text(&report));

@@ -137,7 +137,8 @@ pub struct Solver {
     /// contact can hold at rest ([`ContactLoad`]): too low for the pile's load and the pile
     /// is crushed, so validation refuses it.
     pub max_corrective_velocity: f64,
-    /// A body is still when its fastest point moves slower than this, `d_g`/s.
+    /// A body is still when its fastest point (centre speed plus rim speed of rotation) is
+    /// slower than this, `d_g`/s.
     pub sleep_velocity: f64,
     /// A body must stay still this long before it rests, s.
     pub sleep_time: f64,
@@ -225,8 +226,8 @@ impl Default for Solver {
             contact_damping: 1.0,
             static_contact_frequency: 2000.0,
             max_corrective_velocity: 50.0,
-            sleep_velocity: 0.5,
-            sleep_time: 0.01,
+            sleep_velocity: 2.0,
+            sleep_time: 0.005,
             max_substeps: 4000,
             packing_max_substeps: 20000,
         }
@@ -726,7 +727,7 @@ Scene(
         contact_damping: {cd:?},            // damping ratio of contacts
         static_contact_frequency: {sf:?}, // Hz, contacts with walls and the intruder
         max_corrective_velocity: {mc:?},   // d_g/s, speed at which overlaps are pushed out; caps contact forces
-        sleep_velocity: {sv:?},             // d_g/s, a body slower than this is still
+        sleep_velocity: {sv:?},             // d_g/s, a body whose every point is slower is still
         sleep_time: {stime:?},                // s a body must stay still to be at rest
         max_substeps: {ms},              // a step not at rest after this many is unsettled
         packing_max_substeps: {pms},     // the same bound for the deposit of the packing

@@ -268,7 +268,11 @@ impl World {
             .chain(std::iter::once(&self.intruder));
         for &h in handles {
             let a = self.physics.bodies[h].activation_mut();
-            a.normalized_linear_threshold = velocity as f32;
+            // The engine lets a body sleep while its pose moves by less than twice its
+            // threshold times dt in a substep (the centre's move plus the rotation's chord at
+            // the rim, rapier 0.36 `update_energy`): half the scene's speed makes the scene's
+            // the fastest speed of any point of a still body.
+            a.normalized_linear_threshold = (0.5 * velocity) as f32;
             a.angular_threshold = 0.5;
             a.time_until_sleep = time as f32;
         }
@@ -377,6 +381,25 @@ impl World {
             .chain(self.lids.iter())
             .map(|&h| self.physics.bodies[h].linvel().length() as f64)
             .fold(0.0, f64::max)
+    }
+
+    /// The bodies that hold the pile awake: every disc and lid that has not yet been still
+    /// for the sleep time, as (index, centre, centre speed in `d_g`/s), discs first by their
+    /// index in the population, then lids numbered after the discs. Empty at rest.
+    pub fn restless(&self) -> Vec<(usize, [f32; 2], f64)> {
+        self.discs
+            .iter()
+            .chain(self.lids.iter())
+            .enumerate()
+            .filter_map(|(i, &h)| {
+                let b = &self.physics.bodies[h];
+                let a = b.activation();
+                (!b.is_sleeping() && a.time_since_can_sleep < a.time_until_sleep).then(|| {
+                    let t = b.translation();
+                    (i, [t.x, t.y], b.linvel().length() as f64)
+                })
+            })
+            .collect()
     }
 
     /// Total kinetic energy of discs and lids, in engine units (mass unit times `d_g^2`/s^2).

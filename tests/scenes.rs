@@ -132,3 +132,36 @@ fn accuracy_refuses_an_unknown_rung_naming_the_known_ones() {
         "nothing runs before the check"
     );
 }
+
+#[test]
+fn accuracy_refuses_a_reference_rest_rule_that_is_not_a_speed_and_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("acc");
+    let out_arg = out.to_str().unwrap();
+    let (ok, _, stderr) = intruder(&[
+        "accuracy",
+        "scenes/small.ron",
+        "--reference-rest=-0.2,0.05",
+        "--out",
+        out_arg,
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("rung reference") && stderr.contains("solver.sleep_velocity"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = intruder(&[
+        "accuracy",
+        "scenes/small.ron",
+        "--reference-rest",
+        "0.2",
+        "--out",
+        out_arg,
+    ]);
+    assert!(!ok);
+    assert!(stderr.contains("--reference-rest"), "{stderr}");
+    assert!(
+        !out.join("reference").exists(),
+        "nothing runs before the check"
+    );
+}

@@ -308,6 +308,38 @@ fn long_run_returns_to_rest_without_drift() {
     }
 }
 
+/// An accepted rest is as still as the scene asks: on the last substep before the sleep
+/// rule stopped the pile no disc or lid was faster than `solver.sleep_velocity` (the
+/// engine's own threshold is half the speed it lets through, which the world corrects).
+#[test]
+fn accepted_rest_is_slower_than_the_sleep_velocity() {
+    let mut scene = small();
+    scene.intruder.steps = 12;
+    let packing = packing::build(&scene, |_, _| {});
+    let v = scene.solver.sleep_velocity;
+    assert!(packing.settling.settled);
+    assert!(
+        packing.settling.rest_speed < v,
+        "packing accepted at {} d_g/s, sleep velocity {v}",
+        packing.settling.rest_speed
+    );
+    let mut world = packing.world;
+    let mut fastest: f64 = 0.0;
+    for step in 1..=scene.intruder.steps {
+        world.move_tip_to(-(step as f64) * scene.intruder.step);
+        let s = world.settle(scene.solver.max_substeps, |_, _| {});
+        assert!(s.settled, "step {step}: no rest");
+        assert!(
+            s.rest_speed < v,
+            "step {step}: accepted at {} d_g/s, sleep velocity {v}",
+            s.rest_speed
+        );
+        fastest = fastest.max(s.rest_speed);
+    }
+    // The rule is not vacuous: the pile is still moving when it is stopped.
+    assert!(fastest > 0.1 * v, "fastest accepted speed {fastest}");
+}
+
 /// Two runs of one scene and seed give identical bytes, also when another thread loads the
 /// CPU during the second run (the wall times of steps.csv excepted, which are measurements).
 #[test]

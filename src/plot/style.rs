@@ -105,7 +105,7 @@ pub fn tick_label(v: &f64) -> String {
 }
 
 /// Tick label of a logarithmic axis spanning `decades` decades: only the powers of ten
-/// are labelled (and, on a short axis of less than 1.5 decades, also 2 and 5 times a
+/// are labelled (and, on an axis of at most 2 decades, also 2 and 5 times a
 /// power), so the labels never crowd; plain numbers from 0.001 to 1000, `10⁻⁴` beyond.
 pub fn log_tick_label(v: f64, decades: f64) -> String {
     if !(v.is_finite() && v > 0.0) {
@@ -119,7 +119,7 @@ pub fn log_tick_label(v: f64, decades: f64) -> String {
     } else {
         (mantissa, k)
     };
-    let labelled = near(1.0) || near(10.0) || (decades < 1.5 && (near(2.0) || near(5.0)));
+    let labelled = near(1.0) || near(10.0) || (decades < 2.05 && (near(2.0) || near(5.0)));
     if !labelled {
         return String::new();
     }
