@@ -189,7 +189,7 @@ pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
             },
         );
     }
-    for v in [0.1, 0.4, 1.0, 2.0] {
+    for v in [0.1, 0.4, 1.0, 2.0, 4.0] {
         push(
             format!("sleepv-{v}"),
             Solver {
@@ -198,7 +198,7 @@ pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
             },
         );
     }
-    for t in [0.005, 0.01, 0.02, 0.05, 0.1] {
+    for t in [0.001, 0.0025, 0.005, 0.01, 0.02, 0.05, 0.1] {
         push(
             format!("sleept-{t}"),
             Solver {
@@ -816,7 +816,8 @@ fn log_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotError> {
     let size = (1400u32, 1100u32);
     let xs = || report.rungs.iter().map(|r| r.median_step_wall_time * 1e3);
-    let Some((x0, x1)) = log_range(xs()) else {
+    // Room on the right for the names of the slowest points.
+    let Some((x0, x1)) = log_range(xs().chain(xs().map(|x| 2.5 * x))) else {
         return Err(PlotError::no_data(path, "no wall time"));
     };
     write_atomically(path, |tmp| {
