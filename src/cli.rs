@@ -201,7 +201,7 @@ pub enum Command {
         #[arg(long, value_delimiter = ',', value_name = "VELOCITY,TIME")]
         reference_rest: Option<Vec<f64>>,
         /// A rung of one's own: solver settings changed from the scene's, e.g.
-        /// `--rung sleep_velocity=2,sleep_time=0.005` (repeatable).
+        /// `--rung sleep_velocity=1,sleep_time=0.01` (repeatable).
         #[arg(long = "rung", value_name = "FIELD=VALUE,...")]
         rungs: Vec<String>,
         /// No line per run on stderr.
