@@ -165,3 +165,39 @@ fn accuracy_refuses_a_reference_rest_rule_that_is_not_a_speed_and_a_time() {
         "nothing runs before the check"
     );
 }
+
+#[test]
+fn accuracy_refuses_a_rung_of_ones_own_that_repeats_another() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("acc");
+    let (ok, _, stderr) = intruder(&[
+        "accuracy",
+        "scenes/small.ron",
+        "--rung",
+        "sleep_velocity=2.0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("--rung sleep_velocity=2.0: the same settings as the rung default"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = intruder(&[
+        "accuracy",
+        "scenes/small.ron",
+        "--rung",
+        "sleep_speed=1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("sleep_speed") && stderr.contains("sleep_velocity"),
+        "{stderr}"
+    );
+    assert!(
+        !out.join("reference").exists(),
+        "nothing runs before the check"
+    );
+}
