@@ -19,9 +19,16 @@ fn main() -> Result<(), String> {
         .unwrap_or(500);
     let packing = packing::build(&scene, |_, _| {});
     let mut world = packing.world;
-    for k in 1..=target {
+    // The steps before the watched one settle as in a run.
+    for k in 1..target {
         world.move_tip_to(-(k as f64) * scene.intruder.step);
-        let watch = k == target;
+        let settling = world.settle(scene.solver.max_substeps, |_, _| {});
+        println!("step {k}: {} substeps", settling.substeps);
+    }
+    // The watched step is stepped here, as `World::settle` does, to look inside it.
+    if target > 0 {
+        let k = target;
+        world.move_tip_to(-(k as f64) * scene.intruder.step);
         let mut substeps = 0;
         loop {
             world.substep();
@@ -29,7 +36,7 @@ fn main() -> Result<(), String> {
             if !world.any_awake() {
                 break;
             }
-            if watch && substeps % every == 0 {
+            if substeps % every == 0 {
                 let r = world.restless();
                 let fastest = r.iter().map(|b| b.2).fold(0.0, f64::max);
                 println!(

@@ -86,7 +86,8 @@ pub struct ReferenceRest {
 }
 
 impl ReferenceRest {
-    /// 0.1 `d_g`/s for 0.1 s: ten times stiller, ten times longer than the defaults.
+    /// 0.1 `d_g`/s for 0.1 s: twenty times stiller, for twenty times longer, than the
+    /// defaults (2 `d_g`/s for 0.005 s).
     pub const TIGHT: ReferenceRest = ReferenceRest {
         velocity: 0.1,
         time: 0.1,
@@ -514,17 +515,18 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
                 .join(", ")
         )));
     }
-    // The reference is always run: every error is measured against it. Rungs of one's own
-    // alone (no --only) mean: the reference, the defaults and those.
-    let only_custom = options.only.is_empty() && !options.custom.is_empty();
+    // The reference is always run: every error is measured against it. Without --only,
+    // every rung; but rungs of one's own alone mean the reference, the defaults and those.
     let mut rungs: Vec<Rung> = all
         .into_iter()
         .enumerate()
         .filter(|(i, r)| {
             *i == 0
-                || (only_custom && *i == 1)
-                || (!only_custom && options.only.is_empty())
-                || options.only.contains(&r.name)
+                || if options.only.is_empty() {
+                    options.custom.is_empty() || *i == 1
+                } else {
+                    options.only.contains(&r.name)
+                }
         })
         .map(|(_, r)| r)
         .collect();

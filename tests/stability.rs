@@ -315,6 +315,9 @@ fn long_run_returns_to_rest_without_drift() {
 fn accepted_rest_is_slower_than_the_sleep_velocity() {
     let mut scene = small();
     scene.intruder.steps = 12;
+    // At 1 d_g/s the engine's own reading of the threshold (up to twice it) lets this pile
+    // through at 1.16 d_g/s; the corrected one stops it below 0.7.
+    scene.solver.sleep_velocity = 1.0;
     let packing = packing::build(&scene, |_, _| {});
     let v = scene.solver.sleep_velocity;
     assert!(packing.settling.settled);
