@@ -109,95 +109,54 @@ fn new_writes_a_template_that_check_accepts() {
     assert!(!wide.exists());
 }
 
-#[test]
-fn accuracy_refuses_an_unknown_rung_naming_the_known_ones() {
+/// Runs `intruder accuracy scenes/small.ron ARGS --out DIR`, which must be refused before
+/// anything runs (no reference run folder appears); returns what it said on stderr.
+fn accuracy_refused(args: &[&str]) -> String {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("acc");
-    let (ok, _, stderr) = intruder(&[
-        "accuracy",
-        "scenes/small.ron",
-        "--only",
-        "sleept-0.02,nope",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!ok);
+    let mut all = vec!["accuracy", "scenes/small.ron"];
+    all.extend_from_slice(args);
+    all.extend(["--out", out.to_str().unwrap()]);
+    let (ok, _, stderr) = intruder(&all);
+    assert!(!ok, "accuracy {args:?} was accepted");
+    assert!(
+        !out.join("reference").exists(),
+        "accuracy {args:?}: nothing runs before the check"
+    );
+    stderr
+}
+
+#[test]
+fn accuracy_refuses_an_unknown_rung_naming_the_known_ones() {
+    let stderr = accuracy_refused(&["--only", "sleept-0.02,nope"]);
     assert!(stderr.contains("--only nope: no such rung"), "{stderr}");
     assert!(
         stderr.contains("sleept-0.02") && stderr.contains("dt-0.5ms"),
         "{stderr}"
     );
-    assert!(
-        !out.join("reference").exists(),
-        "nothing runs before the check"
-    );
 }
 
 #[test]
 fn accuracy_refuses_a_reference_rest_rule_that_is_not_a_speed_and_a_time() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("acc");
-    let out_arg = out.to_str().unwrap();
-    let (ok, _, stderr) = intruder(&[
-        "accuracy",
-        "scenes/small.ron",
-        "--reference-rest=-0.2,0.05",
-        "--out",
-        out_arg,
-    ]);
-    assert!(!ok);
+    let stderr = accuracy_refused(&["--reference-rest=-0.2,0.05"]);
     assert!(
         stderr.contains("rung reference") && stderr.contains("solver.sleep_velocity"),
         "{stderr}"
     );
-    let (ok, _, stderr) = intruder(&[
-        "accuracy",
-        "scenes/small.ron",
-        "--reference-rest",
-        "0.2",
-        "--out",
-        out_arg,
-    ]);
-    assert!(!ok);
+    let stderr = accuracy_refused(&["--reference-rest", "0.2"]);
     assert!(stderr.contains("--reference-rest"), "{stderr}");
-    assert!(
-        !out.join("reference").exists(),
-        "nothing runs before the check"
-    );
 }
 
 #[test]
 fn accuracy_refuses_a_rung_of_ones_own_that_repeats_another() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("acc");
-    let (ok, _, stderr) = intruder(&[
-        "accuracy",
-        "scenes/small.ron",
-        "--rung",
-        "sleep_velocity=2.0",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!ok);
+    let stderr = accuracy_refused(&["--rung", "sleep_velocity=2.0"]);
     assert!(
         stderr.contains("--rung sleep_velocity=2.0: the same settings as the rung default"),
         "{stderr}"
     );
-    let (ok, _, stderr) = intruder(&[
-        "accuracy",
-        "scenes/small.ron",
-        "--rung",
-        "sleep_speed=1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(!ok);
+    let stderr = accuracy_refused(&["--rung", "sleep_speed=1"]);
     assert!(
         stderr.contains("sleep_speed") && stderr.contains("sleep_velocity"),
         "{stderr}"
-    );
-    assert!(
-        !out.join("reference").exists(),
-        "nothing runs before the check"
     );
 }
