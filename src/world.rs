@@ -295,6 +295,10 @@ impl World {
         // and only then does the engine wake what the move touches.
         let mut substeps = 0;
         let mut last_speed = 0.0;
+        // The body that was furthest from rest at the last speed scan: while it cannot be
+        // put to sleep by the next substep, neither can the pile, so this substep's speeds
+        // will not be the rest speed and the O(bodies) scan is skipped.
+        let mut least_still: Option<RigidBodyHandle> = None;
         loop {
             self.substep();
             substeps += 1;
@@ -315,9 +319,39 @@ impl World {
                     },
                 };
             }
-            // O(bodies), small against a substep of the engine.
-            last_speed = self.max_speed();
+            if least_still.is_none_or(|h| self.may_sleep_next_substep(h)) {
+                (last_speed, least_still) = self.max_speed_and_least_still();
+            }
         }
+    }
+
+    /// Whether the next substep could put body `h` to sleep: the engine sleeps only bodies
+    /// that have been still for the sleep time, and the timer grows by one dt a substep.
+    /// One more dt of slack keeps the answer safe against the rounding of the timer (with
+    /// none, the test `rest_speed_is_that_of_the_last_substep_before_rest` fails).
+    fn may_sleep_next_substep(&self, h: RigidBodyHandle) -> bool {
+        let body = &self.physics.bodies[h];
+        let dt = self.physics.integration_parameters.dt;
+        let a = body.activation();
+        body.is_sleeping() || a.time_since_can_sleep + 2.0 * dt >= a.time_until_sleep
+    }
+
+    /// The largest centre speed of any disc or lid, `d_g`/s, and the awake one that has
+    /// been still for the shortest time (`None` if all are asleep), in one pass.
+    fn max_speed_and_least_still(&self) -> (f64, Option<RigidBodyHandle>) {
+        let mut max_speed = 0.0f64;
+        let mut least_still: Option<(f32, RigidBodyHandle)> = None;
+        for &h in self.discs.iter().chain(self.lids.iter()) {
+            let body = &self.physics.bodies[h];
+            max_speed = max_speed.max(body.linvel().length() as f64);
+            if !body.is_sleeping() {
+                let still_for = body.activation().time_since_can_sleep;
+                if least_still.is_none_or(|(t, _)| still_for < t) {
+                    least_still = Some((still_for, h));
+                }
+            }
+        }
+        (max_speed, least_still.map(|(_, h)| h))
     }
 
     /// Orders the intruder's tip to height `tip_y`; it gets there during the next substep.

@@ -343,6 +343,41 @@ fn accepted_rest_is_slower_than_the_sleep_velocity() {
     assert!(fastest > 0.1 * v, "fastest accepted speed {fastest}");
 }
 
+/// The rest speed that `settle` reports, which it scans only on the substeps after which the
+/// pile could fall asleep, is the largest speed of the last substep before rest, exactly as a
+/// scan of every substep finds it; also for the packing's lids and on a narrow intruder,
+/// where parts of the pile fall asleep on their own.
+#[test]
+fn rest_speed_is_that_of_the_last_substep_before_rest() {
+    for width in [4.0, 2.5] {
+        let mut scene = small();
+        scene.intruder.width = width;
+        scene.intruder.steps = 10;
+        let mut world = packing::build(&scene, |_, _| {}).world;
+        let mut watched = World::restore(&world.save()).unwrap();
+        for step in 1..=scene.intruder.steps {
+            let tip_y = -(step as f64) * scene.intruder.step;
+            world.move_tip_to(tip_y);
+            let s = world.settle(scene.solver.max_substeps, |_, _| {});
+            assert!(s.settled, "D = {width}, step {step}: no rest");
+            watched.move_tip_to(tip_y);
+            let mut substeps = 0;
+            let mut before_rest = 0.0;
+            loop {
+                watched.substep();
+                substeps += 1;
+                if !watched.any_awake() {
+                    break;
+                }
+                before_rest = watched.max_speed();
+            }
+            assert_eq!(substeps, s.substeps, "D = {width}, step {step}");
+            assert!(before_rest > 0.0, "D = {width}, step {step}: nothing moved");
+            assert_eq!(s.rest_speed, before_rest, "D = {width}, step {step}");
+        }
+    }
+}
+
 /// Two runs of one scene and seed give identical bytes, also when another thread loads the
 /// CPU during the second run (the wall times of steps.csv excepted, which are measurements).
 #[test]
