@@ -9,6 +9,7 @@
 //! errors between two disjoint halves of the reference's seeds (averaged over the ways of
 //! splitting them): the spread a different choice of packings alone produces.
 
+use crate::analysis::arch::Arch;
 use crate::analysis::ensemble::{AnalysisOptions, Ensemble};
 use crate::packing::{self, Packing};
 use crate::plot::{style, write_atomically, PlotError};
@@ -41,6 +42,11 @@ pub struct AccuracyOptions {
     /// Rungs of one's own, each a comma-separated list of solver settings changed from the
     /// scene's, e.g. `sleep_velocity=1,sleep_time=0.005` (see [`custom_rung`]).
     pub custom: Vec<String>,
+    /// Each rung deposits its own packing with its own settings, so that the errors include
+    /// what the settings do to the deposit (state 0). Otherwise one packing per seed is
+    /// deposited with the reference settings and shared, and the rungs differ by the
+    /// withdrawal only.
+    pub own_packings: bool,
 }
 
 /// A rung of one's own from `field=value[,field=value...]`, the fields those of the scene's
@@ -241,21 +247,62 @@ pub struct Errors {
     pub gamma_0: f64,
     /// `|D_p(a) - D_p(b)| / |D_p(b)|` (NaN if a fit failed).
     pub d_p: f64,
+    /// `|f(a) - f(b)|`, where `f` is the share of rest states with an arch above the tip:
+    /// what a rest rule that stops the pile too early loses first on a narrow intruder.
+    /// 0 where neither has an arch (wide intruders).
+    pub arch_share: f64,
+    /// Kolmogorov-Smirnov distance between the sizes of the arches found (0 where neither
+    /// has an arch, 1 where only one has).
+    pub arch_ks: f64,
 }
 
 impl Errors {
-    fn values(&self) -> [f64; 4] {
-        [self.field, self.ks, self.gamma_0, self.d_p]
+    fn values(&self) -> [f64; 6] {
+        [
+            self.field,
+            self.ks,
+            self.gamma_0,
+            self.d_p,
+            self.arch_share,
+            self.arch_ks,
+        ]
+    }
+
+    fn from_values(v: [f64; 6]) -> Errors {
+        Errors {
+            field: v[0],
+            ks: v[1],
+            gamma_0: v[2],
+            d_p: v[3],
+            arch_share: v[4],
+            arch_ks: v[5],
+        }
     }
 }
 
-/// Names of the four errors, for the table and the figure.
-pub const ERROR_NAMES: [&str; 4] = [
+/// Names of the six errors, for the table and the figure.
+pub const ERROR_NAMES: [&str; 6] = [
     "field error (rel. L2)",
     "KS distance of N_A",
     "|Δγ₀| / γ₀",
     "|ΔD_p| / D_p",
+    "change of the share of states with an arch",
+    "KS distance of arch sizes",
 ];
+
+/// The arch (or none) of every rest state of every run of `e`.
+fn arch_states(e: &Ensemble) -> Vec<&Option<Arch>> {
+    e.runs.iter().flat_map(|r| r.arches.iter()).collect()
+}
+
+/// Share of the rest states with an arch above the tip, and the sizes of those arches.
+fn arches(states: &[&Option<Arch>]) -> (f64, Vec<u32>) {
+    let sizes: Vec<u32> = states
+        .iter()
+        .filter_map(|a| a.as_ref().map(|a| a.size as u32))
+        .collect();
+    (sizes.len() as f64 / states.len().max(1) as f64, sizes)
+}
 
 /// What one rung measured.
 #[derive(Debug, Clone)]
@@ -311,6 +358,8 @@ pub struct AccuracyReport {
     pub steps: usize,
     /// Wall time of the whole measurement, s.
     pub wall_time: f64,
+    /// Whether each rung deposited its own packing (else all shared the reference's).
+    pub own_packings: bool,
 }
 
 impl AccuracyReport {
@@ -387,12 +436,22 @@ pub fn errors(a: &Ensemble, b: &Ensemble) -> Errors {
         ),
         _ => (f64::NAN, f64::NAN),
     };
+    let (arch_share, arch_ks) = arch_errors(&arch_states(a), &arch_states(b));
     Errors {
         field,
         ks,
         gamma_0,
         d_p,
+        arch_share,
+        arch_ks,
     }
+}
+
+/// The change of the share of states with an arch, and the KS distance of arch sizes,
+/// between the rest states `a` and `b`.
+fn arch_errors(a: &[&Option<Arch>], b: &[&Option<Arch>]) -> (f64, f64) {
+    let ((share_a, sizes_a), (share_b, sizes_b)) = (arches(a), arches(b));
+    ((share_a - share_b).abs(), ks_distance(&sizes_a, &sizes_b))
 }
 
 fn ensemble(runs: &[&RecordedRun]) -> Result<Ensemble, AccuracyError> {
@@ -414,16 +473,11 @@ fn ensemble(runs: &[&RecordedRun]) -> Result<Ensemble, AccuracyError> {
 pub fn noise_floor(reference: &[RecordedRun]) -> Result<Errors, AccuracyError> {
     let n = reference.len();
     if n < 2 {
-        return Ok(Errors {
-            field: f64::NAN,
-            ks: f64::NAN,
-            gamma_0: f64::NAN,
-            d_p: f64::NAN,
-        });
+        return Ok(Errors::from_values([f64::NAN; 6]));
     }
     let k = n / 2;
-    let mut sums = [0.0; 4];
-    let mut counts = [0usize; 4];
+    let mut sums = [0.0; 6];
+    let mut counts = [0usize; 6];
     // Subsets of size k as bit masks (n is small: a handful of seeds); at most 64 splits.
     let mut splits = 0;
     for mask in 0u64..(1u64 << n.min(20)) {
@@ -447,19 +501,13 @@ pub fn noise_floor(reference: &[RecordedRun]) -> Result<Errors, AccuracyError> {
             }
         }
     }
-    let avg = |q: usize| {
+    Ok(Errors::from_values(std::array::from_fn(|q| {
         if counts[q] > 0 {
             sums[q] / counts[q] as f64
         } else {
             f64::NAN
         }
-    };
-    Ok(Errors {
-        field: avg(0),
-        ks: avg(1),
-        gamma_0: avg(2),
-        d_p: avg(3),
-    })
+    })))
 }
 
 fn summarise(rung: &Rung, runs: &[RecordedRun], errors: Errors) -> RungReport {
@@ -556,16 +604,16 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
 
     // Run folders, per rung, per seed.
     let mut dirs: Vec<Vec<PathBuf>> = vec![Vec::new(); rungs.len()];
-    for &seed in &seeds {
+    let deposit = |solver: &Solver, seed: u64, label: &str| {
         let mut packing_scene = base.clone();
         packing_scene.seed = seed;
-        packing_scene.solver = rungs[0].solver.clone();
+        packing_scene.solver = solver.clone();
         let t0 = Instant::now();
         let packing = packing::build(&packing_scene, |_, _| {});
         let packing_wall_time = t0.elapsed().as_secs_f64();
         if options.verbose {
             eprintln!(
-                "seed {seed}: packing {} substeps, {:.1} s{}",
+                "seed {seed}: packing{label} {} substeps, {:.1} s{}",
                 packing.settling.substeps,
                 packing_wall_time,
                 if packing.settling.settled {
@@ -575,22 +623,43 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
                 }
             );
         }
-        let saved = packing.world.save();
+        (packing, packing_wall_time)
+    };
+    for &seed in &seeds {
+        let shared = if options.own_packings {
+            None
+        } else {
+            let (packing, wall_time) = deposit(&rungs[0].solver, seed, "");
+            Some((
+                packing.world.save(),
+                packing.radii,
+                packing.settling,
+                wall_time,
+            ))
+        };
         for (k, rung) in rungs.iter().enumerate() {
             let mut s = base.clone();
             s.seed = seed;
             s.solver = rung.solver.clone();
-            let mut world = World::restore(&saved)
-                .map_err(|e| AccuracyError::Analysis(format!("restoring the packing: {e}")))?;
-            world.apply_solver(&s);
+            let (packing, packing_wall_time) = match &shared {
+                Some((saved, radii, settling, wall_time)) => {
+                    let mut world = World::restore(saved).map_err(|e| {
+                        AccuracyError::Analysis(format!("restoring the packing: {e}"))
+                    })?;
+                    world.apply_solver(&s);
+                    let packing = Packing {
+                        world,
+                        radii: radii.clone(),
+                        settling: *settling,
+                    };
+                    (packing, *wall_time)
+                }
+                None => deposit(&rung.solver, seed, &format!(" ({})", rung.name)),
+            };
             let dir = options.out.join(&rung.name).join(format!("seed-{seed}"));
             let outcome = run_from(
                 &s,
-                Packing {
-                    world,
-                    radii: packing.radii.clone(),
-                    settling: packing.settling,
-                },
+                packing,
                 packing_wall_time,
                 &RunOptions {
                     force: true,
@@ -629,6 +698,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         seeds: options.seeds,
         steps,
         wall_time: started.elapsed().as_secs_f64(),
+        own_packings: options.own_packings,
     };
     let csv = options.out.join("accuracy.csv");
     crate::record::write_atomic(&csv, |w| {
@@ -652,14 +722,14 @@ pub fn table_csv(report: &AccuracyReport) -> String {
         "rung,dt,iterations,contact_frequency,sleep_velocity,sleep_time,seeds,steps,\
          median_step_wall_time,total_wall_time,median_substeps,max_overlap,mean_overlap,\
          max_rest_speed,median_rest_speed,unsettled_steps,field_error,ks_na,gamma_0_change,\
-         d_p_change,within_noise_floor\n",
+         d_p_change,arch_share_change,ks_arch_size,within_noise_floor\n",
     );
     for r in &report.rungs {
         let v = &r.rung.solver;
         let e = &r.errors;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.rung.name,
             v.dt,
             v.iterations,
@@ -680,19 +750,23 @@ pub fn table_csv(report: &AccuracyReport) -> String {
             num(e.ks),
             num(e.gamma_0),
             num(e.d_p),
+            num(e.arch_share),
+            num(e.arch_ks),
             r.within(&report.noise_floor)
         );
     }
     let f = &report.noise_floor;
     let _ = writeln!(
         s,
-        "noise-floor,,,,,,{},{},,,,,,,,,{},{},{},{},",
+        "noise-floor,,,,,,{},{},,,,,,,,,{},{},{},{},{},{},",
         report.seeds,
         report.steps,
         num(f.field),
         num(f.ks),
         num(f.gamma_0),
-        num(f.d_p)
+        num(f.d_p),
+        num(f.arch_share),
+        num(f.arch_ks)
     );
     s
 }
@@ -702,7 +776,7 @@ pub fn table_text(report: &AccuracyReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7}  within",
+        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7} {:>7} {:>6}  within",
         "rung",
         "step(ms)",
         "total(s)",
@@ -714,7 +788,9 @@ pub fn table_text(report: &AccuracyReport) -> String {
         "field",
         "KS",
         "dgamma0",
-        "dD_p"
+        "dD_p",
+        "darches",
+        "KSarch"
     );
     let e4 = |v: f64| {
         if v.is_nan() {
@@ -727,7 +803,7 @@ pub fn table_text(report: &AccuracyReport) -> String {
         let e = &r.errors;
         let _ = writeln!(
             s,
-            "{:<14} {:>9.1} {:>8.1} {:>8} {:>7.4} {:>7.4} {:>8.3} {:>5} {:>7} {:>6} {:>7} {:>7}  {}",
+            "{:<14} {:>9.1} {:>8.1} {:>8} {:>7.4} {:>7.4} {:>8.3} {:>5} {:>7} {:>6} {:>7} {:>7} {:>7} {:>6}  {}",
             r.rung.name,
             r.median_step_wall_time * 1e3,
             r.total_wall_time,
@@ -740,6 +816,8 @@ pub fn table_text(report: &AccuracyReport) -> String {
             e4(e.ks),
             e4(e.gamma_0),
             e4(e.d_p),
+            e4(e.arch_share),
+            e4(e.arch_ks),
             if r.within(&report.noise_floor) {
                 "yes"
             } else {
@@ -750,7 +828,7 @@ pub fn table_text(report: &AccuracyReport) -> String {
     let f = &report.noise_floor;
     let _ = writeln!(
         s,
-        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7}",
+        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7} {:>7} {:>6}",
         "noise floor",
         "",
         "",
@@ -762,7 +840,9 @@ pub fn table_text(report: &AccuracyReport) -> String {
         e4(f.field),
         e4(f.ks),
         e4(f.gamma_0),
-        e4(f.d_p)
+        e4(f.d_p),
+        e4(f.arch_share),
+        e4(f.arch_ks)
     );
     let _ = writeln!(
         s,
@@ -783,6 +863,16 @@ pub fn table_text(report: &AccuracyReport) -> String {
             v.sleep_time
         );
     }
+    let _ = writeln!(
+        s,
+        "{}",
+        if report.own_packings {
+            "packings: each setting deposited its own (the errors include the deposit's)"
+        } else {
+            "packings: one per seed, deposited with the reference settings and shared (the \
+             settings differ by the withdrawal only; --own-packings to include the deposit)"
+        }
+    );
     s
 }
 
@@ -802,21 +892,19 @@ fn log_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     } else {
         (lo, hi)
     };
-    // Ends on one significant digit: plotters' log scale steps its key points from the
-    // range's start, and only a round start puts them on the 1, 2, 5 that get labels.
+    // The start on a power of ten: plotters' log scale puts its key points from the first
+    // power of ten in the range on, none below it, so that only such a start labels the
+    // whole axis. The end on one significant digit.
     let (lo, hi) = (lo / 1.6, hi * 1.6);
     let unit = |v: f64| 10f64.powf(v.log10().floor());
-    Some((
-        (lo / unit(lo)).floor() * unit(lo),
-        (hi / unit(hi)).ceil() * unit(hi),
-    ))
+    Some((unit(lo), (hi / unit(hi)).ceil() * unit(hi)))
 }
 
-/// Draws wall time per step against each error, four panels, log axes, points labelled by
+/// Draws wall time per step against each error, six panels, log axes, points labelled by
 /// rung, the noise floor as a dashed line. An error of 0 (the reference against itself) or
 /// NaN (a fit that failed) is not drawn.
 pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotError> {
-    let size = (1400u32, 1100u32);
+    let size = (1900u32, 1100u32);
     let xs = || report.rungs.iter().map(|r| r.median_step_wall_time * 1e3);
     // Room on the right for the names of the slowest points.
     let Some((x0, x1)) = log_range(xs().chain(xs().map(|x| 2.5 * x))) else {
@@ -835,7 +923,7 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
         )
         .map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 5, 5, 5);
-        let panels = area.split_evenly((2, 2));
+        let panels = area.split_evenly((2, 3));
         for (q, panel) in panels.iter().enumerate() {
             let floor = report.noise_floor.values()[q];
             let points: Vec<(f64, f64, &str, usize)> = report
@@ -888,6 +976,18 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
                     ))
                     .map_err(e)?;
             }
+            if points.is_empty() {
+                // Log axes cannot show a 0: say why the panel is empty (on a wide intruder
+                // no run has an arch, so every rung agrees with the reference exactly).
+                chart
+                    .plotting_area()
+                    .draw(&Text::new(
+                        "every rung: 0 or not measurable",
+                        ((x0 * x1).sqrt() / 2.0, (y0 * y1).sqrt()),
+                        style::label_font(),
+                    ))
+                    .map_err(e)?;
+            }
             let colour = style::curve_colour(0);
             chart
                 .draw_series(points.iter().map(|p| {
@@ -917,6 +1017,27 @@ mod tests {
         assert_eq!(ks_distance(&[1, 1], &[5, 5]), 1.0);
         assert!((ks_distance(&[1, 2, 3, 4], &[3, 4, 5, 6]) - 0.5).abs() < 1e-12);
         assert_eq!(ks_distance(&[], &[]), 0.0);
+    }
+
+    #[test]
+    fn arch_errors_of_synthetic_states() {
+        let arch = |size: usize| {
+            Some(Arch {
+                size,
+                members: (0..size).collect(),
+                base_separation: 3.0,
+            })
+        };
+        let a = [None, arch(5), arch(7), None];
+        let b = [None, None, arch(5), None];
+        let (a, b): (Vec<_>, Vec<_>) = (a.iter().collect(), b.iter().collect());
+        // Shares 1/2 and 1/4; sizes {5, 7} against {5}: the CDFs differ by 1/2 at 5.
+        assert_eq!(arch_errors(&a, &b), (0.25, 0.5));
+        assert_eq!(arch_errors(&a, &a), (0.0, 0.0));
+        // No arch on either side (a wide intruder): no error; an arch on one side only: KS 1.
+        let none = [&None, &None];
+        assert_eq!(arch_errors(&none, &none), (0.0, 0.0));
+        assert_eq!(arch_errors(&a, &none), (0.5, 1.0));
     }
 
     #[test]
@@ -984,12 +1105,7 @@ mod tests {
             median_rest_speed: 0.3,
             unsettled_steps: 0,
             steps: 10,
-            errors: Errors {
-                field: e,
-                ks: e,
-                gamma_0: e,
-                d_p: e,
-            },
+            errors: Errors::from_values([e; 6]),
         };
         let report = AccuracyReport {
             rungs: vec![
@@ -998,15 +1114,11 @@ mod tests {
                 rung("fast", 280.0, 0.05),
                 rung("slow", 700.0, 0.01),
             ],
-            noise_floor: Errors {
-                field: 0.2,
-                ks: 0.15,
-                gamma_0: 0.05,
-                d_p: 0.1,
-            },
+            noise_floor: Errors::from_values([0.2, 0.15, 0.05, 0.1, 0.08, 0.3]),
             seeds: 2,
             steps: 10,
             wall_time: 1.0,
+            own_packings: false,
         };
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("speed_vs_error.png");

@@ -204,6 +204,10 @@ pub enum Command {
         /// `--rung sleep_velocity=1,sleep_time=0.01` (repeatable).
         #[arg(long = "rung", value_name = "FIELD=VALUE,...")]
         rungs: Vec<String>,
+        /// Each setting deposits its own packing (default: one packing per seed, deposited
+        /// with the reference settings, so that the settings differ by the withdrawal only).
+        #[arg(long)]
+        own_packings: bool,
         /// No line per run on stderr.
         #[arg(long)]
         quiet: bool,
@@ -599,6 +603,7 @@ fn execute(command: Command) -> Result<(), String> {
             only,
             reference_rest,
             rungs,
+            own_packings,
             quiet,
         } => {
             let scene = Scene::load(&scene).map_err(|e| e.to_string())?;
@@ -618,6 +623,7 @@ fn execute(command: Command) -> Result<(), String> {
                     }
                 },
                 custom: rungs,
+                own_packings,
             };
             let report = crate::accuracy::measure(&scene, &options).map_err(|e| e.to_string())?;
             print!("{}", crate::accuracy::table_text(&report));

@@ -1,0 +1,69 @@
+//! The speed-against-error ladder end to end, on a few steps of the small scene: the
+//! reference against itself has no error, the table and the figure are written, and the
+//! rungs share the reference's packing unless each is asked to deposit its own.
+
+use intruder::accuracy::{measure, AccuracyOptions, ReferenceRest};
+use intruder::record::RecordedRun;
+use intruder::scene::Scene;
+use std::path::Path;
+
+fn small() -> Scene {
+    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap()
+}
+
+fn options(out: &Path, own_packings: bool) -> AccuracyOptions {
+    AccuracyOptions {
+        out: out.to_path_buf(),
+        seeds: 2,
+        steps: 3,
+        full: false,
+        verbose: false,
+        only: vec!["sleept-0.02".into()],
+        reference_rest: ReferenceRest::TIGHT,
+        custom: vec![],
+        own_packings,
+    }
+}
+
+/// State 0 (the packing) of rung `rung`, seed `seed`.
+fn packing_of(out: &Path, rung: &str, seed: u64) -> Vec<[f32; 2]> {
+    let run = RecordedRun::load(&out.join(rung).join(format!("seed-{seed}"))).unwrap();
+    run.positions[0].clone()
+}
+
+#[test]
+fn ladder_shares_the_reference_packing_unless_asked_not_to() {
+    let scene = small();
+    for own in [false, true] {
+        let dir = tempfile::tempdir().unwrap();
+        let report = measure(&scene, &options(dir.path(), own)).unwrap();
+        assert_eq!(report.own_packings, own);
+        let names: Vec<&str> = report.rungs.iter().map(|r| r.rung.name.as_str()).collect();
+        assert_eq!(names, ["reference", "sleept-0.02"]);
+        let reference = &report.rungs[0];
+        assert_eq!(reference.unsettled_steps, 0);
+        assert_eq!(reference.steps, 2 * 3);
+        let e = &reference.errors;
+        for (name, v) in [
+            ("field", e.field),
+            ("KS", e.ks),
+            ("arch share", e.arch_share),
+            ("arch KS", e.arch_ks),
+        ] {
+            assert_eq!(
+                v, 0.0,
+                "own packings {own}: reference against itself, {name}"
+            );
+        }
+        assert!(dir.path().join("accuracy.csv").is_file());
+        assert!(dir.path().join("speed_vs_error.png").is_file());
+        let csv = std::fs::read_to_string(dir.path().join("accuracy.csv")).unwrap();
+        assert!(csv.lines().next().unwrap().contains("arch_share_change"));
+        for seed in [scene.seed, scene.seed + 1] {
+            let same = packing_of(dir.path(), "reference", seed)
+                == packing_of(dir.path(), "sleept-0.02", seed);
+            // A sleep time of 0.02 s ends the deposit much sooner than the reference's 0.1 s.
+            assert_eq!(same, !own, "own packings {own}, seed {seed}");
+        }
+    }
+}
