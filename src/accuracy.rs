@@ -892,12 +892,19 @@ fn log_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     } else {
         (lo, hi)
     };
-    // The start on a power of ten: plotters' log scale puts its key points from the first
-    // power of ten in the range on, none below it, so that only such a start labels the
-    // whole axis. The end on one significant digit.
+    // plotters' log scale puts its key points from the first power of ten in the range on,
+    // none below it: the start goes down to just below a power of ten (10^-2 computed is
+    // not always at or above 0.01, hence the 0.999) unless that would leave more than 0.7
+    // of a decade empty; then it is rounded to one significant digit, and the labels begin
+    // at the power of ten just above it. The end on one significant digit.
     let (lo, hi) = (lo / 1.6, hi * 1.6);
     let unit = |v: f64| 10f64.powf(v.log10().floor());
-    Some((unit(lo), (hi / unit(hi)).ceil() * unit(hi)))
+    let start = if lo / unit(lo) <= 5.0 {
+        0.999 * unit(lo)
+    } else {
+        (lo / unit(lo)).floor() * unit(lo)
+    };
+    Some((start, (hi / unit(hi)).ceil() * unit(hi)))
 }
 
 /// Draws wall time per step against each error, six panels, log axes, points labelled by
