@@ -907,14 +907,17 @@ fn log_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((start, (hi / unit(hi)).ceil() * unit(hi)))
 }
 
-/// Draws wall time per step against each error, six panels, log axes, points labelled by
-/// rung, the noise floor as a dashed line. An error of 0 (the reference against itself) or
+/// Draws wall time per step against each error, six panels, log axes, points numbered by
+/// rung with the key of numbers and names beside the panels (a full ladder puts a dozen
+/// points within a factor of two in wall time, where names would overprint one another),
+/// the noise floor as a dashed line. An error of 0 (the reference against itself) or
 /// NaN (a fit that failed) is not drawn.
 pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotError> {
-    let size = (1900u32, 1100u32);
+    let key_width = 300u32;
+    let size = (1900u32 + key_width, 1100u32);
     let xs = || report.rungs.iter().map(|r| r.median_step_wall_time * 1e3);
-    // Room on the right for the names of the slowest points.
-    let Some((x0, x1)) = log_range(xs().chain(xs().map(|x| 2.5 * x))) else {
+    // Room on the right for the number of the slowest point.
+    let Some((x0, x1)) = log_range(xs().chain(xs().map(|x| 1.5 * x))) else {
         return Err(PlotError::no_data(path, "no wall time"));
     };
     write_atomically(path, |tmp| {
@@ -930,6 +933,23 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
         )
         .map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 5, 5, 5);
+        let (area, key) = area.split_horizontally(size.0 - key_width - 10);
+        let line = 26;
+        key.draw(&Text::new("rungs", (10, 40), style::label_font()))
+            .map_err(e)?;
+        for (k, r) in report.rungs.iter().enumerate() {
+            let within = if r.within(&report.noise_floor) {
+                ""
+            } else {
+                "  (outside)"
+            };
+            key.draw(&Text::new(
+                format!("{:>2}  {}{within}", k + 1, r.rung.name),
+                (10, 40 + line * (k as i32 + 1)),
+                style::tick_font(),
+            ))
+            .map_err(e)?;
+        }
         let panels = area.split_evenly((2, 3));
         for (q, panel) in panels.iter().enumerate() {
             let floor = report.noise_floor.values()[q];
@@ -1002,8 +1022,8 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
                         + Circle::new((0, 0), style::MARKER_SIZE, colour.filled())
                         // Above and below by turns, so that close points keep legible names.
                         + Text::new(
-                            p.2.to_string(),
-                            (8, if p.3 % 2 == 0 { -20 } else { 4 }),
+                            (p.3 + 1).to_string(),
+                            (7, if p.3 % 2 == 0 { -18 } else { 2 }),
                             style::tick_font(),
                         )
                 }))
