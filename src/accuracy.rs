@@ -47,6 +47,26 @@ pub struct AccuracyOptions {
     /// deposited with the reference settings and shared, and the rungs differ by the
     /// withdrawal only.
     pub own_packings: bool,
+    /// Reuse every finished run in `out` made with the same scene, settings, seed, steps and
+    /// versions (a second round then costs only its new rungs); run the others again.
+    pub resume: bool,
+    /// Run every rung again, overwriting finished runs in `out`.
+    pub force: bool,
+}
+
+/// File in the ladder's folder that says how its packings were made: `shared` or `own`.
+const PACKINGS_FILE: &str = "packings";
+
+/// A finished run in `dir` that recorded exactly `scene` (seed and steps included) with
+/// this program's and this engine's versions.
+fn reusable(dir: &Path, scene: &Scene) -> bool {
+    let folder = crate::record::RunFolder::new(dir);
+    folder.is_finished()
+        && folder.read_info().is_ok_and(|info| {
+            info.scene == *scene
+                && info.intruder_version == crate::record::INTRUDER_VERSION
+                && info.rapier2d_version == crate::record::RAPIER_VERSION
+        })
 }
 
 /// A rung of one's own from `field=value[,field=value...]`, the fields those of the scene's
@@ -597,9 +617,58 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
             .map_err(|e| AccuracyError::Options(format!("rung {}: {e}", rung.name)))?;
     }
     let seeds: Vec<u64> = (0..options.seeds as u64).map(|k| scene.seed + k).collect();
+    if options.resume && options.force {
+        return Err(AccuracyError::Options(
+            "--resume and --force exclude each other".into(),
+        ));
+    }
+    let dir_of = |rung: &Rung, seed: u64| options.out.join(&rung.name).join(format!("seed-{seed}"));
+    let scene_of = |rung: &Rung, seed: u64| {
+        let mut s = base.clone();
+        s.seed = seed;
+        s.solver = rung.solver.clone();
+        s
+    };
+    // Never overwrite a finished measurement unasked.
+    if !options.resume && !options.force {
+        for rung in &rungs {
+            for &seed in &seeds {
+                let dir = dir_of(rung, seed);
+                if crate::record::RunFolder::new(&dir).is_finished() {
+                    return Err(AccuracyError::Options(format!(
+                        "{}: a finished run; pass --resume to reuse the finished runs of the \
+                         same settings, or --force to run every rung again",
+                        dir.display()
+                    )));
+                }
+            }
+        }
+    }
+    let packings_file = options.out.join(PACKINGS_FILE);
+    let packings = if options.own_packings {
+        "own"
+    } else {
+        "shared"
+    };
+    if options.resume {
+        if let Ok(found) = std::fs::read_to_string(&packings_file) {
+            if found.trim() != packings {
+                return Err(AccuracyError::Options(format!(
+                    "{}: its runs were made with {} packings, these would be {packings}; \
+                     {} --own-packings, or use another --out",
+                    options.out.display(),
+                    found.trim(),
+                    if options.own_packings { "drop" } else { "pass" }
+                )));
+            }
+        }
+    }
     std::fs::create_dir_all(&options.out).map_err(|source| crate::record::RecordError::Io {
         path: options.out.clone(),
         source,
+    })?;
+    crate::record::write_atomic(&packings_file, |w| {
+        std::io::Write::write_all(w, format!("{packings}\n").as_bytes())
     })?;
 
     // Run folders, per rung, per seed.
@@ -626,7 +695,16 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         (packing, packing_wall_time)
     };
     for &seed in &seeds {
-        let shared = if options.own_packings {
+        let mut reused: Vec<bool> = rungs
+            .iter()
+            .map(|r| options.resume && reusable(&dir_of(r, seed), &scene_of(r, seed)))
+            .collect();
+        // A shared packing is the reference's deposit: a rung's run is reused only with the
+        // reference's, whose settings made its packing.
+        if !options.own_packings && !reused[0] {
+            reused.iter_mut().for_each(|r| *r = false);
+        }
+        let shared = if options.own_packings || reused.iter().all(|&r| r) {
             None
         } else {
             let (packing, wall_time) = deposit(&rungs[0].solver, seed, "");
@@ -638,9 +716,15 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
             ))
         };
         for (k, rung) in rungs.iter().enumerate() {
-            let mut s = base.clone();
-            s.seed = seed;
-            s.solver = rung.solver.clone();
+            let s = scene_of(rung, seed);
+            let dir = dir_of(rung, seed);
+            if reused[k] {
+                if options.verbose {
+                    eprintln!("seed {seed} {:<14} finished before: reused", rung.name);
+                }
+                dirs[k].push(dir);
+                continue;
+            }
             let (packing, packing_wall_time) = match &shared {
                 Some((saved, radii, settling, wall_time)) => {
                     let mut world = World::restore(saved).map_err(|e| {
@@ -656,7 +740,6 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
                 }
                 None => deposit(&rung.solver, seed, &format!(" ({})", rung.name)),
             };
-            let dir = options.out.join(&rung.name).join(format!("seed-{seed}"));
             let outcome = run_from(
                 &s,
                 packing,

@@ -208,6 +208,13 @@ pub enum Command {
         /// with the reference settings, so that the settings differ by the withdrawal only).
         #[arg(long)]
         own_packings: bool,
+        /// Reuse the finished runs in the folder made with the same settings, seed and steps
+        /// (a second round costs only its new rungs); run the others.
+        #[arg(long, conflicts_with = "force")]
+        resume: bool,
+        /// Run every rung again, overwriting the finished runs in the folder.
+        #[arg(long)]
+        force: bool,
         /// No line per run on stderr.
         #[arg(long)]
         quiet: bool,
@@ -604,6 +611,8 @@ fn execute(command: Command) -> Result<(), String> {
             reference_rest,
             rungs,
             own_packings,
+            resume,
+            force,
             quiet,
         } => {
             let scene = Scene::load(&scene).map_err(|e| e.to_string())?;
@@ -624,6 +633,8 @@ fn execute(command: Command) -> Result<(), String> {
                 },
                 custom: rungs,
                 own_packings,
+                resume,
+                force,
             };
             let report = crate::accuracy::measure(&scene, &options).map_err(|e| e.to_string())?;
             print!("{}", crate::accuracy::table_text(&report));

@@ -22,6 +22,8 @@ fn options(out: &Path, own_packings: bool) -> AccuracyOptions {
         reference_rest: ReferenceRest::TIGHT,
         custom: vec![],
         own_packings,
+        resume: false,
+        force: false,
     }
 }
 
@@ -65,5 +67,91 @@ fn ladder_shares_the_reference_packing_unless_asked_not_to() {
             // A sleep time of 0.02 s ends the deposit much sooner than the reference's 0.1 s.
             assert_eq!(same, !own, "own packings {own}, seed {seed}");
         }
+    }
+}
+
+/// Total recorded wall time of each rung, by name: equal only where the runs were reused,
+/// since the wall times are read back from the run folders.
+fn wall_times(report: &intruder::accuracy::AccuracyReport) -> Vec<(String, f64)> {
+    report
+        .rungs
+        .iter()
+        .map(|r| (r.rung.name.clone(), r.total_wall_time))
+        .collect()
+}
+
+#[test]
+fn a_second_round_reuses_finished_runs_and_never_overwrites_unasked() {
+    let scene = small();
+    let dir = tempfile::tempdir().unwrap();
+    let first = measure(&scene, &options(dir.path(), false)).unwrap();
+
+    // The same call again would overwrite the finished runs: refused, naming the way out.
+    let e = measure(&scene, &options(dir.path(), false))
+        .expect_err("a second run into a finished ladder must be refused")
+        .to_string();
+    assert!(
+        e.contains("a finished run") && e.contains("--resume") && e.contains("--force"),
+        "{e}"
+    );
+
+    // --resume reuses every run: the same recorded wall times, the same errors.
+    let resumed = measure(
+        &scene,
+        &AccuracyOptions {
+            resume: true,
+            ..options(dir.path(), false)
+        },
+    )
+    .unwrap();
+    assert_eq!(wall_times(&resumed), wall_times(&first));
+    assert_eq!(resumed.rungs[1].errors, first.rungs[1].errors);
+
+    // A new rung runs, the finished ones are reused.
+    let more = measure(
+        &scene,
+        &AccuracyOptions {
+            resume: true,
+            only: vec!["sleept-0.02".into(), "sleepv-1".into()],
+            ..options(dir.path(), false)
+        },
+    )
+    .unwrap();
+    let times = wall_times(&more);
+    for (name, t) in wall_times(&first) {
+        assert!(times.contains(&(name.clone(), t)), "{name} was not reused");
+    }
+    assert!(
+        times.iter().any(|(name, _)| name == "sleepv-1"),
+        "{times:?}"
+    );
+
+    // Own packings are not the shared ones: refused rather than mixed.
+    let e = measure(
+        &scene,
+        &AccuracyOptions {
+            resume: true,
+            ..options(dir.path(), true)
+        },
+    )
+    .expect_err("resuming shared-packing runs with own packings must be refused")
+    .to_string();
+    assert!(e.contains("shared packings"), "{e}");
+
+    // Another reference deposits other packings: nothing that stood on the old ones is kept.
+    let other = measure(
+        &scene,
+        &AccuracyOptions {
+            resume: true,
+            reference_rest: ReferenceRest {
+                velocity: 0.2,
+                time: 0.1,
+            },
+            ..options(dir.path(), false)
+        },
+    )
+    .unwrap();
+    for ((name, t), (_, t0)) in wall_times(&other).iter().zip(wall_times(&first)) {
+        assert_ne!(*t, t0, "{name} was reused on another reference's packing");
     }
 }
