@@ -85,6 +85,7 @@ fn a_second_round_reuses_finished_runs_and_never_overwrites_unasked() {
     let scene = small();
     let dir = tempfile::tempdir().unwrap();
     let first = measure(&scene, &options(dir.path(), false)).unwrap();
+    let resume = |o: AccuracyOptions| measure(&scene, &AccuracyOptions { resume: true, ..o });
 
     // The same call again would overwrite the finished runs: refused, naming the way out.
     let e = measure(&scene, &options(dir.path(), false))
@@ -96,26 +97,15 @@ fn a_second_round_reuses_finished_runs_and_never_overwrites_unasked() {
     );
 
     // --resume reuses every run: the same recorded wall times, the same errors.
-    let resumed = measure(
-        &scene,
-        &AccuracyOptions {
-            resume: true,
-            ..options(dir.path(), false)
-        },
-    )
-    .unwrap();
+    let resumed = resume(options(dir.path(), false)).unwrap();
     assert_eq!(wall_times(&resumed), wall_times(&first));
     assert_eq!(resumed.rungs[1].errors, first.rungs[1].errors);
 
     // A new rung runs, the finished ones are reused.
-    let more = measure(
-        &scene,
-        &AccuracyOptions {
-            resume: true,
-            only: vec!["sleept-0.02".into(), "sleepv-1".into()],
-            ..options(dir.path(), false)
-        },
-    )
+    let more = resume(AccuracyOptions {
+        only: vec!["sleept-0.02".into(), "sleepv-1".into()],
+        ..options(dir.path(), false)
+    })
     .unwrap();
     let times = wall_times(&more);
     for (name, t) in wall_times(&first) {
@@ -127,29 +117,19 @@ fn a_second_round_reuses_finished_runs_and_never_overwrites_unasked() {
     );
 
     // Own packings are not the shared ones: refused rather than mixed.
-    let e = measure(
-        &scene,
-        &AccuracyOptions {
-            resume: true,
-            ..options(dir.path(), true)
-        },
-    )
-    .expect_err("resuming shared-packing runs with own packings must be refused")
-    .to_string();
+    let e = resume(options(dir.path(), true))
+        .expect_err("resuming shared-packing runs with own packings must be refused")
+        .to_string();
     assert!(e.contains("shared packings"), "{e}");
 
     // Another reference deposits other packings: nothing that stood on the old ones is kept.
-    let other = measure(
-        &scene,
-        &AccuracyOptions {
-            resume: true,
-            reference_rest: ReferenceRest {
-                velocity: 0.2,
-                time: 0.1,
-            },
-            ..options(dir.path(), false)
+    let other = resume(AccuracyOptions {
+        reference_rest: ReferenceRest {
+            velocity: 0.2,
+            time: 0.1,
         },
-    )
+        ..options(dir.path(), false)
+    })
     .unwrap();
     for ((name, t), (_, t0)) in wall_times(&other).iter().zip(wall_times(&first)) {
         assert_ne!(*t, t0, "{name} was reused on another reference's packing");
