@@ -5,7 +5,8 @@
 //! tightest of all (dt 0.5 ms, 8 iterations, rest below 0.1 `d_g`/s for 0.1 s). Each seed's
 //! packing is built once, with the reference settings, saved, and restored for every rung
 //! with that rung's solver settings applied: the rungs differ by the withdrawal only, and
-//! their errors are paired differences on the same packings. The noise floor is the same
+//! their errors are paired differences on the same packings (with `own_packings` each rung
+//! deposits its own instead, and its errors include the deposit's). The noise floor is the same
 //! errors between two disjoint halves of the reference's seeds (averaged over the ways of
 //! splitting them): the spread a different choice of packings alone produces.
 
@@ -651,7 +652,16 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         "shared"
     };
     if options.resume {
-        if let Ok(found) = std::fs::read_to_string(&packings_file) {
+        // A folder from before the file was written holds shared-packing runs.
+        let has_runs = rungs.iter().any(|r| {
+            seeds
+                .iter()
+                .any(|&seed| crate::record::RunFolder::new(dir_of(r, seed)).is_finished())
+        });
+        let found = std::fs::read_to_string(&packings_file)
+            .ok()
+            .or_else(|| has_runs.then(|| "shared".to_string()));
+        if let Some(found) = found {
             if found.trim() != packings {
                 return Err(AccuracyError::Options(format!(
                     "{}: its runs were made with {} packings, these would be {packings}; \
@@ -1036,18 +1046,12 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
         let panels = area.split_evenly((2, 3));
         for (q, panel) in panels.iter().enumerate() {
             let floor = report.noise_floor.values()[q];
-            let points: Vec<(f64, f64, &str, usize)> = report
+            // (wall time, error, index of the rung in the key)
+            let points: Vec<(f64, f64, usize)> = report
                 .rungs
                 .iter()
                 .enumerate()
-                .map(|(k, r)| {
-                    (
-                        r.median_step_wall_time * 1e3,
-                        r.errors.values()[q],
-                        r.rung.name.as_str(),
-                        k,
-                    )
-                })
+                .map(|(k, r)| (r.median_step_wall_time * 1e3, r.errors.values()[q], k))
                 .filter(|p| p.1.is_finite() && p.1 > 0.0)
                 .collect();
             let ys = points.iter().map(|p| p.1).chain([floor]);
@@ -1105,8 +1109,8 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
                         + Circle::new((0, 0), style::MARKER_SIZE, colour.filled())
                         // Above and below by turns, so that close points keep legible names.
                         + Text::new(
-                            (p.3 + 1).to_string(),
-                            (7, if p.3 % 2 == 0 { -18 } else { 2 }),
+                            (p.2 + 1).to_string(),
+                            (7, if p.2 % 2 == 0 { -18 } else { 2 }),
                             style::tick_font(),
                         )
                 }))

@@ -121,6 +121,12 @@ fn a_second_round_reuses_finished_runs_and_never_overwrites_unasked() {
         .expect_err("resuming shared-packing runs with own packings must be refused")
         .to_string();
     assert!(e.contains("shared packings"), "{e}");
+    // The same for a folder from before the ladder recorded how its packings were made.
+    std::fs::remove_file(dir.path().join("packings")).unwrap();
+    let e = resume(options(dir.path(), true))
+        .expect_err("resuming a folder of shared-packing runs with own packings")
+        .to_string();
+    assert!(e.contains("shared packings"), "{e}");
 
     // Another reference deposits other packings: nothing that stood on the old ones is kept.
     let other = resume(AccuracyOptions {
