@@ -91,6 +91,7 @@ fn one(job: &Job, options: &BatchOptions) -> Result<String, String> {
             std::slice::from_ref(&job.dir),
             &job.dir.join("figures"),
             AnalysisOptions::default(),
+            crate::plot::map::MapScale::default(),
             false,
         )
         .map_err(|e| e.to_string())?;

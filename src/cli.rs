@@ -81,13 +81,30 @@ pub enum Command {
         /// Side of the square bins of the displacement field, d_g.
         #[arg(long, default_value_t = 1.0)]
         bin: f64,
-        /// Bootstrap resamples for the uncertainty of the avalanche exponent.
+        /// Resamples of the bootstrap over runs that gives every ensemble error.
         #[arg(long, default_value_t = 200)]
         bootstrap: usize,
         /// Fit the avalanche-size tail from this size up, at every width, instead of the
         /// cut-off that the KS distance chooses for each (to compare exponents over one range).
         #[arg(long, value_name = "N_A")]
         tail_from: Option<u32>,
+        /// The fit region whose gamma_0 and D_p are the headline numbers: `whole` (every bin
+        /// with 1 <= y <= 25), `band` (those with |x| <= k D, see --band) or `profiles` (the
+        /// lines y = 3 and x = 0). Every region is fitted and reported; this one draws the
+        /// model lines, the residual map and the parameters against D.
+        #[arg(long, default_value = "whole", value_parser = ["whole", "band", "profiles"])]
+        fit_region: String,
+        /// Half-width k of the band fit region |x| <= k D, in units of the intruder width.
+        #[arg(long, value_name = "K", default_value_t = crate::analysis::ensemble::BAND_HALF_WIDTH)]
+        band: f64,
+        /// Significance level of the waiting-time verdicts: exponential or power law only
+        /// when Vuong's p-value is below it, else undetermined.
+        #[arg(long, default_value_t = crate::analysis::ensemble::SIGNIFICANCE_LEVEL)]
+        significance: f64,
+        /// Colour scale of the displacement maps: `symlog` (resolves the core's few d_g and
+        /// the far field's tenths) or `p99` (linear up to the 99th percentile of |Δy|).
+        #[arg(long, default_value = "symlog", value_parser = ["symlog", "p99"])]
+        map_scale: String,
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
@@ -365,6 +382,10 @@ fn execute(command: Command) -> Result<(), String> {
             bin,
             bootstrap,
             tail_from,
+            fit_region,
+            band,
+            significance,
+            map_scale,
             quiet,
         } => {
             if !(bin.is_finite() && bin > 0.0) {
@@ -375,13 +396,32 @@ fn execute(command: Command) -> Result<(), String> {
                     "--tail-from 0: the tail starts at an avalanche of at least 1 disc".into(),
                 );
             }
+            if !(band.is_finite() && band > 0.0) {
+                return Err(format!(
+                    "--band {band}: must be a half-width > 0 (in units of D)"
+                ));
+            }
+            if !(significance > 0.0 && significance < 1.0) {
+                return Err(format!(
+                    "--significance {significance}: must be a level between 0 and 1"
+                ));
+            }
             let options = AnalysisOptions {
                 bin,
                 bootstrap,
                 tail_x_min: tail_from,
+                fit_region: fit_region.parse()?,
+                band_half_width: band,
+                significance,
                 ..AnalysisOptions::default()
             };
-            let report = figures(&runs, &out, options, !quiet).map_err(|e| e.to_string())?;
+            let map_scale = if map_scale == "p99" {
+                crate::plot::map::MapScale::Percentile99
+            } else {
+                crate::plot::map::MapScale::SymLog
+            };
+            let report =
+                figures(&runs, &out, options, map_scale, !quiet).map_err(|e| e.to_string())?;
             print_figures_report(&report, &out);
             if !report.skipped.is_empty() {
                 for s in &report.skipped {
@@ -456,6 +496,7 @@ fn execute(command: Command) -> Result<(), String> {
                     bootstrap,
                     ..AnalysisOptions::default()
                 },
+                crate::plot::map::MapScale::default(),
                 !quiet,
             )
             .map_err(|e| e.to_string())?;
@@ -707,6 +748,7 @@ fn run_one(
             std::slice::from_ref(dir),
             &out,
             AnalysisOptions::default(),
+            crate::plot::map::MapScale::default(),
             !quiet,
         )
         .map_err(|e| e.to_string())?;

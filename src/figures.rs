@@ -5,8 +5,15 @@
 
 use crate::analysis::avalanche::PdfPoint;
 use crate::analysis::displacement::ProfilePoint;
-use crate::analysis::ensemble::{AnalysisOptions, Ensemble, Results, WidthResults, PROFILE_Y};
-use crate::plot::{self, map::MapData, pdf, profile::ProfileCurve, series::Panel};
+use crate::analysis::ensemble::{
+    AnalysisOptions, Ensemble, FitRegion, Results, WidthResults, PROFILE_Y,
+};
+use crate::analysis::kinematic_fit::KinematicFit;
+use crate::analysis::waiting::WaitingAnalysis;
+use crate::plot::map::{MapData, MapScale};
+use crate::plot::scatter::RegionSeries;
+use crate::plot::survival::SurvivalCurve;
+use crate::plot::{self, pdf, profile::ProfileCurve, series::Panel};
 use crate::record::{files, write_atomic, RecordedRun};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -97,6 +104,7 @@ pub fn figures(
     roots: &[PathBuf],
     out: &Path,
     options: AnalysisOptions,
+    map_scale: MapScale,
     progress: bool,
 ) -> Result<FiguresReport, FiguresError> {
     let runs = find_runs(roots);
@@ -163,7 +171,7 @@ pub fn figures(
     let results = Results {
         widths: ensembles.iter().map(|e| e.results()).collect(),
     };
-    draw_all(&ensembles, &results, &mut writer);
+    draw_all(&ensembles, &results, map_scale, &mut writer);
     writer.results(&results);
     let mut change_points = Vec::new();
     for root in roots {
@@ -242,9 +250,17 @@ impl Writer {
             results,
             ron::ser::PrettyConfig::default().struct_names(true),
         ) {
-            Ok(t) => ["Estimate(", "TailResult(", "WaitingResult(", "ArchResults("]
-                .iter()
-                .fold(t, |t, name| t.replace(name, "(")),
+            Ok(t) => [
+                "Estimate(",
+                "Measured(",
+                "RegionFit(",
+                "TailResult(",
+                "WaitingResult(",
+                "AvalancheArchEnds(",
+                "ArchResults(",
+            ]
+            .iter()
+            .fold(t, |t, name| t.replace(name, "(")),
             Err(e) => {
                 self.problems.push(format!("{}: {e}", path.display()));
                 return;
@@ -277,6 +293,36 @@ struct SeriesRow {
     avalanche_size: u32,
     arch_size: usize,
     base_separation: Option<f64>,
+    arch_id: Option<usize>,
+    arch_age_states: Option<usize>,
+    arch_age_travel: Option<f64>,
+    free_space: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct SurvivalRow {
+    #[serde(rename = "D")]
+    width: f64,
+    t: f64,
+    survival: f64,
+    exponential: Option<f64>,
+    power_law: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct LifeRow {
+    #[serde(rename = "D")]
+    width: f64,
+    seed: u64,
+    arch_id: usize,
+    formed: usize,
+    last: usize,
+    lifetime: usize,
+    tip_travel: f64,
+    size: usize,
+    broken_at_step: Option<usize>,
+    avalanche_size: Option<u32>,
+    members_moved: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -372,50 +418,96 @@ fn avalanche_panel(label: String, run: &crate::analysis::ensemble::RunSummary) -
     }
 }
 
-fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
-    // 1. Maps of the mean vertical displacement, one per width.
-    for e in ensembles {
+fn draw_all(ensembles: &[Ensemble], results: &Results, map_scale: MapScale, w: &mut Writer) {
+    let fits: Vec<Option<KinematicFit>> = ensembles.iter().map(|e| e.kinematic_fit()).collect();
+    draw_maps(ensembles, &fits, map_scale, w);
+    draw_profiles(ensembles, &fits, w);
+    draw_parameters(results, w);
+    draw_avalanches(ensembles, results, w);
+    draw_waiting(ensembles, results, w);
+    draw_arches(ensembles, w);
+}
+
+/// A grid's bins as map data, each bin's value given by `value(ix, iy)`.
+fn map_data(
+    g: &crate::analysis::displacement::DisplacementGrid,
+    value: impl Fn(usize, usize) -> Option<f64>,
+) -> MapData {
+    let ext = g.extent();
+    MapData {
+        x_edges: (0..=g.nx())
+            .map(|i| ext.x_min + i as f64 * g.bin())
+            .collect(),
+        y_edges: (0..=g.ny())
+            .map(|i| ext.y_min + i as f64 * g.bin())
+            .collect(),
+        values: (0..g.ny())
+            .flat_map(|iy| (0..g.nx()).map(move |ix| (ix, iy)))
+            .map(|(ix, iy)| value(ix, iy))
+            .collect(),
+    }
+}
+
+/// Maps of the mean vertical displacement, one per width, and of the residual of the
+/// headline fit (data minus model, where the model is defined: above the tip).
+fn draw_maps(
+    ensembles: &[Ensemble],
+    fits: &[Option<KinematicFit>],
+    map_scale: MapScale,
+    w: &mut Writer,
+) {
+    for (e, fit) in ensembles.iter().zip(fits) {
         let g = &e.grid;
-        let ext = g.extent();
-        let map = MapData {
-            x_edges: (0..=g.nx())
-                .map(|i| ext.x_min + i as f64 * g.bin())
-                .collect(),
-            y_edges: (0..=g.ny())
-                .map(|i| ext.y_min + i as f64 * g.bin())
-                .collect(),
-            values: (0..g.ny())
-                .flat_map(|iy| (0..g.nx()).map(move |ix| (ix, iy)))
-                .map(|(ix, iy)| g.mean(ix, iy))
-                .collect(),
-        };
-        let d = width_label(e.width);
         let tag = tag_of(ensembles, e);
-        let title = format!(
-            "Mean vertical displacement, {} ({} run{})",
-            if tag.contains('-') {
-                e.scene_name.clone()
-            } else {
-                format!("D = {d} d_g")
-            },
+        let name = if tag.contains('-') {
+            e.scene_name.clone()
+        } else {
+            format!("D = {} d_g", width_label(e.width))
+        };
+        let runs = format!(
+            "{} run{}",
             e.runs.len(),
             if e.runs.len() == 1 { "" } else { "s" }
         );
+        let title = format!("Mean vertical displacement, {name} ({runs})");
+        let map = map_data(g, |ix, iy| g.mean(ix, iy));
         w.png(&format!("displacement_map_{tag}.png"), |p| {
-            plot::map::displacement_map(p, &map, &title, e.width)
+            plot::map::displacement_map(p, &map, &title, e.width, map_scale, "Δy (d_g)")
         });
         w.csv(&format!("displacement_map_{tag}.csv"), &g.records());
+        let Some(f) = fit else { continue };
+        let residual = map_data(g, |ix, iy| {
+            let (x, y) = g.centre(ix, iy);
+            let m =
+                crate::analysis::kinematic_fit::model(x, y, e.width, f.gamma_0.value, f.d_p.value);
+            g.mean(ix, iy).map(|v| v - m).filter(|r| r.is_finite())
+        });
+        let title = format!(
+            "Residual of the kinematic fit ({} region), {name} ({runs})",
+            e.options().fit_region.name()
+        );
+        w.png(&format!("fit_residual_map_{tag}.png"), |p| {
+            plot::map::displacement_map(
+                p,
+                &residual,
+                &title,
+                e.width,
+                map_scale,
+                "data − model (d_g)",
+            )
+        });
     }
+}
 
-    // 2. Profiles along y = 3 and x = 0 with the fitted model.
-    let fits: Vec<_> = ensembles.iter().map(|e| e.kinematic_fit()).collect();
+/// Profiles along y = 3 and x = 0 with the fitted model.
+fn draw_profiles(ensembles: &[Ensemble], fits: &[Option<KinematicFit>], w: &mut Writer) {
     for (vertical, name, x_label) in [
         (false, "profile_y3", "x (d_g)"),
         (true, "profile_x0", "y (d_g)"),
     ] {
         let mut curves = Vec::new();
         let mut rows = Vec::new();
-        for (e, fit) in ensembles.iter().zip(&fits) {
+        for (e, fit) in ensembles.iter().zip(fits) {
             let points = if vertical {
                 e.vertical_profile()
             } else {
@@ -469,33 +561,65 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         });
         w.csv(&format!("{name}.csv"), &rows);
     }
+}
 
-    // 3. gamma_0 and D_p against D.
-    if results.widths.len() >= 2 {
-        let g: Vec<_> = results
-            .widths
-            .iter()
-            .map(|r| (r.width, r.gamma_0.value, r.gamma_0.error))
-            .collect();
-        let dp: Vec<_> = results
-            .widths
-            .iter()
-            .map(|r| (r.width, r.d_p.value, r.d_p.error))
-            .collect();
-        w.png("gamma0_vs_D.png", |p| {
-            plot::scatter::parameter_vs_width(p, "Kinematic model: amplitude", "γ₀ (d_g)", &g)
-        });
-        w.png("Dp_vs_D.png", |p| {
-            plot::scatter::parameter_vs_width(
-                p,
-                "Kinematic model: diffusion length",
-                "D_p (d_g)",
-                &dp,
-            )
-        });
+/// `gamma_0` and `D_p` against D: the headline region with its errors over runs, and
+/// every region side by side.
+fn draw_parameters(results: &Results, w: &mut Writer) {
+    if results.widths.len() < 2 {
+        return;
     }
+    let g: Vec<_> = results
+        .widths
+        .iter()
+        .map(|r| (r.width, r.gamma_0.value, r.gamma_0.error))
+        .collect();
+    let dp: Vec<_> = results
+        .widths
+        .iter()
+        .map(|r| (r.width, r.d_p.value, r.d_p.error))
+        .collect();
+    w.png("gamma0_vs_D.png", |p| {
+        plot::scatter::parameter_vs_width(p, "Kinematic model: amplitude", "γ₀ (d_g)", &g)
+    });
+    w.png("Dp_vs_D.png", |p| {
+        plot::scatter::parameter_vs_width(p, "Kinematic model: diffusion length", "D_p (d_g)", &dp)
+    });
+    let series =
+        |pick: fn(&crate::analysis::ensemble::RegionFit) -> crate::analysis::ensemble::Measured| {
+            FitRegion::ALL
+                .iter()
+                .map(|&region| RegionSeries {
+                    label: region.name().to_string(),
+                    points: results
+                        .widths
+                        .iter()
+                        .filter_map(|r| {
+                            r.fits
+                                .iter()
+                                .find(|f| f.region == region)
+                                .map(|f| (r.width, f))
+                        })
+                        .map(|(d, f)| (d, pick(f).value, pick(f).error))
+                        .collect(),
+                })
+                .collect::<Vec<_>>()
+        };
+    let panels = vec![
+        ("γ₀ (d_g)".to_string(), series(|f| f.gamma_0)),
+        ("D_p (d_g)".to_string(), series(|f| f.d_p)),
+    ];
+    w.png("fit_regions.png", |p| {
+        plot::scatter::regions_vs_width(
+            p,
+            "Kinematic model fitted over each region (error bars: over runs)",
+            &panels,
+        )
+    });
+}
 
-    // 4. N_A against step (the first run of each width) and the table of every run.
+/// N_A against step, the table of every run, and the PDF of N_A with the fitted tails.
+fn draw_avalanches(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     let panels: Vec<Panel> = ensembles
         .iter()
         .filter_map(|e| e.runs.first().map(|r| (e, r)))
@@ -519,6 +643,10 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                     },
                     arch_size: a.size,
                     base_separation: a.base_separation.is_finite().then_some(a.base_separation),
+                    arch_id: a.arch_id,
+                    arch_age_states: a.age_states,
+                    arch_age_travel: a.age_travel,
+                    free_space: a.free_space.is_finite().then_some(a.free_space),
                 });
             }
         }
@@ -548,80 +676,120 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         )
     });
     w.csv("avalanche_pdf.csv", &rows);
+}
 
-    // 6. Waiting-time PDFs above <N_A> and above 50.
+/// The survival function `P(T >= t)` of waiting times at each distinct `t`, with the
+/// fitted exponential and power law's (both fitted from `t = 1`).
+fn survival_rows(width: f64, wa: &WaitingAnalysis) -> Vec<SurvivalRow> {
+    let mut times: Vec<u32> = wa.times.clone();
+    times.sort_unstable();
+    let n = times.len();
+    let mut rows = Vec::new();
+    let mut i = 0;
+    while i < n {
+        let t = times[i];
+        let survival = (n - i) as f64 / n as f64;
+        let (exponential, power_law) = match &wa.comparison {
+            Some(c) => {
+                let tf = f64::from(t);
+                let z0 = crate::analysis::powerlaw::hurwitz_zeta(c.power_law_alpha, c.x_min);
+                (
+                    Some((-c.exponential_lambda * (tf - c.x_min)).exp()),
+                    Some(crate::analysis::powerlaw::hurwitz_zeta(c.power_law_alpha, tf) / z0),
+                )
+            }
+            None => (None, None),
+        };
+        rows.push(SurvivalRow {
+            width,
+            t: f64::from(t),
+            survival,
+            exponential,
+            power_law,
+        });
+        while i < n && times[i] == t {
+            i += 1;
+        }
+    }
+    rows
+}
+
+/// Waiting times above <N_A> and above 50: survival functions with both fitted forms
+/// (PNG), the binned PDF and the survival function (CSV).
+fn draw_waiting(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     for (name, above_50) in [("waiting_above_mean", false), ("waiting_above_50", true)] {
         let mut curves = Vec::new();
-        let mut rows = Vec::new();
+        let mut pdf = Vec::new();
+        let mut survival = Vec::new();
         for (e, r) in ensembles.iter().zip(&results.widths) {
             let wa = e.waiting(above_50);
-            let points = wa.pdf(1.0);
-            rows.extend(pdf_rows(e.width, &points));
+            pdf.extend(pdf_rows(e.width, &wa.pdf(1.0)));
+            let rows = survival_rows(e.width, &wa);
             let res = if above_50 {
                 &r.waiting_above_50
             } else {
                 &r.waiting_above_mean
             };
-            let x_max = points.iter().map(|p| p.hi).fold(0.0, f64::max);
-            let (exponential, power_law) = match &wa.comparison {
-                Some(c) if x_max > c.x_min => {
-                    let n_frac = c.n_tail as f64 / wa.count.max(1) as f64;
-                    let lambda = c.exponential_lambda;
-                    (
-                        Some(pdf::ExponentialFit {
-                            mean: 1.0 / lambda,
-                            mean_err: f64::NAN,
-                            x_min: c.x_min,
-                            x_max,
-                            density_at_x_min: n_frac * (1.0 - (-lambda).exp()),
-                        }),
-                        Some(pdf::PowerLawTail {
-                            alpha: c.power_law_alpha,
-                            alpha_err: f64::NAN,
-                            x_min: c.x_min,
-                            x_max,
-                            // Discrete power law: p(x) = x^-alpha / zeta(alpha, x_min).
-                            density_at_x_min: n_frac * c.x_min.powf(-c.power_law_alpha)
-                                / crate::analysis::powerlaw::hurwitz_zeta(
-                                    c.power_law_alpha,
-                                    c.x_min,
-                                ),
-                        }),
-                    )
-                }
-                _ => (None, None),
+            let fitted = |pick: fn(&SurvivalRow) -> Option<f64>| {
+                let v: Vec<(f64, f64)> = rows
+                    .iter()
+                    .filter_map(|row| pick(row).map(|s| (row.t, s)))
+                    .collect();
+                (v.len() >= 2).then_some(v)
             };
-            curves.push(pdf::WaitingCurve {
+            curves.push(SurvivalCurve {
                 label: format!(
-                    "D = {} (N_A > {:.0}, {} times, {})",
-                    width_label(e.width),
+                    "{} (N_A > {:.1}): {} times, {}",
+                    label_of(ensembles, e),
                     res.threshold,
                     res.count,
-                    res.preferred.replace('_', " ")
+                    verdict(res)
                 ),
-                points: points.iter().map(|p| (p.x, p.density)).collect(),
-                exponential,
-                power_law,
+                points: rows.iter().map(|row| (row.t, row.survival)).collect(),
+                exponential: fitted(|row| row.exponential),
+                power_law: fitted(|row| row.power_law),
             });
+            survival.extend(rows);
         }
         let title = if above_50 {
             "Waiting times between avalanches with N_A > 50".to_string()
         } else {
             "Waiting times between avalanches with N_A > <N_A>".to_string()
         };
-        w.png(&format!("{name}_pdf.png"), |p| {
-            pdf::pdf_semilog(p, &title, "waiting time (steps)", &curves)
+        w.png(&format!("{name}.png"), |p| {
+            plot::survival::survival(p, &title, "waiting time t (steps)", &curves)
         });
-        w.csv(&format!("{name}_pdf.csv"), &rows);
+        w.csv(&format!("{name}_pdf.csv"), &pdf);
+        w.csv(&format!("{name}_survival.csv"), &survival);
     }
+}
 
-    // 7. Arches: size over N_A against step, and the PDF of sizes.
+/// A waiting-time verdict with its p-value, as said in legends and the summary.
+fn verdict(r: &crate::analysis::ensemble::WaitingResult) -> String {
+    if r.p_value.is_finite() {
+        format!("{} (p = {:.2})", r.preferred.replace('_', " "), r.p_value)
+    } else {
+        r.preferred.replace('_', " ")
+    }
+}
+
+/// Arches: size and free space over N_A against step, the PDFs of sizes and lifetimes,
+/// and the table of every arch's life.
+fn draw_arches(ensembles: &[Ensemble], w: &mut Writer) {
     let mut size_curves = Vec::new();
-    let mut rows = Vec::new();
+    let mut size_rows = Vec::new();
+    let mut life_curves = Vec::new();
+    let mut life_rows = Vec::new();
+    let mut lives = Vec::new();
     for e in ensembles {
         let tag = tag_of(ensembles, e);
         let label = label_of(ensembles, e);
-        if let Some(r) = e.runs.first() {
+        // The run with the most arch states shows arches best.
+        let shown = e
+            .runs
+            .iter()
+            .max_by_key(|r| (r.arches.iter().flatten().count(), std::cmp::Reverse(r.seed)));
+        if let Some(r) = shown {
             let arch_rows = r.arch_rows();
             let panels = vec![
                 Panel {
@@ -630,6 +798,15 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                     series: arch_rows
                         .iter()
                         .map(|a| (a.state as f64, a.size as f64))
+                        .collect(),
+                    log_y: false,
+                },
+                Panel {
+                    label: "free space above the tip".into(),
+                    y_label: "height (d_g)".into(),
+                    series: arch_rows
+                        .iter()
+                        .map(|a| (a.state as f64, a.free_space))
                         .collect(),
                     log_y: false,
                 },
@@ -648,7 +825,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
             .collect();
         if !sizes.is_empty() {
             let points = crate::analysis::avalanche::linear_binned_pdf(&sizes, 1.0);
-            rows.extend(pdf_rows(e.width, &points));
+            size_rows.extend(pdf_rows(e.width, &points));
             size_curves.push(pdf::WaitingCurve {
                 label: format!("{label} ({} states with an arch)", sizes.len()),
                 points: points.iter().map(|p| (p.x, p.density)).collect(),
@@ -656,12 +833,83 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                 power_law: None,
             });
         }
+        let mut broken = Vec::new();
+        let mut standing = 0;
+        for r in &e.runs {
+            for l in &r.history.lives {
+                let (step, size, moved) = match l.end {
+                    crate::analysis::arch_life::ArchEnd::Broken {
+                        step,
+                        avalanche_size,
+                        members_moved,
+                    } => (Some(step), Some(avalanche_size), Some(members_moved)),
+                    crate::analysis::arch_life::ArchEnd::Standing => (None, None, None),
+                };
+                if step.is_some() {
+                    broken.push(l.lifetime() as f64);
+                } else {
+                    standing += 1;
+                }
+                lives.push(LifeRow {
+                    width: e.width,
+                    seed: r.seed,
+                    arch_id: l.id,
+                    formed: l.formed,
+                    last: l.last,
+                    lifetime: l.lifetime(),
+                    tip_travel: l.tip_travel,
+                    size: l.members.len(),
+                    broken_at_step: step,
+                    avalanche_size: size,
+                    members_moved: moved,
+                });
+            }
+        }
+        if !broken.is_empty() {
+            let points = crate::analysis::avalanche::log_binned_pdf(&broken, 5);
+            life_rows.extend(pdf_rows(e.width, &points));
+            life_curves.push(pdf::PdfCurve {
+                label: format!(
+                    "{label} ({} arches broken, {standing} standing at the end)",
+                    broken.len()
+                ),
+                points: points.iter().map(|p| (p.x, p.density)).collect(),
+                fit: None,
+            });
+        }
     }
     if !size_curves.is_empty() {
         w.png("arch_size_pdf.png", |p| {
             pdf::pdf_semilog(p, "Arch sizes", "arch size (discs)", &size_curves)
         });
-        w.csv("arch_size_pdf.csv", &rows);
+        w.csv("arch_size_pdf.csv", &size_rows);
+    }
+    if !life_curves.is_empty() {
+        w.png("arch_lifetime_pdf.png", |p| {
+            pdf::pdf_loglog(
+                p,
+                "Lifetimes of the broken arches",
+                "lifetime (rest states)",
+                &life_curves,
+            )
+        });
+        w.csv("arch_lifetime_pdf.csv", &life_rows);
+    }
+    if !lives.is_empty() {
+        w.csv("arch_lives.csv", &lives);
+    }
+}
+
+/// A value with its error over runs (and, where given, the fit's own error), as the
+/// summary prints it; with one run there is no error over runs, and it says so.
+fn with_errors(value: f64, over_runs: f64, fit: Option<f64>) -> String {
+    let fit = fit.map_or(String::new(), |f| format!(", fit ± {f:.2}"));
+    if !value.is_finite() {
+        "none".to_string()
+    } else if over_runs.is_finite() {
+        format!("{value:.2} ± {over_runs:.2} over runs{fit}")
+    } else {
+        format!("{value:.2} (one run: no error over runs{fit})")
     }
 }
 
@@ -670,36 +918,71 @@ pub fn summary(results: &Results) -> String {
     let mut s = String::new();
     for r in &results.widths {
         let a = &r.arches;
+        let t = &r.avalanche_tail;
         s.push_str(&format!(
-            "D = {} d_g: {} run{}\n  kinematic model  gamma_0 = {:.3} ± {:.3} d_g, D_p = {:.3} ± {:.3} d_g\n  avalanches       tail alpha = {:.2} ± {:.2} (N_A >= {}, {} avalanches)\n  waiting times    above <N_A> = {:.1}: {} times, {} (LLR {:.2}, p = {:.3}); above 50: {} times, {} (LLR {:.2}, p = {:.3})\n  arches           {} states with an arch; size mode {}, range {}..{}; base separation {:.2} d_g; {} large avalanches (N_A > 100), {:.0}% at a collapse\n",
+            "D = {} d_g: {} run{}\n",
             width_label(r.width),
             r.runs,
             if r.runs == 1 { "" } else { "s" },
-            r.gamma_0.value,
-            r.gamma_0.error,
-            r.d_p.value,
-            r.d_p.error,
-            r.avalanche_tail.alpha,
-            r.avalanche_tail.error,
-            r.avalanche_tail.x_min,
-            r.avalanche_tail.n_tail,
-            r.waiting_above_mean.threshold,
-            r.waiting_above_mean.count,
-            r.waiting_above_mean.preferred,
-            r.waiting_above_mean.log_likelihood_ratio,
-            r.waiting_above_mean.p_value,
-            r.waiting_above_50.count,
-            r.waiting_above_50.preferred,
-            r.waiting_above_50.log_likelihood_ratio,
-            r.waiting_above_50.p_value,
+        ));
+        for f in &r.fits {
+            s.push_str(&format!(
+                "  kinematic model  {:<8}{} gamma_0 = {} d_g, D_p = {} d_g\n",
+                f.region.name(),
+                if f.region == r.fit_region { "*" } else { " " },
+                with_errors(f.gamma_0.value, f.gamma_0.error, Some(f.gamma_0.fit_error)),
+                with_errors(f.d_p.value, f.d_p.error, Some(f.d_p.fit_error)),
+            ));
+        }
+        s.push_str(&format!(
+            "  avalanches       tail alpha = {} (N_A >= {}, {} avalanches); least-squares slope of the log-binned PDF {:.2} ± {:.2}\n",
+            with_errors(t.alpha, t.error, Some(t.fit_error)),
+            t.x_min,
+            t.n_tail,
+            t.least_squares_slope.value,
+            t.least_squares_slope.error,
+        ));
+        for (name, w) in [
+            ("above <N_A>", &r.waiting_above_mean),
+            ("above 50", &r.waiting_above_50),
+        ] {
+            s.push_str(&format!(
+                "  waiting times    {name} = {:.1}: {} times, mean {:.1} steps, {} at level {}\n",
+                w.threshold,
+                w.count,
+                w.mean,
+                verdict(w),
+                w.significance,
+            ));
+        }
+        s.push_str(&format!(
+            "  arches           {} states with an arch (share {}); {} arches: {} broken, {} standing at the end; lifetime median {} states (range {}..{}), tip travel median {:.2} d_g; size mode {}, range {}..{}\n",
             a.states_with_arch,
+            with_errors(a.share_of_states.value, a.share_of_states.error, None),
+            a.arches,
+            a.broken,
+            a.standing_at_end,
+            with_errors(a.lifetime_median.value, a.lifetime_median.error, None),
+            a.lifetime_min,
+            a.lifetime_max,
+            a.lifetime_travel_median,
             a.size_mode,
             a.size_min,
             a.size_max,
-            a.base_separation_mean,
-            a.large_avalanches,
-            100.0 * a.large_avalanches_at_collapse,
         ));
+        for e in [&a.above_100, &a.above_50] {
+            s.push_str(&format!(
+                "  N_A > {:<3}        {} avalanches; share ending an arch {}, breaking one fully {}; free space before: median {:.2} d_g (range {:.2}..{:.2})\n",
+                e.threshold,
+                e.avalanches,
+                with_errors(e.ending_an_arch.value, e.ending_an_arch.error, None),
+                with_errors(e.breaking_one_fully.value, e.breaking_one_fully.error, None),
+                e.free_space_before_median,
+                e.free_space_before_min,
+                e.free_space_before_max,
+            ));
+        }
     }
+    s.push_str("  (* the headline fit region)\n");
     s
 }

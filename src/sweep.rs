@@ -305,8 +305,10 @@ pub fn summary_figures(
             "share of states with an arch",
             "Arches",
             |r| {
-                let states = r.runs as f64 * (r.states_per_run as f64);
-                (r.arches.states_with_arch as f64 / states.max(1.0), f64::NAN)
+                (
+                    r.arches.share_of_states.value,
+                    r.arches.share_of_states.error,
+                )
             },
         ),
         (

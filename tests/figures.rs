@@ -3,6 +3,7 @@
 
 use intruder::analysis::ensemble::{AnalysisOptions, Results};
 use intruder::figures::figures;
+use intruder::plot::map::MapScale;
 use intruder::record::files;
 use intruder::run::{run, RunOptions};
 use intruder::scene::Scene;
@@ -41,7 +42,14 @@ fn options() -> AnalysisOptions {
 fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
     let (root, _) = runs();
     let out = tempfile::tempdir().unwrap();
-    let report = figures(&[root.path().to_owned()], out.path(), options(), false).unwrap();
+    let report = figures(
+        &[root.path().to_owned()],
+        out.path(),
+        options(),
+        MapScale::default(),
+        false,
+    )
+    .unwrap();
     assert!(report.skipped.is_empty(), "{:?}", report.skipped);
     for f in [
         "displacement_map_D5.png",
@@ -53,8 +61,10 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
         "avalanche_series.png",
         "avalanche_pdf.png",
         "avalanche_pdf.csv",
-        "waiting_above_mean_pdf.png",
+        "waiting_above_mean.png",
         "waiting_above_mean_pdf.csv",
+        "waiting_above_mean_survival.csv",
+        "fit_residual_map_D5.png",
         "series.csv",
         "results.ron",
     ] {
@@ -81,6 +91,10 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
     // gamma_0 * D at every height), the diffusion length positive.
     assert!(w.gamma_0.value > 1.5 && w.gamma_0.value < 6.0, "{w:?}");
     assert!(w.d_p.value > 0.0 && w.d_p.error.is_finite(), "{w:?}");
+    // Every region is fitted, the headline one is the default's.
+    assert_eq!(w.fits.len(), 3);
+    assert_eq!(w.fit_region, intruder::analysis::ensemble::FitRegion::Whole);
+    assert_eq!(w.fits[0].gamma_0, w.gamma_0);
     // series.csv holds every state of both runs, with the recorded N_A.
     let series = std::fs::read_to_string(out.path().join("series.csv")).unwrap();
     assert_eq!(series.lines().count(), 1 + 2 * 49);
@@ -90,9 +104,15 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
 fn a_folder_without_runs_is_an_error_naming_it() {
     let empty = tempfile::tempdir().unwrap();
     let out = tempfile::tempdir().unwrap();
-    let err = figures(&[empty.path().to_owned()], out.path(), options(), false)
-        .unwrap_err()
-        .to_string();
+    let err = figures(
+        &[empty.path().to_owned()],
+        out.path(),
+        options(),
+        MapScale::default(),
+        false,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains(&empty.path().display().to_string()), "{err}");
     assert!(err.contains("no finished run"), "{err}");
 }
@@ -121,6 +141,7 @@ fn bad_runs_are_reported_by_file_and_the_others_analysed() {
         &[dirs[1].clone(), broken.clone(), fewer.clone()],
         out.path(),
         options(),
+        MapScale::default(),
         false,
     )
     .unwrap();
@@ -153,6 +174,7 @@ fn a_fixed_tail_cut_off_is_used_for_the_exponent() {
             tail_x_min: Some(2),
             ..options()
         },
+        MapScale::default(),
         false,
     )
     .unwrap();

@@ -136,117 +136,35 @@ pub fn classify_arch(
     tip_y: f64,
     params: &ArchParams,
 ) -> Result<Arch, NoArch> {
-    let tol = params.contact_tolerance;
-    let valid = !positions.is_empty()
-        && positions.len() == radii.len()
-        && width.is_finite()
-        && width > 0.0
-        && tip_y.is_finite()
-        && tol.is_finite()
-        && tol >= 0.0
-        && params.max_height.is_finite()
-        && params.max_height > 0.0;
-    if !valid {
-        return Err(NoArch::InvalidInput);
-    }
-    let half = 0.5 * width;
-    let cap = [0.0, tip_y - half];
-    let y_top = tip_y + params.max_height;
-
-    let usable = |i: usize| {
-        let [x, y] = positions[i];
-        let r = radii[i];
-        x.is_finite() && y.is_finite() && r.is_finite() && r > 0.0
-    };
-    let r_max = (0..positions.len())
-        .filter(|&i| usable(i))
-        .map(|i| radii[i] as f64)
-        .fold(0.0_f64, f64::max);
-    if r_max <= 0.0 {
-        return Err(NoArch::OpenColumn);
-    }
-
-    // Only discs near the column can be arch members or their contact neighbours.
-    let x_reach = half + 4.0 * r_max + tol;
-    let y_lo = cap[1] - 4.0 * r_max - tol;
-    let y_hi = y_top + 3.0 * r_max + tol;
-    let mut local = Local::default();
-    for i in 0..positions.len() {
-        if !usable(i) {
-            continue;
-        }
-        let x = positions[i][0] as f64;
-        let y = positions[i][1] as f64;
-        if x.abs() <= x_reach && y >= y_lo && y <= y_hi {
-            local.index.push(i);
-            local.p.push([x, y]);
-            local.r.push(radii[i] as f64);
-        }
-    }
-    if local.index.is_empty() {
-        return Err(NoArch::OpenColumn);
-    }
+    let column = Column::new(positions, radii, width, tip_y, params)?;
+    let Column {
+        local,
+        grid,
+        pile,
+        half,
+        y_top,
+        tol,
+        ..
+    } = &column;
+    let (half, y_top, tol) = (*half, *y_top, *tol);
     let n = local.index.len();
-    let grid = Grid::new(&local.p, 2.0 * r_max + tol);
-    let in_column = |k: usize| local.p[k][0].abs() < half;
-    let contact = |a: usize, b: usize| local.gap(a, b) <= tol;
-    let cap_gap = |k: usize| {
-        let [x, y] = local.p[k];
-        let d = if y >= cap[1] {
-            (x * x + (y - cap[1]).powi(2)).sqrt() - half
-        } else {
-            // Below the cap's centre the nearest point of the half-circle is an end.
-            ((x.abs() - half).powi(2) + (y - cap[1]).powi(2)).sqrt()
-        };
-        d - local.r[k]
-    };
-
-    // Step 1: discs resting on the tip.
-    let mut pile = vec![false; n];
-    let mut queue: Vec<usize> = (0..n)
-        .filter(|&k| in_column(k) && cap_gap(k) <= tol)
-        .collect();
-    for &k in &queue {
-        pile[k] = true;
-    }
-    while let Some(k) = queue.pop() {
-        for j in grid.neighbours(&local.p[k]) {
-            if !pile[j] && in_column(j) && local.p[j][1] > local.p[k][1] && contact(k, j) {
-                pile[j] = true;
-                queue.push(j);
-            }
-        }
-    }
+    let in_column = |k: usize| column.in_column(k);
+    let contact = |a: usize, b: usize| column.contact(a, b);
+    let cap_gap = |k: usize| column.cap_gap(k);
 
     // Step 2: the ceiling met by vertical rays from the cap.
     let candidates: Vec<usize> = (0..n)
         .filter(|&k| local.p[k][0].abs() < half + local.r[k] + 0.5 * tol)
         .collect();
-    let n_rays = ((width / RAY_SPACING).ceil() as usize).clamp(16, 4096);
     let mut ceiling: Vec<usize> = Vec::new();
     let mut seen = vec![false; n];
-    // Rays stop a tolerance short of the column's edges: discs leaning on the intruder's
-    // sides reach |x| = D/2 (swollen, D/2 - tol/2), and as the tip passes below them the
-    // edge rays would meet them instead of the arch above.
-    let inner = (half - tol).max(0.5 * half);
-    for ray in 0..n_rays {
-        let x = -inner + (ray as f64 + 0.5) * 2.0 * inner / n_rays as f64;
-        let y_start = cap[1] + (half * half - x * x).max(0.0).sqrt();
+    for (x, y_start) in column.rays() {
         let mut first: Option<(f64, usize)> = None;
         let mut crossed_pile = false;
         for &k in &candidates {
-            let dx = x - local.p[k][0];
-            // Discs swollen by half the tolerance: no ray slips through a contact.
-            let r = local.r[k] + 0.5 * tol;
-            if dx.abs() >= r {
+            let Some((hit, _)) = column.crossing(k, x, y_start) else {
                 continue;
-            }
-            let h = (r * r - dx * dx).sqrt();
-            let (lower, upper) = (local.p[k][1] - h, local.p[k][1] + h);
-            if upper <= y_start {
-                continue;
-            }
-            let hit = lower.max(y_start);
+            };
             if hit > y_top {
                 continue;
             }
@@ -270,10 +188,42 @@ pub fn classify_arch(
         }
     }
 
-    // Step 3: the ceiling must be one chain of contacts.
-    if ceiling.windows(2).any(|w| !contact(w[0], w[1])) {
-        return Err(NoArch::BrokenChain);
+    // Step 3: the ceiling must be one chain of contacts; two consecutive discs that do
+    // not touch are joined through one disc that touches both.
+    let mut chain = vec![ceiling[0]];
+    for &next in &ceiling[1..] {
+        let last = chain[chain.len() - 1];
+        if !contact(last, next) {
+            let bridge = grid
+                .neighbours(&local.p[last])
+                .filter(|&j| !seen[j] && !pile[j] && contact(last, j) && contact(j, next))
+                .min_by(|&a, &b| {
+                    let height = |j: usize| local.p[j][1];
+                    height(a).total_cmp(&height(b)).then(a.cmp(&b))
+                });
+            let Some(j) = bridge else {
+                return Err(NoArch::BrokenChain);
+            };
+            seen[j] = true;
+            chain.push(j);
+        }
+        chain.push(next);
     }
+    // Ceiling discs beyond the first one outside the column on each side hang below the
+    // arch's end, beside the intruder: they do not span the column.
+    let outside = |k: usize, side: f64| local.p[k][0] * side >= half;
+    while chain.len() > 1 && outside(chain[0], -1.0) && outside(chain[1], -1.0) {
+        seen[chain[0]] = false;
+        chain.remove(0);
+    }
+    while chain.len() > 1
+        && outside(chain[chain.len() - 1], 1.0)
+        && outside(chain[chain.len() - 2], 1.0)
+    {
+        seen[chain[chain.len() - 1]] = false;
+        chain.pop();
+    }
+    let ceiling = chain;
 
     // Step 4: a gap below the chain's discs inside the column.
     for &k in &ceiling {
@@ -369,69 +319,255 @@ pub fn arch_series(
         .collect()
 }
 
-/// How many large avalanches coincide with an arch collapse, from arch sizes only.
+/// Height of the free space above the intruder's tip in one rest state, `d_g`, from the
+/// disc positions alone (independent of the chain test of the arch rule).
 ///
-/// `arch_sizes[k]` is the arch size of state `k` (0 when none); `avalanche_sizes[i]` is
-/// `N_A` of the transition from state `i` to state `i + 1` (step `k = i + 1`), so it has
-/// one entry fewer than `arch_sizes` (extra entries are ignored). An avalanche is large
-/// when `N_A > large`. A large avalanche at step `k` *coincides with a collapse* when state
-/// `k - 1` had an arch and state `k` has none or an arch of another size. Returns
-/// `(number of large avalanches, number of them coinciding with a collapse)`; `(0, 0)` for
-/// empty input. Use [`collapse_coincidence_arches`] when the member sets are at hand: a
-/// new arch of the same size is then also seen as a collapse.
-pub fn collapse_coincidence(
-    arch_sizes: &[usize],
-    avalanche_sizes: &[u32],
-    large: u32,
-) -> (usize, usize) {
-    count_coincidences(arch_sizes.len(), avalanche_sizes, large, |k| {
-        arch_sizes[k - 1] > 0 && arch_sizes[k] != arch_sizes[k - 1]
-    })
+/// The rays of step 2 of the arch rule are cast upward from the cap, every [`RAY_SPACING`]
+/// `d_g` across `-D/2 + tol < x < D/2 - tol`, against the discs swollen by half the contact
+/// tolerance (so that no ray slips between two discs in contact). Along each ray the free
+/// space is the empty stretch from the top of what rests on the tip (the discs of step 1,
+/// carried by the intruder; the cap itself where the ray crosses none) to the first disc
+/// that does not rest on the tip, at most `max_height`. Where the ray meets only discs
+/// resting on the tip (the column is carried by the tip) it is the stretch from the cap to
+/// the first of them; where it meets nothing, `max_height`. The free-space height of the
+/// state is the **median** over the rays: the typical height of the void over the tip,
+/// which a slit between two discs that do not quite touch does not change. NaN for invalid
+/// input.
+pub fn free_space_height(
+    positions: &[[f32; 2]],
+    radii: &[f32],
+    width: f64,
+    tip_y: f64,
+    params: &ArchParams,
+) -> f64 {
+    let column = match Column::new(positions, radii, width, tip_y, params) {
+        Ok(c) => c,
+        Err(NoArch::InvalidInput) => return f64::NAN,
+        Err(_) => return params.max_height,
+    };
+    let n = column.local.index.len();
+    let clear: Vec<f64> = column
+        .rays()
+        .map(|(x, y_start)| {
+            let crossings: Vec<(f64, f64, bool)> = (0..n)
+                .filter_map(|k| {
+                    column
+                        .crossing(k, x, y_start)
+                        .map(|(lo, hi)| (lo, hi, column.pile[k]))
+                })
+                .collect();
+            let ceiling = crossings
+                .iter()
+                .filter(|c| !c.2)
+                .map(|c| c.0)
+                .fold(f64::INFINITY, f64::min);
+            let gap = if ceiling.is_finite() {
+                let carried_top = crossings
+                    .iter()
+                    .filter(|c| c.2 && c.0 < ceiling)
+                    .map(|c| c.1.min(ceiling))
+                    .fold(y_start, f64::max);
+                ceiling - carried_top
+            } else {
+                crossings.iter().map(|c| c.0).fold(f64::INFINITY, f64::min) - y_start
+            };
+            gap.min(params.max_height)
+        })
+        .collect();
+    crate::analysis::median(clear).unwrap_or(f64::NAN)
 }
 
-/// As [`collapse_coincidence`], with the arches themselves: a large avalanche at step `k`
-/// coincides with a collapse when state `k - 1` had an arch and state `k` has none or an
-/// arch with a different member set.
-pub fn collapse_coincidence_arches(
-    arches: &[Option<Arch>],
-    avalanche_sizes: &[u32],
-    large: u32,
-) -> (usize, usize) {
-    count_coincidences(arches.len(), avalanche_sizes, large, |k| {
-        match (&arches[k - 1], &arches[k]) {
-            (Some(before), Some(after)) => {
-                let mut a = before.members.clone();
-                let mut b = after.members.clone();
-                a.sort_unstable();
-                b.sort_unstable();
-                a != b
-            }
-            (Some(_), None) => true,
-            (None, _) => false,
-        }
-    })
+/// Whether the arch with these members (indices into the state, in chain order from one
+/// base to the other) still stands in this state: every member is near the column, each
+/// two consecutive members are in contact (within the contact tolerance), and none whose
+/// centre lies in the column touches the cap or rests on the tip (step 1 of the rule):
+/// it is still one chain of contacts over a gap. This judges a known chain; it does not
+/// look for one.
+pub fn still_standing(
+    members: &[usize],
+    positions: &[[f32; 2]],
+    radii: &[f32],
+    width: f64,
+    tip_y: f64,
+    params: &ArchParams,
+) -> bool {
+    let Ok(column) = Column::new(positions, radii, width, tip_y, params) else {
+        return false;
+    };
+    let local: Option<Vec<usize>> = members
+        .iter()
+        .map(|&i| column.local.index.iter().position(|&j| j == i))
+        .collect();
+    let Some(local) = local.filter(|l| !l.is_empty()) else {
+        return false;
+    };
+    local.windows(2).all(|w| column.contact(w[0], w[1]))
+        && local
+            .iter()
+            .all(|&k| !column.in_column(k) || (!column.pile[k] && column.cap_gap(k) > column.tol))
 }
 
-/// Shared counting loop: `collapsed(k)` tells whether the arch of state `k - 1` collapsed
-/// at step `k`.
-fn count_coincidences(
-    n_states: usize,
-    avalanche_sizes: &[u32],
-    large: u32,
-    collapsed: impl Fn(usize) -> bool,
-) -> (usize, usize) {
-    let steps = n_states.saturating_sub(1).min(avalanche_sizes.len());
-    let mut n_large = 0;
-    let mut n_collapse = 0;
-    for (i, &size) in avalanche_sizes.iter().take(steps).enumerate() {
-        if size > large {
-            n_large += 1;
-            if collapsed(i + 1) {
-                n_collapse += 1;
+/// The discs near the intruder's column in one state, with their neighbour grid and the
+/// discs resting on the tip (step 1 of the rule).
+struct Column {
+    local: Local,
+    grid: Grid,
+    pile: Vec<bool>,
+    half: f64,
+    cap: [f64; 2],
+    y_top: f64,
+    tol: f64,
+}
+
+impl Column {
+    fn new(
+        positions: &[[f32; 2]],
+        radii: &[f32],
+        width: f64,
+        tip_y: f64,
+        params: &ArchParams,
+    ) -> Result<Column, NoArch> {
+        let tol = params.contact_tolerance;
+        let valid = !positions.is_empty()
+            && positions.len() == radii.len()
+            && width.is_finite()
+            && width > 0.0
+            && tip_y.is_finite()
+            && tol.is_finite()
+            && tol >= 0.0
+            && params.max_height.is_finite()
+            && params.max_height > 0.0;
+        if !valid {
+            return Err(NoArch::InvalidInput);
+        }
+        let half = 0.5 * width;
+        let cap = [0.0, tip_y - half];
+        let y_top = tip_y + params.max_height;
+
+        let usable = |i: usize| {
+            let [x, y] = positions[i];
+            let r = radii[i];
+            x.is_finite() && y.is_finite() && r.is_finite() && r > 0.0
+        };
+        let r_max = (0..positions.len())
+            .filter(|&i| usable(i))
+            .map(|i| radii[i] as f64)
+            .fold(0.0_f64, f64::max);
+        if r_max <= 0.0 {
+            return Err(NoArch::OpenColumn);
+        }
+
+        // Only discs near the column can be arch members or their contact neighbours.
+        let x_reach = half + 4.0 * r_max + tol;
+        let y_lo = cap[1] - 4.0 * r_max - tol;
+        let y_hi = y_top + 3.0 * r_max + tol;
+        let mut local = Local::default();
+        for i in 0..positions.len() {
+            if !usable(i) {
+                continue;
+            }
+            let x = positions[i][0] as f64;
+            let y = positions[i][1] as f64;
+            if x.abs() <= x_reach && y >= y_lo && y <= y_hi {
+                local.index.push(i);
+                local.p.push([x, y]);
+                local.r.push(radii[i] as f64);
             }
         }
+        if local.index.is_empty() {
+            return Err(NoArch::OpenColumn);
+        }
+        let n = local.index.len();
+        let grid = Grid::new(&local.p, 2.0 * r_max + tol);
+        let in_column = |k: usize| local.p[k][0].abs() < half;
+        let contact = |a: usize, b: usize| local.gap(a, b) <= tol;
+        let cap_gap = |k: usize| {
+            let [x, y] = local.p[k];
+            let d = if y >= cap[1] {
+                (x * x + (y - cap[1]).powi(2)).sqrt() - half
+            } else {
+                // Below the cap's centre the nearest point of the half-circle is an end.
+                ((x.abs() - half).powi(2) + (y - cap[1]).powi(2)).sqrt()
+            };
+            d - local.r[k]
+        };
+
+        // Step 1: discs resting on the tip.
+        let mut pile = vec![false; n];
+        let mut queue: Vec<usize> = (0..n)
+            .filter(|&k| in_column(k) && cap_gap(k) <= tol)
+            .collect();
+        for &k in &queue {
+            pile[k] = true;
+        }
+        while let Some(k) = queue.pop() {
+            for j in grid.neighbours(&local.p[k]) {
+                if !pile[j] && in_column(j) && local.p[j][1] > local.p[k][1] && contact(k, j) {
+                    pile[j] = true;
+                    queue.push(j);
+                }
+            }
+        }
+        Ok(Column {
+            local,
+            grid,
+            pile,
+            half,
+            cap,
+            y_top,
+            tol,
+        })
     }
-    (n_large, n_collapse)
+
+    fn in_column(&self, k: usize) -> bool {
+        self.local.p[k][0].abs() < self.half
+    }
+
+    fn contact(&self, a: usize, b: usize) -> bool {
+        self.local.gap(a, b) <= self.tol
+    }
+
+    /// Surface gap between local disc `k` and the intruder's cap.
+    fn cap_gap(&self, k: usize) -> f64 {
+        let [x, y] = self.local.p[k];
+        let (half, cap) = (self.half, self.cap);
+        let d = if y >= cap[1] {
+            (x * x + (y - cap[1]).powi(2)).sqrt() - half
+        } else {
+            // Below the cap's centre the nearest point of the half-circle is an end.
+            ((x.abs() - half).powi(2) + (y - cap[1]).powi(2)).sqrt()
+        };
+        d - self.local.r[k]
+    }
+
+    /// The vertical rays from the cap: `(x, height of the cap there)`, every
+    /// [`RAY_SPACING`] across `|x| < D/2 - tol` (at least 16). Rays stop a tolerance short
+    /// of the column's edges: discs leaning on the intruder's sides reach `|x| = D/2`
+    /// (swollen, `D/2 - tol/2`), and as the tip passes below them the edge rays would meet
+    /// them instead of what lies above the tip.
+    fn rays(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let half = self.half;
+        let n_rays = ((2.0 * half / RAY_SPACING).ceil() as usize).clamp(16, 4096);
+        let inner = (half - self.tol).max(0.5 * half);
+        (0..n_rays).map(move |ray| {
+            let x = -inner + (ray as f64 + 0.5) * 2.0 * inner / n_rays as f64;
+            (x, self.cap[1] + (half * half - x * x).max(0.0).sqrt())
+        })
+    }
+
+    /// Where the ray at `x` from `y_start` crosses local disc `k` (swollen by half the
+    /// tolerance, so that no ray slips through a contact): `(entry, exit)` heights, the
+    /// entry no lower than `y_start`; `None` when it misses the disc or passes below it.
+    fn crossing(&self, k: usize, x: f64, y_start: f64) -> Option<(f64, f64)> {
+        let dx = x - self.local.p[k][0];
+        let r = self.local.r[k] + 0.5 * self.tol;
+        if dx.abs() >= r {
+            return None;
+        }
+        let h = (r * r - dx * dx).sqrt();
+        let (lower, upper) = (self.local.p[k][1] - h, self.local.p[k][1] + h);
+        (upper > y_start).then_some((lower.max(y_start), upper))
+    }
 }
 
 fn unit(v: [f64; 2]) -> [f64; 2] {
@@ -732,6 +868,74 @@ mod tests {
     }
 
     #[test]
+    fn free_space_under_a_hand_built_arch_is_its_clear_height() {
+        // The arc of discs of radius 0.5 centred on a circle of radius 3 about the origin,
+        // over a D = 5 cap of radius 2.5 centred at y = -2.5 (top at y = 0): a ray under a
+        // disc centre clears 3 - 0.525 - 2.5 + 2.5 = 2.475 (discs swollen by 0.025), a ray
+        // under the junction of two discs 2.805; the median lies between.
+        let (discs, _) = arch_over_d5();
+        let (p, r) = state(&discs);
+        let params = ArchParams::default();
+        let h = free_space_height(&p, &r, 5.0, 0.0, &params);
+        assert!(h > 2.475 && h < 2.805, "{h}");
+        // The tip 0.75 lower: the gap grows by as much.
+        let lower = free_space_height(&p, &r, 5.0, -0.75, &params);
+        assert!((lower - h - 0.75).abs() < 1e-9, "{lower} {h}");
+        // One disc resting on the middle of the cap covers a fifth of the rays: the median
+        // does not move.
+        let mut with_disc = discs.clone();
+        with_disc.push((0.0, 0.51, 0.5));
+        let (p, r) = state(&with_disc);
+        assert!((free_space_height(&p, &r, 5.0, 0.0, &params) - h).abs() < 0.05);
+    }
+
+    #[test]
+    fn free_space_of_a_packed_column_is_small_and_of_an_empty_one_is_the_search_height() {
+        let (d, tip) = (2.5, 0.0);
+        let cap_y = tip - d / 2.0;
+        let mut discs = Vec::new();
+        for row in -6..14 {
+            let y = 0.51 + row as f64 * 3f64.sqrt() / 2.0;
+            for i in -6..=6 {
+                let x = i as f64 + if row % 2 == 0 { 0.0 } else { 0.5 };
+                let overlaps_cap =
+                    y >= cap_y && (x * x + (y - cap_y).powi(2)).sqrt() < d / 2.0 + 0.5;
+                let overlaps_bar = y < cap_y && x.abs() < d / 2.0 + 0.5;
+                if !overlaps_cap && !overlaps_bar {
+                    discs.push((x, y, 0.5));
+                }
+            }
+        }
+        let (p, r) = state(&discs);
+        let params = ArchParams::default();
+        let packed = free_space_height(&p, &r, d, tip, &params);
+        // Only the voids between the lattice and the curved cap: far below an arch's gap.
+        assert!(packed < 0.5, "{packed}");
+        let (p, r) = state(&[(10.0, 0.0, 0.5)]);
+        assert_eq!(
+            free_space_height(&p, &r, d, tip, &params),
+            params.max_height
+        );
+        assert!(free_space_height(&p, &r, f64::NAN, tip, &params).is_nan());
+    }
+
+    #[test]
+    fn a_disc_hanging_below_an_end_is_bridged_over_and_left_out() {
+        // Below the right end of the arc (x = 2.55, outside the D = 5 column) hangs a disc
+        // that the edge rays meet before the end disc; it touches the end disc but not the
+        // arc's next disc. The chain is joined through the end disc, and the hanging disc,
+        // beyond the first disc outside the column, is not part of the arch.
+        let (discs, separation) = arch_over_d5();
+        let mut discs: Vec<_> = discs[..7].to_vec();
+        let (ex, ey, _) = discs[6];
+        discs.push((ex, ey - 0.98, 0.5));
+        let (p, r) = state(&discs);
+        let arch = classify_arch(&p, &r, 5.0, 0.0, &ArchParams::default()).unwrap();
+        assert_eq!(arch.members, vec![0, 1, 2, 3, 4, 5, 6]);
+        assert!((arch.base_separation - separation).abs() < 1e-5);
+    }
+
+    #[test]
     fn arch_series_follows_the_tip() {
         let (discs, _) = arch_over_d5();
         let (p, r) = state(&discs);
@@ -746,45 +950,5 @@ mod tests {
         // so the arch rests on the tip.
         let touching = arch_series(&states[..1], &r, 5.0, &[2.5], &ArchParams::default());
         assert_eq!(touching, vec![None]);
-    }
-
-    #[test]
-    fn collapses_are_matched_with_large_avalanches() {
-        // States: arch 7, arch 7, none, arch 5, arch 4, none.
-        let sizes = [7, 7, 0, 5, 4, 0];
-        // N_A of steps 1..=5.
-        let avalanches = [10, 80, 3, 60, 70];
-        // Large (> 50): steps 2 (7 -> 0, collapse), 4 (5 -> 4, collapse), 5 (4 -> 0,
-        // collapse).
-        assert_eq!(collapse_coincidence(&sizes, &avalanches, 50), (3, 3));
-        // Step 3 (0 -> 5) is not a collapse, even when large.
-        assert_eq!(
-            collapse_coincidence(&sizes, &[10, 10, 99, 0, 0], 50),
-            (1, 0)
-        );
-        assert_eq!(collapse_coincidence(&[], &[], 50), (0, 0));
-        assert_eq!(collapse_coincidence(&[3], &[100], 50), (0, 0));
-    }
-
-    #[test]
-    fn collapse_by_members_sees_a_same_size_replacement() {
-        let a = |m: Vec<usize>| {
-            Some(Arch {
-                size: m.len(),
-                members: m,
-                base_separation: 3.0,
-            })
-        };
-        let arches = vec![a(vec![1, 2, 3]), a(vec![3, 2, 1]), a(vec![4, 5, 6]), None];
-        // Step 1: same members in another order (no collapse); step 2: same size, other
-        // discs (collapse); step 3: arch gone (collapse).
-        assert_eq!(
-            collapse_coincidence_arches(&arches, &[60, 60, 60], 50),
-            (3, 2)
-        );
-        assert_eq!(
-            collapse_coincidence(&[3, 3, 3, 0], &[60, 60, 60], 50),
-            (3, 1)
-        );
     }
 }

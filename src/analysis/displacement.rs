@@ -73,7 +73,8 @@ pub struct DisplacementGrid {
     sum: Vec<f64>,
     count: Vec<u32>,
     discs: Vec<DiscDisplacement>,
-    runs: usize,
+    /// Index into `discs` of each run's first disc, in the order the runs were added.
+    run_starts: Vec<usize>,
 }
 
 /// Number of bins of side `bin` covering `len`; a last partial bin counts.
@@ -107,7 +108,7 @@ impl DisplacementGrid {
             sum: vec![0.0; nx * ny],
             count: vec![0; nx * ny],
             discs: Vec::new(),
-            runs: 0,
+            run_starts: Vec::new(),
         })
     }
 
@@ -117,20 +118,50 @@ impl DisplacementGrid {
     /// prefix is used. Discs with a non-finite position are skipped; discs starting
     /// outside the extent are kept for nothing (neither grid nor profiles).
     pub fn add_run(&mut self, initial: &[[f32; 2]], final_: &[[f32; 2]]) {
-        self.runs += 1;
+        self.run_starts.push(self.discs.len());
         for (a, b) in initial.iter().zip(final_) {
             let (x0, y0) = (f64::from(a[0]), f64::from(a[1]));
             let dy = f64::from(b[1]) - y0;
-            if !(x0.is_finite() && dy.is_finite()) {
-                continue;
-            }
-            if let Some((ix, iy)) = self.index(x0, y0) {
-                let k = iy * self.nx + ix;
-                self.sum[k] += dy;
-                self.count[k] += 1;
-                self.discs.push(DiscDisplacement { x0, y0, dy });
+            if x0.is_finite() && dy.is_finite() {
+                self.add_disc(DiscDisplacement { x0, y0, dy });
             }
         }
+    }
+
+    fn add_disc(&mut self, d: DiscDisplacement) {
+        if let Some((ix, iy)) = self.index(d.x0, d.y0) {
+            let k = iy * self.nx + ix;
+            self.sum[k] += d.dy;
+            self.count[k] += 1;
+            self.discs.push(d);
+        }
+    }
+
+    /// The grid of the runs `runs` (indices in the order they were added, repeats
+    /// allowed): one resample of a bootstrap over runs. Unknown indices are skipped.
+    pub fn resampled(&self, runs: &[usize]) -> DisplacementGrid {
+        let mut out = DisplacementGrid {
+            sum: vec![0.0; self.sum.len()],
+            count: vec![0; self.count.len()],
+            discs: Vec::new(),
+            run_starts: Vec::new(),
+            ..*self
+        };
+        for &r in runs {
+            let Some(&start) = self.run_starts.get(r) else {
+                continue;
+            };
+            let end = self
+                .run_starts
+                .get(r + 1)
+                .copied()
+                .unwrap_or(self.discs.len());
+            out.run_starts.push(out.discs.len());
+            for &d in &self.discs[start..end] {
+                out.add_disc(d);
+            }
+        }
+        out
     }
 
     /// Bin `(ix, iy)` that contains the point, or `None` outside the extent.
@@ -167,7 +198,7 @@ impl DisplacementGrid {
 
     /// Number of runs added.
     pub fn runs(&self) -> usize {
-        self.runs
+        self.run_starts.len()
     }
 
     /// Centre of bin `(ix, iy)`, `d_g`.

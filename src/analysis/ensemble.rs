@@ -4,18 +4,22 @@
 //! A run is folded in as soon as it is read ([`Ensemble::add_run`]) and its states are then
 //! dropped, so that 40 full-size runs never sit in memory together.
 
-use crate::analysis::arch::{arch_series, collapse_coincidence_arches, Arch, ArchParams};
+use crate::analysis::arch::{free_space_height, Arch, ArchParams};
+use crate::analysis::arch_life::{avalanches_ending_arches, follow_arches, ArchHistory};
 use crate::analysis::avalanche::log_binned_pdf;
 use crate::analysis::displacement::{DisplacementGrid, Extent, ProfilePoint};
 use crate::analysis::kinematic_fit::{
-    fit_kinematic_model, fit_region, model, Estimate, KinematicFit, DEFAULT_FIT_Y_MIN,
+    fit_kinematic_model, fit_region, model, Estimate, FieldSample, KinematicFit, DEFAULT_FIT_Y_MIN,
 };
-use crate::analysis::powerlaw::{fit_discrete_power_law, PowerLawFit, PowerLawOptions, Preferred};
+use crate::analysis::powerlaw::{
+    fit_discrete_power_law, least_squares_tail_slope, PowerLawOptions, Preferred,
+};
+use crate::analysis::resample::bootstrap_over_runs;
 use crate::analysis::waiting::{analyse_waiting_times, ThresholdRule, WaitingAnalysis};
 use crate::record::RecordedRun;
 use serde::{Deserialize, Serialize};
 
-/// Avalanches larger than this many discs are "large" when checked against arch collapses.
+/// Avalanches larger than this many discs are "large" when checked against arch ends.
 pub const LARGE_AVALANCHE: u32 = 100;
 /// Fewest waiting times on which the exponential and power-law forms are compared.
 pub const MIN_WAITING_TIMES: usize = 10;
@@ -26,19 +30,72 @@ pub const PROFILE_HALF_WIDTH: f64 = 0.5;
 /// Top of the region fitted with the kinematic model, below the pile's top (where the lids
 /// and the free surface change the flow), `d_g` above the tip's initial height.
 pub const FIT_Y_MAX: f64 = 25.0;
+/// Default significance level of the comparison of waiting-time forms: a verdict is
+/// `exponential` or `power_law` only when Vuong's p-value is below it (Clauset, Shalizi &
+/// Newman 2009 use 0.1), else `undetermined`.
+pub const SIGNIFICANCE_LEVEL: f64 = 0.1;
+/// Default half-width of the band fit region, in units of the intruder width `D`.
+pub const BAND_HALF_WIDTH: f64 = 3.0;
+
+/// A named region of the displacement field over which the kinematic model is fitted
+/// (always between `DEFAULT_FIT_Y_MIN` and [`FIT_Y_MAX`] above the tip).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FitRegion {
+    /// Every bin of the field, all `x`, each weighted by its number of discs.
+    Whole,
+    /// The two profiles together: along `y = PROFILE_Y` (all `x`) and along the axis
+    /// `x = 0` (discs within [`PROFILE_HALF_WIDTH`] of each line, in bins of the grid).
+    Profiles,
+    /// The bins with `|x| <= k D` ([`AnalysisOptions::band_half_width`] is `k`).
+    Band,
+}
+
+impl FitRegion {
+    /// Every region, in the order they are reported.
+    pub const ALL: [FitRegion; 3] = [FitRegion::Whole, FitRegion::Profiles, FitRegion::Band];
+
+    /// Its name in `results.ron`, legends and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            FitRegion::Whole => "whole",
+            FitRegion::Profiles => "profiles",
+            FitRegion::Band => "band",
+        }
+    }
+}
+
+impl std::str::FromStr for FitRegion {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        FitRegion::ALL
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| format!("unknown fit region `{s}`: use whole, profiles or band"))
+    }
+}
 
 /// Settings of the analysis of an ensemble.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnalysisOptions {
     /// Side of the square bins of the displacement field, `d_g`.
     pub bin: f64,
-    /// Bootstrap resamples of the power-law exponent's uncertainty.
+    /// Resamples of every bootstrap over runs (the ensemble errors).
     pub bootstrap: usize,
     /// Arch detection settings.
     pub arch: ArchParams,
     /// A fixed lower cut-off of the avalanche-size tail (`None`: chosen by the KS
     /// distance for each width), so that exponents along a sweep share one range of sizes.
     pub tail_x_min: Option<u32>,
+    /// The fit region whose `gamma_0` and `D_p` are the headline numbers (profiles' model
+    /// lines, the residual map, the parameters against `D`, sweeps). Default
+    /// [`FitRegion::Whole`]: it has the smallest errors over runs, and the band's answer
+    /// at `D = 2.5` moves with its half-width (see docs/decisions.md).
+    pub fit_region: FitRegion,
+    /// Half-width `k` of the band region `|x| <= k D`, in units of `D`.
+    pub band_half_width: f64,
+    /// Significance level of the waiting-time verdicts.
+    pub significance: f64,
 }
 
 impl Default for AnalysisOptions {
@@ -48,6 +105,9 @@ impl Default for AnalysisOptions {
             bootstrap: 200,
             arch: ArchParams::default(),
             tail_x_min: None,
+            fit_region: FitRegion::Whole,
+            band_half_width: BAND_HALF_WIDTH,
+            significance: SIGNIFICANCE_LEVEL,
         }
     }
 }
@@ -57,10 +117,19 @@ impl Default for AnalysisOptions {
 pub struct ArchRow {
     /// Rest state.
     pub state: usize,
-    /// Number of discs in the arch (0: none).
+    /// Number of discs in the standing arch (0: none).
     pub size: usize,
     /// Distance between the centres of the two base discs, `d_g` (NaN: no arch).
     pub base_separation: f64,
+    /// Id of the standing arch in its run (see [`crate::analysis::arch_life::ArchLife`]).
+    pub arch_id: Option<usize>,
+    /// Age of the standing arch in rest states (0 at formation).
+    pub age_states: Option<usize>,
+    /// Age of the standing arch in tip travel, `d_g`.
+    pub age_travel: Option<f64>,
+    /// Height of the free space above the tip, `d_g`
+    /// ([`crate::analysis::arch::free_space_height`]).
+    pub free_space: f64,
 }
 
 /// One run reduced to what the ensemble needs.
@@ -72,20 +141,29 @@ pub struct RunSummary {
     pub seed: u64,
     /// `N_A(k)` for k = 1..=steps.
     pub avalanche_sizes: Vec<u32>,
-    /// The arch (or none) at every rest state.
+    /// The standing arch (or none) at every rest state, followed over its life.
     pub arches: Vec<Option<Arch>>,
+    /// The arches' lives and the arch of each state.
+    pub history: ArchHistory,
+    /// Height of the free space above the tip at every rest state, `d_g`.
+    pub free_space: Vec<f64>,
 }
 
 impl RunSummary {
     /// The arch measurement of every state, as table rows.
     pub fn arch_rows(&self) -> Vec<ArchRow> {
-        self.arches
+        self.history
+            .states
             .iter()
             .enumerate()
             .map(|(state, a)| ArchRow {
                 state,
-                size: a.as_ref().map_or(0, |a| a.size),
-                base_separation: a.as_ref().map_or(f64::NAN, |a| a.base_separation),
+                size: a.as_ref().map_or(0, |a| a.arch.size),
+                base_separation: a.as_ref().map_or(f64::NAN, |a| a.arch.base_separation),
+                arch_id: a.as_ref().map(|a| a.id),
+                age_states: a.as_ref().map(|a| a.age_states),
+                age_travel: a.as_ref().map(|a| a.age_travel),
+                free_space: self.free_space.get(state).copied().unwrap_or(f64::NAN),
             })
             .collect()
     }
@@ -164,6 +242,11 @@ impl Ensemble {
         })
     }
 
+    /// The analysis settings.
+    pub fn options(&self) -> &AnalysisOptions {
+        &self.options
+    }
+
     /// Folds one run in.
     pub fn add_run(&mut self, run: &RecordedRun) -> Result<(), EnsembleError> {
         if run.radii.len() != self.discs {
@@ -182,28 +265,36 @@ impl Ensemble {
             self.grid.add_run(first, last);
         }
         let tips = run.tip_heights();
-        let arches = arch_series(
+        let avalanche_sizes: Vec<u32> =
+            run.steps.iter().skip(1).map(|r| r.avalanche_size).collect();
+        let history = follow_arches(
             &run.positions,
             &run.radii,
             self.width,
             &tips,
+            &avalanche_sizes,
             &self.options.arch,
         );
+        let free_space = run
+            .positions
+            .iter()
+            .zip(&tips)
+            .map(|(p, &tip)| free_space_height(p, &run.radii, self.width, tip, &self.options.arch))
+            .collect();
         self.runs.push(RunSummary {
             dir: run.folder.dir.clone(),
             seed: run.info.scene.seed,
-            avalanche_sizes: run.steps.iter().skip(1).map(|r| r.avalanche_size).collect(),
-            arches,
+            avalanche_sizes,
+            arches: history.arches(),
+            history,
+            free_space,
         });
         Ok(())
     }
 
     /// All avalanche sizes of the ensemble, pooled.
     pub fn pooled_avalanche_sizes(&self) -> Vec<u32> {
-        self.runs
-            .iter()
-            .flat_map(|r| r.avalanche_sizes.iter().copied())
-            .collect()
+        pooled_sizes(&self.runs, &(0..self.runs.len()).collect::<Vec<_>>())
     }
 
     /// Waiting times between avalanches above the ensemble's mean size, or above 50
@@ -228,10 +319,45 @@ impl Ensemble {
         w
     }
 
-    /// The kinematic model fitted to the field above the tip.
+    /// The kinematic model fitted over `region` of the whole ensemble's field.
+    pub fn fit(&self, region: FitRegion) -> Option<KinematicFit> {
+        fit_kinematic_model(
+            &region_samples(&self.grid, region, self.width, self.options.band_half_width),
+            self.width,
+        )
+        .ok()
+    }
+
+    /// The kinematic model fitted over the headline region ([`AnalysisOptions::fit_region`]).
     pub fn kinematic_fit(&self) -> Option<KinematicFit> {
-        let region = fit_region(&self.grid.samples(), DEFAULT_FIT_Y_MIN, FIT_Y_MAX);
-        fit_kinematic_model(&region, self.width).ok()
+        self.fit(self.options.fit_region)
+    }
+
+    /// The fit over `region` with its errors over runs.
+    pub fn region_fit(&self, region: FitRegion) -> RegionFit {
+        let fit = self.fit(region);
+        let (mut g0s, mut dps) = (Vec::new(), Vec::new());
+        // One bootstrap pass fits both parameters on the same resamples.
+        let _ = bootstrap_over_runs(self.runs.len(), self.options.bootstrap, |drawn| {
+            let grid = self.grid.resampled(drawn);
+            let f = fit_kinematic_model(
+                &region_samples(&grid, region, self.width, self.options.band_half_width),
+                self.width,
+            )
+            .ok()?;
+            g0s.push(f.gamma_0.value);
+            dps.push(f.d_p.value);
+            Some(f.gamma_0.value)
+        });
+        let over_runs =
+            |v: &[f64]| crate::analysis::resample::standard_deviation(v).unwrap_or(f64::NAN);
+        RegionFit {
+            region,
+            gamma_0: Measured::new(fit.map(|f| f.gamma_0), over_runs(&g0s)),
+            d_p: Measured::new(fit.map(|f| f.d_p), over_runs(&dps)),
+            points: fit.map_or(0, |f| f.n_points),
+            residual_rms: fit.map_or(f64::NAN, |f| f.residual_rms),
+        }
     }
 
     /// Profile along the horizontal line `y = PROFILE_Y`.
@@ -246,16 +372,12 @@ impl Ensemble {
 
     /// The results of this width.
     pub fn results(&self) -> WidthResults {
-        let sizes = self.pooled_avalanche_sizes();
-        let fit = self.kinematic_fit();
-        let tail = fit_discrete_power_law(
-            &sizes,
-            &PowerLawOptions {
-                bootstrap: self.options.bootstrap,
-                x_min: self.options.tail_x_min,
-                ..PowerLawOptions::default()
-            },
-        );
+        let fits: Vec<RegionFit> = FitRegion::ALL.iter().map(|&r| self.region_fit(r)).collect();
+        let headline = fits
+            .iter()
+            .find(|f| f.region == self.options.fit_region)
+            .cloned()
+            .unwrap_or_else(|| self.region_fit(self.options.fit_region));
         let above_mean = self.waiting(false);
         let above_50 = self.waiting(true);
         WidthResults {
@@ -263,16 +385,47 @@ impl Ensemble {
             scene: self.scene_name.clone(),
             runs: self.runs.len(),
             states_per_run: self.runs.first().map_or(0, |r| r.arches.len()),
-            gamma_0: fit.map_or(NAN_ESTIMATE, |f| f.gamma_0),
-            d_p: fit.map_or(NAN_ESTIMATE, |f| f.d_p),
-            avalanche_tail: TailResult::from(tail),
-            waiting_above_mean: WaitingResult::from(&above_mean),
-            waiting_above_50: WaitingResult::from(&above_50),
+            fit_region: self.options.fit_region,
+            gamma_0: headline.gamma_0,
+            d_p: headline.d_p,
+            fits,
+            avalanche_tail: self.tail(),
+            waiting_above_mean: WaitingResult::new(&above_mean, self.options.significance),
+            waiting_above_50: WaitingResult::new(&above_50, self.options.significance),
             arches: self.arch_results(),
         }
     }
 
+    /// The avalanche-size tail: maximum likelihood, its error over runs, and the
+    /// least-squares slope of the log-binned density over the same tail.
+    fn tail(&self) -> TailResult {
+        let options = PowerLawOptions {
+            bootstrap: 0,
+            x_min: self.options.tail_x_min,
+            ..PowerLawOptions::default()
+        };
+        let Some(fit) = fit_discrete_power_law(&self.pooled_avalanche_sizes(), &options) else {
+            return TailResult::none();
+        };
+        let error = bootstrap_over_runs(self.runs.len(), self.options.bootstrap, |drawn| {
+            fit_discrete_power_law(&pooled_sizes(&self.runs, drawn), &options).map(|f| f.alpha)
+        });
+        let slope = least_squares_tail_slope(&self.avalanche_pdf(), fit.x_min);
+        TailResult {
+            alpha: fit.alpha,
+            error: error.unwrap_or(f64::NAN),
+            fit_error: fit.alpha_error,
+            x_min: fit.x_min,
+            n_tail: fit.n_tail,
+            least_squares_slope: Estimate {
+                value: slope.map_or(f64::NAN, |s| s.0),
+                error: slope.map_or(f64::NAN, |s| s.1),
+            },
+        }
+    }
+
     fn arch_results(&self) -> ArchResults {
+        let all: Vec<usize> = (0..self.runs.len()).collect();
         let arches = || self.runs.iter().flat_map(|r| r.arches.iter().flatten());
         let sizes: Vec<usize> = arches().map(|a| a.size).collect();
         let mut counts = std::collections::BTreeMap::new();
@@ -284,15 +437,36 @@ impl Ensemble {
             .max_by_key(|(s, c)| (**c, std::cmp::Reverse(**s)))
             .map_or(0, |(s, _)| *s);
         let separations: Vec<f64> = arches().map(|a| a.base_separation).collect();
-        let (mut large, mut at_collapse) = (0usize, 0usize);
-        for r in &self.runs {
-            let (l, c) =
-                collapse_coincidence_arches(&r.arches, &r.avalanche_sizes, LARGE_AVALANCHE);
-            large += l;
-            at_collapse += c;
-        }
+        let lives = |drawn: &[usize]| -> Vec<&crate::analysis::arch_life::ArchLife> {
+            drawn
+                .iter()
+                .flat_map(|&i| self.runs[i].history.lives.iter())
+                .collect()
+        };
+        let broken_lifetimes = |drawn: &[usize]| -> Vec<f64> {
+            lives(drawn)
+                .iter()
+                .filter(|l| l.broken())
+                .map(|l| l.lifetime() as f64)
+                .collect()
+        };
+        let state_share = |drawn: &[usize]| {
+            let (with, total) = drawn.iter().fold((0usize, 0usize), |(w, t), &i| {
+                let a = &self.runs[i].arches;
+                (w + a.iter().flatten().count(), t + a.len())
+            });
+            (total > 0).then(|| with as f64 / total as f64)
+        };
+        let all_lives = lives(&all);
+        let lifetimes = broken_lifetimes(&all);
+        let travels: Vec<f64> = all_lives
+            .iter()
+            .filter(|l| l.broken())
+            .map(|l| l.tip_travel)
+            .collect();
         ArchResults {
             states_with_arch: sizes.len(),
+            share_of_states: self.with_run_error(state_share),
             size_mode,
             size_min: sizes.iter().copied().min().unwrap_or(0),
             size_max: sizes.iter().copied().max().unwrap_or(0),
@@ -301,12 +475,73 @@ impl Ensemble {
             } else {
                 separations.iter().sum::<f64>() / separations.len() as f64
             },
-            large_avalanches: large,
-            large_avalanches_at_collapse: if large > 0 {
-                at_collapse as f64 / large as f64
-            } else {
-                f64::NAN
-            },
+            arches: all_lives.len(),
+            broken: lifetimes.len(),
+            standing_at_end: all_lives.len() - lifetimes.len(),
+            lifetime_median: self.with_run_error(|d| crate::analysis::median(broken_lifetimes(d))),
+            lifetime_min: lifetimes
+                .iter()
+                .copied()
+                .reduce(f64::min)
+                .unwrap_or(f64::NAN),
+            lifetime_max: lifetimes
+                .iter()
+                .copied()
+                .reduce(f64::max)
+                .unwrap_or(f64::NAN),
+            lifetime_travel_median: crate::analysis::median(travels).unwrap_or(f64::NAN),
+            above_100: self.avalanche_arch_ends(LARGE_AVALANCHE),
+            above_50: self
+                .avalanche_arch_ends(crate::analysis::waiting::ARCH_WAITING_THRESHOLD as u32),
+        }
+    }
+
+    /// The value of `statistic` over every run, with its standard deviation over
+    /// resamples of the runs.
+    fn with_run_error(&self, statistic: impl Fn(&[usize]) -> Option<f64>) -> Estimate {
+        let all: Vec<usize> = (0..self.runs.len()).collect();
+        Estimate {
+            value: statistic(&all).unwrap_or(f64::NAN),
+            error: bootstrap_over_runs(self.runs.len(), self.options.bootstrap, statistic)
+                .unwrap_or(f64::NAN),
+        }
+    }
+
+    /// What the avalanches with `N_A > large` did to the arches standing before them.
+    fn avalanche_arch_ends(&self, large: u32) -> AvalancheArchEnds {
+        let counts: Vec<(usize, usize, usize)> = self
+            .runs
+            .iter()
+            .map(|r| avalanches_ending_arches(&r.history, &r.avalanche_sizes, large))
+            .collect();
+        let counts = &counts;
+        let share = |pick: fn(&(usize, usize, usize)) -> usize| {
+            move |drawn: &[usize]| {
+                let n: usize = drawn.iter().map(|&i| counts[i].0).sum();
+                let k: usize = drawn.iter().map(|&i| pick(&counts[i])).sum();
+                (n > 0).then(|| k as f64 / n as f64)
+            }
+        };
+        let before: Vec<f64> = self
+            .runs
+            .iter()
+            .flat_map(|r| {
+                r.avalanche_sizes
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, &n)| n > large)
+                    .filter_map(|(i, _)| r.free_space.get(i).copied())
+            })
+            .collect();
+        AvalancheArchEnds {
+            threshold: large,
+            avalanches: counts.iter().map(|c| c.0).sum(),
+            ending_an_arch: self.with_run_error(share(|c| c.1)),
+            breaking_one_fully: self.with_run_error(share(|c| c.2)),
+            free_space_before_median: crate::analysis::median(before.iter().copied())
+                .unwrap_or(f64::NAN),
+            free_space_before_min: before.iter().copied().reduce(f64::min).unwrap_or(f64::NAN),
+            free_space_before_max: before.iter().copied().reduce(f64::max).unwrap_or(f64::NAN),
         }
     }
 
@@ -348,38 +583,126 @@ impl Ensemble {
     }
 }
 
-const NAN_ESTIMATE: Estimate = Estimate {
-    value: f64::NAN,
-    error: f64::NAN,
-};
+/// The field samples of one fit region of `grid`, for an intruder of width `width`
+/// (`band_half_width` is the `k` of the band `|x| <= k D`).
+pub fn region_samples(
+    grid: &DisplacementGrid,
+    region: FitRegion,
+    width: f64,
+    band_half_width: f64,
+) -> Vec<FieldSample> {
+    let above_tip = fit_region(&grid.samples(), DEFAULT_FIT_Y_MIN, FIT_Y_MAX);
+    match region {
+        FitRegion::Whole => above_tip,
+        FitRegion::Band => {
+            let half = band_half_width * width;
+            above_tip
+                .into_iter()
+                .filter(|p| p.x.abs() <= half)
+                .collect()
+        }
+        FitRegion::Profiles => {
+            let sample = |x: f64, y: f64, p: &ProfilePoint| FieldSample {
+                x,
+                y,
+                value: p.mean,
+                weight: p.count as f64,
+            };
+            let horizontal = grid.profile_horizontal(PROFILE_Y, PROFILE_HALF_WIDTH);
+            let vertical = grid.profile_vertical(0.0, PROFILE_HALF_WIDTH);
+            horizontal
+                .iter()
+                .map(|p| sample(p.pos, PROFILE_Y, p))
+                .chain(
+                    vertical
+                        .iter()
+                        .filter(|p| p.pos >= DEFAULT_FIT_Y_MIN && p.pos <= FIT_Y_MAX)
+                        .map(|p| sample(0.0, p.pos, p)),
+                )
+                .collect()
+        }
+    }
+}
+
+/// The avalanche sizes of the drawn runs, pooled (a run drawn twice counts twice).
+fn pooled_sizes(runs: &[RunSummary], drawn: &[usize]) -> Vec<u32> {
+    drawn
+        .iter()
+        .flat_map(|&i| runs[i].avalanche_sizes.iter().copied())
+        .collect()
+}
+
+/// A fitted number of an ensemble with its two uncertainties.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Measured {
+    /// Best-fit value on the whole ensemble.
+    pub value: f64,
+    /// Standard deviation over bootstrap resamples of the runs: how much the value changes
+    /// from one set of packings to another. NaN with one run (no ensemble error exists).
+    pub error: f64,
+    /// The fit's own standard error (from its covariance over the bins); it ignores the
+    /// correlations within a run and is kept for comparison only.
+    pub fit_error: f64,
+}
+
+impl Measured {
+    fn new(fit: Option<Estimate>, error: f64) -> Measured {
+        Measured {
+            value: fit.map_or(f64::NAN, |f| f.value),
+            error,
+            fit_error: fit.map_or(f64::NAN, |f| f.error),
+        }
+    }
+}
+
+/// The kinematic model fitted over one region.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RegionFit {
+    /// The region.
+    pub region: FitRegion,
+    /// Amplitude, `d_g`.
+    pub gamma_0: Measured,
+    /// Diffusion length, `d_g`.
+    #[serde(rename = "D_p")]
+    pub d_p: Measured,
+    /// Bins (or profile points) fitted.
+    pub points: usize,
+    /// Weighted root-mean-square residual, `d_g`.
+    pub residual_rms: f64,
+}
 
 /// The fitted avalanche-size tail, `p(N_A) ~ N_A^-alpha` for `N_A >= x_min`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TailResult {
-    /// Exponent (positive).
+    /// Maximum-likelihood exponent (positive): the headline number.
     pub alpha: f64,
-    /// Bootstrap standard error of `alpha`.
+    /// Its error over runs (bootstrap over runs, the cut-off chosen again in each); NaN
+    /// with one run.
     pub error: f64,
+    /// The fit's own asymptotic error `(alpha - 1) / sqrt(n_tail)`, which treats the
+    /// avalanches as independent.
+    pub fit_error: f64,
     /// Lower cut-off: chosen by the Kolmogorov-Smirnov criterion, or the fixed one asked for.
     pub x_min: f64,
     /// Number of avalanches in the tail.
     pub n_tail: usize,
+    /// The least-squares slope of the log-binned density over the bins at or above
+    /// `x_min`, as an exponent, with its regression error: what papers in the field
+    /// usually quote, for comparison with them.
+    pub least_squares_slope: Estimate,
 }
 
-impl From<Option<PowerLawFit>> for TailResult {
-    fn from(f: Option<PowerLawFit>) -> Self {
-        match f {
-            Some(f) => TailResult {
-                alpha: f.alpha,
-                error: f.alpha_error,
-                x_min: f.x_min,
-                n_tail: f.n_tail,
-            },
-            None => TailResult {
-                alpha: f64::NAN,
+impl TailResult {
+    fn none() -> TailResult {
+        TailResult {
+            alpha: f64::NAN,
+            error: f64::NAN,
+            fit_error: f64::NAN,
+            x_min: f64::NAN,
+            n_tail: 0,
+            least_squares_slope: Estimate {
+                value: f64::NAN,
                 error: f64::NAN,
-                x_min: f64::NAN,
-                n_tail: 0,
             },
         }
     }
@@ -392,16 +715,27 @@ pub struct WaitingResult {
     pub threshold: f64,
     /// Number of waiting times.
     pub count: usize,
-    /// `"exponential"`, `"power_law"`, or `"undetermined"` when too few times to fit.
+    /// `"exponential"` or `"power_law"` when Vuong's test tells them apart at
+    /// `significance`; `"undetermined"` otherwise, or when too few times to fit.
     pub preferred: String,
+    /// The form the likelihood ratio leans to, whatever its significance
+    /// (`"exponential"`, `"power_law"`, or `"none"` when not compared).
+    pub leaning: String,
     /// `L_power_law - L_exponential`.
     pub log_likelihood_ratio: f64,
-    /// Significance of the sign of the ratio (Vuong); above 0.1 the forms are not told apart.
+    /// Significance of the sign of the ratio (Vuong).
     pub p_value: f64,
+    /// The level below which `p_value` makes a verdict.
+    pub significance: f64,
+    /// Mean waiting time, steps (the exponential's mean).
+    pub mean: f64,
+    /// Maximum-likelihood power-law exponent over the times (NaN: not compared).
+    pub power_law_alpha: f64,
 }
 
-impl From<&WaitingAnalysis> for WaitingResult {
-    fn from(w: &WaitingAnalysis) -> Self {
+impl WaitingResult {
+    /// The verdict on `w` at the significance level `significance`.
+    pub fn new(w: &WaitingAnalysis, significance: f64) -> Self {
         let threshold = match w.threshold {
             ThresholdRule::Fixed(t) => t,
             _ => w
@@ -412,33 +746,56 @@ impl From<&WaitingAnalysis> for WaitingResult {
                 .next()
                 .unwrap_or(f64::NAN),
         };
-        match &w.comparison {
-            Some(c) => WaitingResult {
-                threshold,
-                count: w.count,
-                preferred: match c.preferred {
-                    Preferred::Exponential => "exponential".into(),
-                    Preferred::PowerLaw => "power_law".into(),
-                },
-                log_likelihood_ratio: c.log_likelihood_ratio,
-                p_value: c.p_value,
-            },
-            None => WaitingResult {
-                threshold,
-                count: w.count,
-                preferred: "undetermined".into(),
-                log_likelihood_ratio: f64::NAN,
-                p_value: f64::NAN,
-            },
+        let name = |p: Preferred| match p {
+            Preferred::Exponential => "exponential",
+            Preferred::PowerLaw => "power_law",
+        };
+        let c = w.comparison.as_ref();
+        WaitingResult {
+            threshold,
+            count: w.count,
+            preferred: match c {
+                Some(c) if c.p_value < significance => name(c.preferred),
+                _ => "undetermined",
+            }
+            .into(),
+            leaning: c.map_or("none", |c| name(c.preferred)).into(),
+            log_likelihood_ratio: c.map_or(f64::NAN, |c| c.log_likelihood_ratio),
+            p_value: c.map_or(f64::NAN, |c| c.p_value),
+            significance,
+            mean: w.mean().unwrap_or(f64::NAN),
+            power_law_alpha: c.map_or(f64::NAN, |c| c.power_law_alpha),
         }
     }
+}
+
+/// What the avalanches above a threshold did to the arches standing before them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AvalancheArchEnds {
+    /// The threshold on `N_A`.
+    pub threshold: u32,
+    /// Avalanches with `N_A > threshold`.
+    pub avalanches: usize,
+    /// Share of them that end an arch, fully or in part (members lost), with its error
+    /// over runs (NaN: no such avalanche).
+    pub ending_an_arch: Estimate,
+    /// Share of them that break an arch fully (every member moved).
+    pub breaking_one_fully: Estimate,
+    /// Median free-space height above the tip in the state before them, `d_g`.
+    pub free_space_before_median: f64,
+    /// Smallest such height, `d_g`.
+    pub free_space_before_min: f64,
+    /// Largest such height, `d_g`.
+    pub free_space_before_max: f64,
 }
 
 /// Arch statistics of an ensemble.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ArchResults {
-    /// Rest states with an arch, over all runs.
+    /// Rest states with a standing arch, over all runs.
     pub states_with_arch: usize,
+    /// Share of rest states with a standing arch, with its error over runs.
+    pub share_of_states: Estimate,
     /// Most frequent arch size (0: no arch seen).
     pub size_mode: usize,
     /// Smallest arch seen (0: none).
@@ -447,10 +804,24 @@ pub struct ArchResults {
     pub size_max: usize,
     /// Mean distance between the base discs' centres, `d_g` (NaN: no arch).
     pub base_separation_mean: f64,
-    /// Avalanches with `N_A > 100`.
-    pub large_avalanches: usize,
-    /// Share of those that coincide with an arch collapse, 0..1 (NaN: none).
-    pub large_avalanches_at_collapse: f64,
+    /// Arches formed, over all runs.
+    pub arches: usize,
+    /// Of them, broken by an avalanche.
+    pub broken: usize,
+    /// Of them, still standing at the end of their run (lifetimes cut by the run).
+    pub standing_at_end: usize,
+    /// Median lifetime of the broken arches, in rest states, with its error over runs.
+    pub lifetime_median: Estimate,
+    /// Shortest lifetime of a broken arch, rest states.
+    pub lifetime_min: f64,
+    /// Longest lifetime of a broken arch, rest states.
+    pub lifetime_max: f64,
+    /// Median tip travel over a broken arch's life, `d_g`.
+    pub lifetime_travel_median: f64,
+    /// Avalanches with `N_A > 100` against the arches.
+    pub above_100: AvalancheArchEnds,
+    /// Avalanches with `N_A > 50` against the arches.
+    pub above_50: AvalancheArchEnds,
 }
 
 /// Every fitted value of one intruder width, with its uncertainty.
@@ -466,11 +837,15 @@ pub struct WidthResults {
     pub runs: usize,
     /// Rest states per run (steps + 1).
     pub states_per_run: usize,
-    /// Amplitude of the kinematic model, `d_g`.
-    pub gamma_0: Estimate,
-    /// Diffusion length of the kinematic model, `d_g`.
+    /// The region of the headline fit.
+    pub fit_region: FitRegion,
+    /// Amplitude of the kinematic model over `fit_region`, `d_g`.
+    pub gamma_0: Measured,
+    /// Diffusion length of the kinematic model over `fit_region`, `d_g`.
     #[serde(rename = "D_p")]
-    pub d_p: Estimate,
+    pub d_p: Measured,
+    /// The fit over every region.
+    pub fits: Vec<RegionFit>,
     /// Power-law tail of the avalanche sizes.
     pub avalanche_tail: TailResult,
     /// Waiting times between avalanches above the mean size.
@@ -487,4 +862,118 @@ pub struct WidthResults {
 pub struct Results {
     /// One entry per intruder width, in increasing `D`.
     pub widths: Vec<WidthResults>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+
+    /// A run's avalanche series whose events (N_A = 100) are the given waiting times apart.
+    fn series_with_waits(waits: &[u32]) -> Vec<u32> {
+        let mut s = vec![100];
+        for &w in waits {
+            s.extend(std::iter::repeat_n(0, w as usize - 1));
+            s.push(100);
+        }
+        s
+    }
+
+    fn verdict(waits: &[u32], level: f64) -> WaitingResult {
+        let runs = vec![series_with_waits(waits)];
+        let w = analyse_waiting_times(&runs, ThresholdRule::Fixed(50.0), 1);
+        assert_eq!(w.times, waits, "the series encodes the waiting times");
+        WaitingResult::new(&w, level)
+    }
+
+    fn geometric(rng: &mut StdRng, mean: f64, n: usize) -> Vec<u32> {
+        let q = 1.0 / mean;
+        (0..n)
+            .map(|_| {
+                let u: f64 = 1.0 - rng.random::<f64>();
+                1 + (u.ln() / (1.0 - q).ln()).floor() as u32
+            })
+            .collect()
+    }
+
+    #[test]
+    fn waiting_time_verdicts_honour_their_significance() {
+        let mut rng = StdRng::seed_from_u64(7);
+        // Exponential (geometric) times: exponential, significantly.
+        let r = verdict(&geometric(&mut rng, 8.0, 300), SIGNIFICANCE_LEVEL);
+        assert_eq!(r.preferred, "exponential", "{r:?}");
+        assert!(r.p_value < SIGNIFICANCE_LEVEL);
+        // Heavy-tailed times (a power law of exponent 1.8 from 1): power law.
+        let heavy: Vec<u32> = (0..300)
+            .map(|_| {
+                let u: f64 = 1.0 - rng.random::<f64>();
+                (u.powf(-1.0 / 0.8).floor() as u32).clamp(1, 5000)
+            })
+            .collect();
+        let r = verdict(&heavy, SIGNIFICANCE_LEVEL);
+        assert_eq!(r.preferred, "power_law", "{r:?}");
+        // A dozen times spread between the two forms (about evenly in log t) cannot tell
+        // them apart: undetermined, though the ratio leans one way; at a level above its
+        // p-value the same data would be called.
+        let few = [1, 1, 1, 2, 2, 3, 4, 5, 7, 10, 15, 30];
+        let r = verdict(&few, SIGNIFICANCE_LEVEL);
+        assert!(r.p_value >= SIGNIFICANCE_LEVEL, "{r:?}");
+        assert_eq!(r.preferred, "undetermined");
+        assert_ne!(r.leaning, "none");
+        let lax = verdict(&few, (r.p_value + 1.0) / 2.0);
+        assert_eq!(lax.preferred, r.leaning);
+        // No comparison at all (one time): undetermined, leaning nowhere.
+        let r = verdict(&[4], SIGNIFICANCE_LEVEL);
+        assert_eq!(
+            (r.preferred.as_str(), r.leaning.as_str()),
+            ("undetermined", "none")
+        );
+    }
+
+    #[test]
+    fn the_fit_over_each_region_recovers_a_synthetic_field() {
+        // Discs on a 0.5 d_g lattice whose displacement is the model's (D = 5, gamma_0 = 8,
+        // D_p = 3) with noise of 0.05 d_g, in two runs.
+        let (width, g0, dp) = (5.0, 8.0, 3.0);
+        let extent = Extent {
+            x_min: -30.0,
+            x_max: 30.0,
+            y_min: -5.0,
+            y_max: 30.0,
+        };
+        let mut grid = DisplacementGrid::new(extent, 1.0).unwrap();
+        let mut rng = StdRng::seed_from_u64(3);
+        for _ in 0..2 {
+            let (mut initial, mut last) = (Vec::new(), Vec::new());
+            for i in 0..120 {
+                for j in 0..70 {
+                    let (x, y) = (-29.75 + 0.5 * i as f64, -4.75 + 0.5 * j as f64);
+                    let m = if y > 0.0 {
+                        model(x, y, width, g0, dp)
+                    } else {
+                        0.0
+                    };
+                    let noise = 0.05 * (rng.random::<f64>() - 0.5) * 12f64.sqrt();
+                    initial.push([x as f32, y as f32]);
+                    last.push([x as f32, (y + m + noise) as f32]);
+                }
+            }
+            grid.add_run(&initial, &last);
+        }
+        for region in FitRegion::ALL {
+            let samples = region_samples(&grid, region, width, BAND_HALF_WIDTH);
+            let fit = fit_kinematic_model(&samples, width).unwrap();
+            assert!(
+                (fit.gamma_0.value - g0).abs() < 0.02 * g0
+                    && (fit.d_p.value - dp).abs() < 0.05 * dp,
+                "{region:?}: {fit:?}"
+            );
+        }
+        // The band holds only |x| <= 15, the profiles only the two lines.
+        let band = region_samples(&grid, FitRegion::Band, width, BAND_HALF_WIDTH);
+        assert!(band.iter().all(|p| p.x.abs() <= 15.0) && band.len() == 30 * 24);
+        let profiles = region_samples(&grid, FitRegion::Profiles, width, BAND_HALF_WIDTH);
+        assert!(profiles.iter().all(|p| p.x == 0.0 || p.y == PROFILE_Y));
+    }
 }

@@ -12,19 +12,24 @@
 //! - [`waiting`]: waiting times between avalanches larger than a threshold.
 //! - [`change_point`]: where a quantity steps between two plateaus along a swept
 //!   parameter (the critical width).
-//! - [`arch`]: arches spanning the column above a narrow intruder's tip, and their
-//!   collapses.
+//! - [`arch`]: arches spanning the column above a narrow intruder's tip in one rest
+//!   state, and the height of the free space above the tip.
+//! - [`arch_life`]: arches followed over their whole life, from formation to the step
+//!   that breaks them.
+//! - [`resample`]: errors of ensemble quantities by resampling whole runs.
 //!
 //! All statistics are in `f64`; lengths in `d_g`; times in steps. No function panics on
 //! any input: empty or degenerate data give `None`, `Err` or an empty result.
 
 pub mod arch;
+pub mod arch_life;
 pub mod avalanche;
 pub mod change_point;
 pub mod displacement;
 pub mod ensemble;
 pub mod kinematic_fit;
 pub mod powerlaw;
+pub mod resample;
 pub mod waiting;
 
 /// Median of a sample (the mean of the two middle values for an even count); `None` when

@@ -544,6 +544,44 @@ pub fn compare_exponential_power_law_continuous(data: &[f64], x_min: f64) -> Opt
     vuong(&diffs, x_min, alpha, exp.lambda)
 }
 
+/// The least-squares slope of a log-binned density over a tail: the straight line
+/// `log10 p = a - s log10 x` fitted by ordinary least squares to the bins whose centre is
+/// at or above `x_min` (density positive), returned as the exponent `s` (positive for a
+/// decreasing tail) and its standard error from the residuals. This is the exponent most
+/// papers in the field quote; it is biased by the binning and the bin counts, so the
+/// maximum-likelihood exponent remains the headline number. `None` with fewer than three
+/// bins in the tail.
+pub fn least_squares_tail_slope(
+    pdf: &[crate::analysis::avalanche::PdfPoint],
+    x_min: f64,
+) -> Option<(f64, f64)> {
+    let pts: Vec<(f64, f64)> = pdf
+        .iter()
+        .filter(|p| p.x >= x_min && p.density > 0.0 && p.x > 0.0)
+        .map(|p| (p.x.log10(), p.density.log10()))
+        .collect();
+    let n = pts.len();
+    if n < 3 {
+        return None;
+    }
+    let nf = n as f64;
+    let mx = pts.iter().map(|p| p.0).sum::<f64>() / nf;
+    let my = pts.iter().map(|p| p.1).sum::<f64>() / nf;
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    if sxx <= 0.0 {
+        return None;
+    }
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let slope = sxy / sxx;
+    let intercept = my - slope * mx;
+    let rss: f64 = pts
+        .iter()
+        .map(|p| (p.1 - intercept - slope * p.0).powi(2))
+        .sum();
+    let error = (rss / (nf - 2.0) / sxx).sqrt();
+    Some((-slope, error))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -738,6 +776,26 @@ mod tests {
             .collect();
         let c = compare_exponential_power_law_continuous(&cont, 1.0).unwrap();
         assert_eq!(c.preferred, Preferred::Exponential, "{c:?}");
+    }
+
+    #[test]
+    fn least_squares_slope_of_an_exact_power_law_density() {
+        use crate::analysis::avalanche::PdfPoint;
+        let pdf: Vec<PdfPoint> = (0..12)
+            .map(|j| {
+                let x = 10f64.powf(j as f64 / 5.0);
+                PdfPoint {
+                    x,
+                    density: 0.3 * x.powf(-1.7),
+                    count: 10,
+                    lo: x / 1.2,
+                    hi: x * 1.2,
+                }
+            })
+            .collect();
+        let (s, e) = least_squares_tail_slope(&pdf, 3.0).unwrap();
+        assert!((s - 1.7).abs() < 1e-9 && e < 1e-9, "{s} {e}");
+        assert!(least_squares_tail_slope(&pdf[..3], 3.0).is_none());
     }
 
     #[test]

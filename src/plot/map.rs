@@ -1,9 +1,35 @@
 //! Map of the mean vertical displacement field around the intruder.
 
-use super::style::{self, DivergingScale};
+use super::style::{self, ColourScale, DivergingScale, SymLogScale};
 use super::{write_atomically, PlotError};
 use plotters::prelude::*;
 use std::path::Path;
+
+/// Linear threshold `c` of the [`MapScale::SymLog`] colour scale, in `d_g`: displacements
+/// well below it are coloured nearly in proportion, those above it by their logarithm.
+pub const SYMLOG_LINEAR_THRESHOLD: f64 = 0.05;
+
+/// Gap in pixels between the map and its colour bar.
+const BAR_GAP: u32 = 30;
+/// Free margin right of the colour bar's labels, and under the axis name.
+const RIGHT_MARGIN: u32 = 40;
+const BOTTOM_MARGIN: u32 = 20;
+
+/// How the displacement is mapped to colour (always the diverging RdBu map, blue
+/// downward, symmetric about 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MapScale {
+    /// Symmetric logarithmic, `t = sign(v) ln(1 + |v|/c) / ln(1 + v_max/c)` with `c =`
+    /// [`SYMLOG_LINEAR_THRESHOLD`] and `v_max` the largest `|v|` rounded up to a nice
+    /// number: resolves both the core above the intruder, where discs fell several `d_g`,
+    /// and the tenths of a `d_g` of the far field. The colour bar is labelled at 0, ±0.1,
+    /// ±0.3, ±1, ±3... so that values are read off it.
+    #[default]
+    SymLog,
+    /// Linear, scaled to the 99th percentile of `|v|` (rounded up to a nice number): the
+    /// few bins beyond it saturate, so one disc that fell far does not wash out the field.
+    Percentile99,
+}
 
 /// A field binned on a rectangular grid in `(x, y)` (lengths in `d_g`).
 #[derive(Debug, Clone, PartialEq)]
@@ -17,12 +43,49 @@ pub struct MapData {
     pub values: Vec<Option<f64>>,
 }
 
-/// Draws the map of the mean vertical displacement `grid` (in `d_g`) as a heat map of
-/// [`style::MAP_SIZE`] pixels: a diverging colour map symmetric about 0 (blue downward,
-/// red upward, scaled to the 99th percentile of `|Δy|`, beyond which colours saturate), empty bins light grey, axes `x (d_g)` and
-/// `y (d_g)` with the same length per `d_g` on both, a colour bar labelled `Δy (d_g)`,
-/// and the outline of the intruder of width `intruder_width` in its initial position
-/// (tip at `y = 0`).
+/// Where the parts of a map figure go, in pixels.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MapLayout {
+    /// Size of the image.
+    size: (u32, u32),
+    /// Size of the plotting area (the map itself).
+    plot: (u32, u32),
+    /// Upper left corner of the block made of the y label area and the map.
+    left: u32,
+    top: u32,
+}
+
+/// The layout of a map of `x_span x y_span` `d_g`: [`style::MAP_WIDTH`] wide, the map as
+/// wide as fits beside the colour bar, the height following with the same length per `d_g`
+/// on both axes (within [`style::MAP_HEIGHT_RANGE`]; a cell too tall for it is narrowed).
+fn map_layout(x_span: f64, y_span: f64) -> MapLayout {
+    let w = style::MAP_WIDTH;
+    let (h_min, h_max) = style::MAP_HEIGHT_RANGE;
+    let bar_block = BAR_GAP + style::COLOUR_BAR_WIDTH + style::COLOUR_BAR_LABELS;
+    let frame_h = style::TITLE_HEIGHT + style::X_LABEL_AREA + BOTTOM_MARGIN;
+    let avail_w = w - style::Y_LABEL_AREA - bar_block - RIGHT_MARGIN;
+    let px_per_dg = (avail_w as f64 / x_span).min((h_max - frame_h) as f64 / y_span);
+    let pw = (x_span * px_per_dg).floor().clamp(1.0, avail_w as f64) as u32;
+    let ph = (y_span * px_per_dg)
+        .floor()
+        .clamp(1.0, (h_max - frame_h) as f64) as u32;
+    let h = (ph + frame_h).clamp(h_min, h_max);
+    let used_w = style::Y_LABEL_AREA + pw + bar_block;
+    MapLayout {
+        size: (w, h),
+        plot: (pw, ph),
+        left: (w - used_w.min(w)) / 2,
+        top: style::TITLE_HEIGHT + (h - frame_h - ph) / 2,
+    }
+}
+
+/// Draws the map of a mean vertical displacement `grid` (in `d_g`; the measured field, or
+/// data minus a model) as a heat map: a diverging colour map symmetric about 0 (blue
+/// downward, red upward) on the colour scale `scale`, empty bins light grey, axes `x (d_g)`
+/// and `y (d_g)` with the same length per `d_g` on both, a colour bar named `bar_label`
+/// (e.g. `"Δy (d_g)"`), and the outline of the intruder of width `intruder_width` in its
+/// initial position (tip at `y = 0`). The image is [`style::MAP_WIDTH`] pixels wide and as
+/// high as the cell's aspect ratio asks, so that the map fills it.
 ///
 /// Errors: edges not increasing or fewer than two, `values` not of length `nx * ny`, or
 /// no finite value ([`PlotError::NoData`]); drawing or writing failures.
@@ -31,6 +94,8 @@ pub fn displacement_map(
     grid: &MapData,
     title: &str,
     intruder_width: f64,
+    scale: MapScale,
+    bar_label: &str,
 ) -> Result<(), PlotError> {
     let increasing = |e: &[f64]| {
         e.len() >= 2 && e.iter().all(|v| v.is_finite()) && e.windows(2).all(|w| w[1] > w[0])
@@ -59,24 +124,21 @@ pub fn displacement_map(
     if finite().next().is_none() {
         return Err(PlotError::no_data(path, "no bin holds a value"));
     }
-    // Scaled to the 99th percentile of |Δy|, not the largest: one bin of a disc that fell
-    // far would otherwise wash out the whole field (the rare bins beyond saturate).
-    let scale = DivergingScale::at_99th_percentile(finite());
+    let scale: Box<dyn ColourScale> = match scale {
+        MapScale::SymLog => Box::new(SymLogScale::new(SYMLOG_LINEAR_THRESHOLD, finite())),
+        MapScale::Percentile99 => Box::new(DivergingScale::at_99th_percentile(finite())),
+    };
 
-    // Plotting area with equal scales: as large as fits beside the colour bar.
-    let (w, h) = style::MAP_SIZE;
     let (x0, x1) = (grid.x_edges[0], grid.x_edges[nx]);
     let (y0, y1) = (grid.y_edges[0], grid.y_edges[ny]);
-    let bar_block = 30 + style::COLOUR_BAR_WIDTH + style::COLOUR_BAR_LABELS;
-    let avail_w = w - style::Y_LABEL_AREA - bar_block - 40;
-    let avail_h = h - style::TITLE_HEIGHT - style::X_LABEL_AREA - 20;
-    let px_per_dg = (avail_w as f64 / (x1 - x0)).min(avail_h as f64 / (y1 - y0));
-    let pw = ((x1 - x0) * px_per_dg).floor().max(1.0) as u32;
-    let ph = ((y1 - y0) * px_per_dg).floor().max(1.0) as u32;
-    let used_w = style::Y_LABEL_AREA + pw + bar_block;
-    let left = (w - used_w.min(w)) / 2;
-    let top = style::TITLE_HEIGHT + (avail_h - ph.min(avail_h)) / 2;
+    let MapLayout {
+        size: (w, h),
+        plot: (pw, ph),
+        left,
+        top,
+    } = map_layout(x1 - x0, y1 - y0);
 
+    let scale = &*scale;
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
         let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
@@ -148,10 +210,13 @@ pub fn displacement_map(
             )))
             .map_err(e)?;
         let bar = root.clone().shrink(
-            (left + style::Y_LABEL_AREA + pw + 30, top),
-            (style::COLOUR_BAR_WIDTH + style::COLOUR_BAR_LABELS, ph),
+            (left + style::Y_LABEL_AREA + pw + BAR_GAP, top),
+            (
+                style::COLOUR_BAR_WIDTH + style::COLOUR_BAR_LABELS,
+                ph.max(160),
+            ),
         );
-        style::draw_colour_bar(&bar, scale, "Δy (d_g)").map_err(e)?;
+        style::draw_colour_bar(&bar, scale, bar_label).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     })
@@ -189,14 +254,135 @@ mod tests {
         }
     }
 
+    /// A field like the measured one in the full cell, `x` in `[-62.5, 62.5]`, `y` in
+    /// `[-8, 67]`, 1 `d_g` bins: a trough of -6 `d_g` above the tip of a `D = 2.5` intruder,
+    /// widening upward, and a far field of a few tenths of a `d_g` either way.
+    fn synthetic_cell() -> MapData {
+        let d = 2.5;
+        let x_edges: Vec<f64> = (0..=125).map(|i| -62.5 + i as f64).collect();
+        let y_edges: Vec<f64> = (0..=75).map(|i| -8.0 + i as f64).collect();
+        let mut values = Vec::new();
+        for iy in 0..75 {
+            for ix in 0..125 {
+                let x = -62.0 + ix as f64;
+                let y = -7.5 + iy as f64;
+                if x.abs() < d / 2.0 && y < 0.0 {
+                    values.push(None);
+                    continue;
+                }
+                let far = 0.1 + 0.2 * (0.5 + 0.5 * (x / 9.0).sin() * (y / 7.0).cos());
+                let far = if (x + y).rem_euclid(40.0) < 20.0 {
+                    far
+                } else {
+                    -far
+                };
+                let width = d / 2.0 + 0.25 * y.max(0.0);
+                let trough = if y >= 0.0 {
+                    -6.0 * (-(x * x) / (2.0 * width * width)).exp() * (-y / 60.0).exp()
+                } else {
+                    0.0
+                };
+                values.push(Some(trough + far));
+            }
+        }
+        MapData {
+            x_edges,
+            y_edges,
+            values,
+        }
+    }
+
+    /// Fraction of the image's rows more than half of whose pixels are not white.
+    fn filled_rows(path: &Path) -> f64 {
+        let img = image::open(path).unwrap().to_rgb8();
+        let (w, h) = img.dimensions();
+        let filled = (0..h)
+            .filter(|&y| {
+                (0..w)
+                    .filter(|&x| img.get_pixel(x, y).0 != [255; 3])
+                    .count()
+                    > w as usize / 2
+            })
+            .count();
+        filled as f64 / h as f64
+    }
+
     #[test]
-    fn map_is_a_png_of_the_map_size() {
+    fn map_is_as_high_as_the_cell_asks() {
         let dir = out_dir("map");
         let path = dir.join("map.png");
-        displacement_map(&path, &synthetic_map(5.0), "D = 5", 5.0).unwrap();
-        assert_eq!(png_size(&path), style::MAP_SIZE);
+        displacement_map(
+            &path,
+            &synthetic_map(5.0),
+            "D = 5",
+            5.0,
+            MapScale::Percentile99,
+            "Δy (d_g)",
+        )
+        .unwrap();
+        let (w, h) = png_size(&path);
+        assert_eq!(w, style::MAP_WIDTH);
+        let layout = map_layout(60.0, 50.0);
+        assert_eq!((w, h), layout.size);
+        let ratio = layout.plot.1 as f64 / layout.plot.0 as f64;
+        assert!((ratio - 50.0 / 60.0).abs() < 0.01, "equal scales: {ratio}");
         assert!(distinct_colours(&path) > 50, "colour map and text drawn");
         no_temporary_left(&dir);
+    }
+
+    #[test]
+    fn full_cell_map_fills_its_image_on_both_scales() {
+        let dir = out_dir("map_cell");
+        for (scale, name) in [
+            (MapScale::SymLog, "symlog.png"),
+            (MapScale::Percentile99, "p99.png"),
+        ] {
+            let path = dir.join(name);
+            displacement_map(
+                &path,
+                &synthetic_cell(),
+                "Mean vertical displacement, D = 2.5 d_g",
+                2.5,
+                scale,
+                "Δy (d_g)",
+            )
+            .unwrap();
+            let (w, h) = png_size(&path);
+            assert_eq!(w, 1100);
+            assert!(h < 700, "125 x 75 d_g cell: {h} px high");
+            let layout = map_layout(125.0, 75.0);
+            let ratio = layout.plot.1 as f64 / layout.plot.0 as f64;
+            assert!((ratio - 0.6).abs() < 0.01, "equal scales: {ratio}");
+            let filled = filled_rows(&path);
+            assert!(filled > 0.7, "the map fills {filled:.2} of the rows");
+        }
+        no_temporary_left(&dir);
+    }
+
+    #[test]
+    fn symlog_scale_resolves_the_far_field_and_labels_nice_values() {
+        let s = SymLogScale::new(SYMLOG_LINEAR_THRESHOLD, [-6.3, 0.2].into_iter());
+        assert_eq!(s.v_max, 8.0);
+        assert_eq!(
+            s.ticks(),
+            vec![-8.0, -3.0, -1.0, -0.3, -0.1, 0.0, 0.1, 0.3, 1.0, 3.0, 8.0]
+        );
+        assert!(
+            s.position(0.2) > 0.25,
+            "a far-field 0.2 d_g is well coloured"
+        );
+        assert_eq!(s.position(-8.0), -1.0);
+        assert_eq!(s.position(0.0), 0.0);
+        assert!(s.colour(-6.0).2 > s.colour(-6.0).0, "downward is blue");
+        // v_max too close to a nice tick is left unlabelled.
+        let s = SymLogScale::new(SYMLOG_LINEAR_THRESHOLD, [4.0].into_iter());
+        assert_eq!(
+            s.ticks(),
+            vec![-3.0, -1.0, -0.3, -0.1, 0.0, 0.1, 0.3, 1.0, 3.0]
+        );
+        // A small field is labelled below the threshold.
+        let s = SymLogScale::new(SYMLOG_LINEAR_THRESHOLD, [0.17].into_iter());
+        assert_eq!(s.ticks(), vec![-0.2, -0.1, -0.03, 0.0, 0.03, 0.1, 0.2]);
     }
 
     #[test]
@@ -205,7 +391,8 @@ mod tests {
         let path = dir.join("bad.png");
         let mut grid = synthetic_map(5.0);
         grid.values.pop();
-        let err = displacement_map(&path, &grid, "t", 5.0).unwrap_err();
+        let err =
+            displacement_map(&path, &grid, "t", 5.0, MapScale::SymLog, "Δy (d_g)").unwrap_err();
         assert!(err.to_string().contains("bad.png"));
         let empty = MapData {
             x_edges: vec![0.0, 1.0],
@@ -213,7 +400,7 @@ mod tests {
             values: vec![None],
         };
         assert!(matches!(
-            displacement_map(&path, &empty, "t", 5.0),
+            displacement_map(&path, &empty, "t", 5.0, MapScale::default(), "Δy (d_g)"),
             Err(PlotError::NoData { .. })
         ));
         assert!(!path.exists());

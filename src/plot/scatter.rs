@@ -1,10 +1,30 @@
 //! A fitted parameter (e.g. `gamma_0` or `D_p`) against the intruder width.
 
-use super::style;
+use super::style::{self, LegendEntry, LegendSample};
 use super::{write_atomically, PlotError};
 use crate::analysis::change_point::StepChange;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
+
+/// One fit region's fitted parameter against the intruder width.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegionSeries {
+    /// Name of the fit region in the legend (said once for all panels).
+    pub label: String,
+    /// `(D, value, uncertainty)`, `D` in `d_g`; an uncertainty that is not finite draws no
+    /// error bar.
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// Horizontal distance in `d_g` between the points of neighbouring regions at one `D`, so
+/// that their error bars stay apart.
+const REGION_OFFSET: f64 = 0.12;
+/// Gap in pixels between neighbouring panels.
+const PANEL_GAP: u32 = 30;
+
+/// A region's points in one panel: `(region index, (D set apart, value, uncertainty))`.
+type PlacedRegion = (usize, Vec<(f64, f64, f64)>);
 
 /// Draws `(D, value, uncertainty)` points as markers with error bars against the intruder
 /// width, axis `D (d_g)` and `y_label` ([`style::FIGURE_SIZE`] pixels). The vertical axis
@@ -157,6 +177,165 @@ pub fn parameter_vs(
     })
 }
 
+/// Draws fitted parameters per fit region against the intruder width, one panel per
+/// parameter side by side (e.g. `γ₀ (d_g)` and `D_p`): each `(name of the vertical axis,
+/// regions)` a panel with axis `D (d_g)`, each region a colour and marker shape (the same
+/// in every panel, matched by label) with error bars. At one `D` the regions' points are
+/// set [`REGION_OFFSET`] apart horizontally, centred on `D`, so that no error bar hides
+/// another. A vertical axis includes 0 when all of its values share a sign. One legend
+/// under the panels names each region once. The figure is [`style::TWO_PANEL_SIZE`] for
+/// two panels, 700 pixels wider for each further one.
+///
+/// Errors: no finite point in any panel ([`PlotError::NoData`]); drawing or writing
+/// failures. A panel without finite points is drawn empty.
+pub fn regions_vs_width(
+    path: &Path,
+    title: &str,
+    panels: &[(String, Vec<RegionSeries>)],
+) -> Result<(), PlotError> {
+    // Regions in the order they first appear; region j keeps colour and shape j.
+    let mut labels: Vec<&str> = Vec::new();
+    for (_, regions) in panels {
+        for r in regions {
+            if !labels.contains(&r.label.as_str()) {
+                labels.push(&r.label);
+            }
+        }
+    }
+    let n = labels.len();
+    let half_spread = REGION_OFFSET * (n.max(3) - 1) as f64 / 2.0;
+    let offset = |j: usize| {
+        if n > 1 {
+            -half_spread + 2.0 * half_spread * j as f64 / (n - 1) as f64
+        } else {
+            0.0
+        }
+    };
+    // Per panel: (y axis name, [(region index, shifted points)]).
+    let data: Vec<(&str, Vec<PlacedRegion>)> = panels
+        .iter()
+        .map(|(y_label, regions)| {
+            let series = regions
+                .iter()
+                .map(|r| {
+                    let j = labels.iter().position(|l| *l == r.label).unwrap_or(0);
+                    let points = r
+                        .points
+                        .iter()
+                        .filter(|p| p.0.is_finite() && p.1.is_finite())
+                        .map(|&(d, v, e)| (d + offset(j), v, e))
+                        .collect();
+                    (j, points)
+                })
+                .collect();
+            (y_label.as_str(), series)
+        })
+        .collect();
+    let mut drawn = vec![false; n];
+    for (_, series) in &data {
+        for (j, points) in series {
+            drawn[*j] |= !points.is_empty();
+        }
+    }
+    if !drawn.iter().any(|&d| d) {
+        return Err(PlotError::no_data(path, "no finite point"));
+    }
+    let x_max = data
+        .iter()
+        .flat_map(|(_, s)| s.iter().flat_map(|(_, p)| p.iter().map(|p| p.0)))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let x_min = data
+        .iter()
+        .flat_map(|(_, s)| s.iter().flat_map(|(_, p)| p.iter().map(|p| p.0)))
+        .fold(f64::INFINITY, f64::min);
+    let (x_lo, x1) = style::padded_range([x_min, x_max, 0.0].into_iter(), 0.08)
+        .expect("finite points were found");
+    let x0 = if x_min >= 0.0 { 0.0 } else { x_lo };
+    let entries: Vec<LegendEntry> = labels
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| drawn[*j])
+        .map(|(j, l)| LegendEntry {
+            sample: LegendSample::Marker {
+                shape: j,
+                colour: style::curve_colour(j),
+            },
+            label: l.to_string(),
+        })
+        .collect();
+    let (w, h) = style::TWO_PANEL_SIZE;
+    let w = w + 700 * (panels.len().max(2) as u32 - 2);
+
+    write_atomically(path, |tmp| {
+        let e = |err| PlotError::draw(path, err);
+        let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(e)?;
+        style::draw_title(&root, title).map_err(e)?;
+        let band = style::legend_band_height(&root, &entries, w - 40).map_err(e)?;
+        let body = root.margin(style::TITLE_HEIGHT, 10, 20, 20);
+        let (bw, bh) = body.dim_in_pixel();
+        let ph = bh.saturating_sub(band);
+        let k = data.len().max(1) as u32;
+        let pw = bw.saturating_sub(PANEL_GAP * (k - 1)) / k;
+        for (i, (y_label, series)) in data.iter().enumerate() {
+            let area = body
+                .clone()
+                .shrink((i as u32 * (pw + PANEL_GAP), 0), (pw, ph));
+            draw_region_panel(&area, y_label, (x0, x1), series).map_err(e)?;
+        }
+        let legend = body.clone().shrink((0, ph), (bw, band));
+        style::draw_legend_band(&legend, &entries).map_err(e)?;
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}
+
+/// One panel of [`regions_vs_width`]: `series` are `(region index, points)` already set
+/// apart horizontally.
+fn draw_region_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    y_label: &str,
+    (x0, x1): (f64, f64),
+    series: &[PlacedRegion],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let err = |e: f64| if e.is_finite() { e.abs() } else { 0.0 };
+    let points = || series.iter().flat_map(|(_, p)| p.iter());
+    let all_positive = points().all(|p| p.1 >= 0.0);
+    let all_negative = points().all(|p| p.1 <= 0.0);
+    let ys = points()
+        .flat_map(|p| [p.1 - err(p.2), p.1 + err(p.2)])
+        .chain((all_positive || all_negative).then_some(0.0));
+    let (mut y0, mut y1) = style::padded_range(ys, 0.1).unwrap_or((0.0, 1.0));
+    // A sign shared by all values: the axis starts at 0 unless an error bar crosses it.
+    if all_positive && points().all(|p| p.1 - err(p.2) >= 0.0) {
+        y0 = 0.0;
+    } else if all_negative && points().all(|p| p.1 + err(p.2) <= 0.0) {
+        y1 = 0.0;
+    }
+    let mut chart = ChartBuilder::on(area)
+        .x_label_area_size(style::X_LABEL_AREA)
+        .y_label_area_size(style::Y_LABEL_AREA)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE)
+        .bold_line_style(RGBColor(230, 230, 230))
+        .x_desc(style::length_label("D"))
+        .y_desc(y_label)
+        .x_label_formatter(&style::tick_label)
+        .y_label_formatter(&style::tick_label)
+        .label_style(style::tick_font())
+        .axis_desc_style(style::label_font())
+        .draw()?;
+    for (j, points) in series {
+        let colour = style::curve_colour(*j);
+        style::draw_error_bars(&mut chart, points, colour)?;
+        let markers: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1)).collect();
+        style::draw_markers(&mut chart, &markers, *j, colour, None, false)?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,6 +356,42 @@ mod tests {
         assert!(distinct_colours(&path) > 5);
         assert!(matches!(
             parameter_vs_width(&path, "t", "y", &[(f64::NAN, 1.0, 0.1)]),
+            Err(PlotError::NoData { .. })
+        ));
+        no_temporary_left(&dir);
+    }
+
+    #[test]
+    fn regions_against_width_make_one_png_of_side_by_side_panels() {
+        let dir = out_dir("regions");
+        let path = dir.join("regions.png");
+        let widths = [2.5, 5.0, 7.5, 10.0];
+        let regions = |scale: f64, err: f64| -> Vec<RegionSeries> {
+            ["core (|x| < D)", "flank (D < |x| < 3D)", "far field"]
+                .iter()
+                .enumerate()
+                .map(|(j, name)| RegionSeries {
+                    label: name.to_string(),
+                    points: widths
+                        .iter()
+                        .map(|&d| {
+                            let v = scale * (0.3 + 0.06 * d) * (1.0 - 0.25 * j as f64);
+                            (d, v, err * (1.0 + 0.3 * j as f64))
+                        })
+                        .collect(),
+                })
+                .collect()
+        };
+        let panels = vec![
+            ("γ₀ (d_g)".to_string(), regions(1.0, 0.06)),
+            (style::length_label("D_p"), regions(4.0, 0.3)),
+        ];
+        regions_vs_width(&path, "Kinematic fit per region against D", &panels).unwrap();
+        assert_eq!(png_size(&path), style::TWO_PANEL_SIZE);
+        assert!(distinct_colours(&path) > 10);
+        let empty = vec![("γ₀".to_string(), Vec::new())];
+        assert!(matches!(
+            regions_vs_width(&path, "t", &empty),
             Err(PlotError::NoData { .. })
         ));
         no_temporary_left(&dir);

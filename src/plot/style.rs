@@ -22,8 +22,14 @@ static FONT_BYTES: &[u8] = include_bytes!(concat!(
 
 /// Size in pixels of the ordinary line plots (profiles, PDFs, parameter against `D`).
 pub const FIGURE_SIZE: (u32, u32) = (1000, 700);
-/// Size in pixels of a displacement map (the map keeps its aspect ratio inside it).
-pub const MAP_SIZE: (u32, u32) = (1100, 800);
+/// Width in pixels of a displacement map; its height follows the cell's aspect ratio
+/// (equal length per `d_g` on both axes), within [`MAP_HEIGHT_RANGE`].
+pub const MAP_WIDTH: u32 = 1100;
+/// Smallest and largest height in pixels of a displacement map.
+pub const MAP_HEIGHT_RANGE: (u32, u32) = (400, 1400);
+/// Size in pixels of a figure of two panels side by side (survival functions of waiting
+/// times, fitted parameters per region against `D`).
+pub const TWO_PANEL_SIZE: (u32, u32) = (1400, 650);
 /// Width of a stacked time-series figure; its height grows with the number of panels.
 pub const SERIES_WIDTH: u32 = 1000;
 /// Height of one panel of a stacked time series.
@@ -214,8 +220,32 @@ pub fn sequential(t: f64) -> RGBColor {
     interpolate(&STOPS, t)
 }
 
-/// A diverging colour scale symmetric about 0: values `-half_range..half_range` span the
-/// map; beyond, the end colours.
+/// A colour scale of a signed field on the diverging map [`diverging`]: each value has a
+/// position `t` in `[-1, 1]` along the map (and along its colour bar), and the bar is
+/// labelled at a few tick values.
+pub trait ColourScale {
+    /// Position of `value` on the map, in `[-1, 1]` (clamped beyond the scale's range);
+    /// NaN for NaN.
+    fn position(&self, value: f64) -> f64;
+    /// The values labelled on the colour bar, increasing, all within the scale's range.
+    fn ticks(&self) -> Vec<f64>;
+    /// Colour of `value` (blue downward, red upward).
+    fn colour(&self, value: f64) -> RGBColor {
+        diverging(self.position(value))
+    }
+}
+
+impl<S: ColourScale + ?Sized> ColourScale for &S {
+    fn position(&self, value: f64) -> f64 {
+        (**self).position(value)
+    }
+    fn ticks(&self) -> Vec<f64> {
+        (**self).ticks()
+    }
+}
+
+/// A linear diverging colour scale symmetric about 0: values `-half_range..half_range`
+/// span the map; beyond, the end colours.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DivergingScale {
     pub half_range: f64,
@@ -228,11 +258,8 @@ impl DivergingScale {
         if half_range.is_finite() && half_range > 0.0 {
             return Self { half_range };
         }
-        let max = values
-            .filter(|v| v.is_finite())
-            .fold(0.0_f64, |m, v| m.max(v.abs()));
         Self {
-            half_range: if max > 0.0 { nice_ceil(max) } else { 1.0 },
+            half_range: largest_magnitude(values).map_or(1.0, nice_ceil),
         }
     }
 
@@ -255,9 +282,109 @@ impl DivergingScale {
     }
 }
 
+impl ColourScale for DivergingScale {
+    fn position(&self, value: f64) -> f64 {
+        (value / self.half_range).clamp(-1.0, 1.0)
+    }
+
+    /// Evenly spaced ticks symmetric about 0, at most 7, on a step of 1, 2 or 5 times a
+    /// power of ten.
+    fn ticks(&self) -> Vec<f64> {
+        let h = self.half_range;
+        let mut k = h.log10().floor() as i32 - 2;
+        loop {
+            for m in [1.0, 2.0, 5.0] {
+                let step = m * 10f64.powi(k);
+                let n = (h / step * (1.0 + 1e-9)).floor() as i64;
+                if 2 * n < 7 {
+                    return (-n..=n).map(|i| i as f64 * step).collect();
+                }
+            }
+            k += 1;
+        }
+    }
+}
+
+/// A symmetric logarithmic colour scale: `t = sign(v) ln(1 + |v|/c) / ln(1 + v_max/c)`.
+/// Below the linear threshold `c` the scale is nearly linear; above it, each factor in
+/// `|v|` moves the colour by the same step, so one map resolves both displacements of
+/// several `d_g` and of tenths of a `d_g`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SymLogScale {
+    /// Largest `|value|` of the scale (the ends of the map).
+    pub v_max: f64,
+    /// Linear threshold `c` (> 0).
+    pub linear_threshold: f64,
+}
+
+impl SymLogScale {
+    /// The scale reaching the largest finite `|value|` rounded up to a nice number (1 when
+    /// no value is finite or all are 0), with linear threshold `linear_threshold`.
+    pub fn new(linear_threshold: f64, values: impl Iterator<Item = f64>) -> Self {
+        Self {
+            v_max: largest_magnitude(values).map_or(1.0, nice_ceil),
+            linear_threshold,
+        }
+    }
+}
+
+impl ColourScale for SymLogScale {
+    fn position(&self, value: f64) -> f64 {
+        let c = self.linear_threshold;
+        let t = (value.abs() / c).ln_1p() / (self.v_max / c).ln_1p();
+        (value.signum() * t).clamp(-1.0, 1.0)
+    }
+
+    /// 0 and `±1, ±3` times powers of ten within `±v_max` and not below the linear threshold
+    /// (nor a tenth of `v_max`) that stay clear of one another on the bar (a tenth of its
+    /// half length apart), largest first, then `±v_max` if it is clear of them.
+    fn ticks(&self) -> Vec<f64> {
+        const GAP: f64 = 0.1;
+        let mut kept: Vec<f64> = Vec::new();
+        let clear = |kept: &[f64], v: f64| {
+            let t = self.position(v);
+            t >= GAP && kept.iter().all(|&k| (self.position(k) - t).abs() >= GAP)
+        };
+        // Nothing below the linear threshold is labelled, unless the whole scale is small.
+        let lowest = self.linear_threshold.min(0.1 * self.v_max);
+        let top = self.v_max.log10().floor() as i32;
+        for k in (lowest.log10().floor() as i32..=top).rev() {
+            for m in [3.0, 1.0] {
+                // Divided for negative powers, so that 0.3 is the double nearest 0.3.
+                let v = if k < 0 {
+                    m / 10f64.powi(-k)
+                } else {
+                    m * 10f64.powi(k)
+                };
+                if v >= lowest && v <= self.v_max * (1.0 + 1e-9) && clear(&kept, v) {
+                    kept.push(v);
+                }
+            }
+        }
+        if !kept
+            .iter()
+            .any(|&k| (k - self.v_max).abs() <= 1e-9 * self.v_max)
+            && clear(&kept, self.v_max)
+        {
+            kept.push(self.v_max);
+        }
+        let mut ticks: Vec<f64> = kept.iter().map(|v| -v).chain([0.0]).collect();
+        ticks.extend(kept.iter().copied());
+        ticks.sort_by(f64::total_cmp);
+        ticks
+    }
+}
+
+fn largest_magnitude(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let max = values
+        .filter(|v| v.is_finite())
+        .fold(0.0_f64, |m, v| m.max(v.abs()));
+    (max > 0.0).then_some(max)
+}
+
 /// The smallest of 1, 1.5, 2, 2.5, 3, 4, 5, 6, 8 times a power of ten that is at least `v` (> 0), so
 /// an automatic colour scale ends on a labelled tick.
-fn nice_ceil(v: f64) -> f64 {
+pub(crate) fn nice_ceil(v: f64) -> f64 {
     let p = 10f64.powf(v.log10().floor());
     [1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]
         .iter()
@@ -267,41 +394,84 @@ fn nice_ceil(v: f64) -> f64 {
 }
 
 /// Draws a vertical colour bar for `scale` filling `area` (the bar on the left, tick
-/// labels and the axis name `label` on the right).
+/// labels and the axis name `label` on the right). The bar runs along the scale's
+/// position `t` from -1 (bottom) to 1 (top); each tick value is labelled at its position,
+/// so that values can be read off a non-linear bar.
 pub(crate) fn draw_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    scale: DivergingScale,
+    scale: impl ColourScale,
     label: &str,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let h = scale.half_range;
     let (w, _) = area.dim_in_pixel();
+    let ticks: Vec<(f64, f64)> = scale
+        .ticks()
+        .into_iter()
+        .map(|v| (scale.position(v), v))
+        .collect();
+    let positions: Vec<f64> = ticks.iter().map(|&(t, _)| t).collect();
     let mut chart = ChartBuilder::on(area)
         .right_y_label_area_size(w.saturating_sub(COLOUR_BAR_WIDTH))
-        .build_cartesian_2d(0.0..1.0, -h..h)?
-        .set_secondary_coord(0.0..1.0, -h..h);
+        .build_cartesian_2d(0.0..1.0, -1.0..1.0)?
+        .set_secondary_coord(
+            0.0..1.0,
+            BarAxis {
+                inner: (-1.0..1.0).into(),
+                ticks: positions,
+            },
+        );
     let slices = 256;
     chart.draw_series((0..slices).map(|i| {
-        let y0 = -h + 2.0 * h * i as f64 / slices as f64;
-        let y1 = -h + 2.0 * h * (i + 1) as f64 / slices as f64;
-        Rectangle::new(
-            [(0.0, y0), (1.0, y1)],
-            scale.colour(0.5 * (y0 + y1)).filled(),
-        )
+        let t0 = -1.0 + 2.0 * i as f64 / slices as f64;
+        let t1 = -1.0 + 2.0 * (i + 1) as f64 / slices as f64;
+        Rectangle::new([(0.0, t0), (1.0, t1)], diverging(0.5 * (t0 + t1)).filled())
     }))?;
     chart.draw_series(std::iter::once(Rectangle::new(
-        [(0.0, -h), (1.0, h)],
+        [(0.0, -1.0), (1.0, 1.0)],
         BLACK.stroke_width(1),
     )))?;
+    let value_at = |t: &f64| {
+        ticks
+            .iter()
+            .min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
+            .map_or(f64::NAN, |&(_, v)| v)
+    };
     chart
         .configure_secondary_axes()
         .y_desc(label)
-        .y_labels(7)
         // A leading space keeps the labels clear of the bar's edge.
-        .y_label_formatter(&|v| format!(" {}", tick_label(v)))
+        .y_label_formatter(&|t| format!(" {}", tick_label(&value_at(t))))
         .label_style(tick_font())
         .axis_desc_style(label_font())
         .draw()?;
     Ok(())
+}
+
+/// The axis along a colour bar: the position `t` in `[-1, 1]`, ticked at given positions
+/// only (light mesh points none).
+struct BarAxis {
+    inner: plotters::coord::types::RangedCoordf64,
+    ticks: Vec<f64>,
+}
+
+impl Ranged for BarAxis {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: plotters::coord::ranged1d::KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
 }
 
 /// Clips a polygon to the rectangle `[x0, x1] x [y0, y1]` (Sutherland-Hodgman): plotters
@@ -506,6 +676,124 @@ where
                 });
             }
         }
+    }
+    Ok(())
+}
+
+/// What a legend entry shows before its text.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum LegendSample {
+    /// A data marker as drawn by [`draw_markers`].
+    Marker { shape: usize, colour: RGBColor },
+    /// A line, solid or dashed.
+    Line { colour: RGBColor, dashed: bool },
+}
+
+/// One entry of a legend band: its sample and its text.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct LegendEntry {
+    pub sample: LegendSample,
+    pub label: String,
+}
+
+/// Width of the sample of a legend entry, the gap after it, between columns, and the
+/// height of a row, in pixels.
+const LEGEND_SAMPLE: u32 = 30;
+const LEGEND_SAMPLE_GAP: u32 = 8;
+const LEGEND_COLUMN_GAP: u32 = 40;
+const LEGEND_ROW: u32 = 28;
+const LEGEND_PAD: u32 = 8;
+/// Space above a legend band, between it and the axis names of the panels.
+const LEGEND_TOP_GAP: u32 = 12;
+
+/// Columns, column width and rows of a legend band of `entries` across `width` pixels:
+/// as many equal columns as fit, filled row by row.
+fn legend_grid<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    width: u32,
+) -> Result<(u32, u32, u32), DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = legend_font();
+    let mut text = 0;
+    for entry in entries {
+        text = text.max(area.estimate_text_size(&entry.label, &font)?.0);
+    }
+    let column = LEGEND_SAMPLE + LEGEND_SAMPLE_GAP + text + LEGEND_COLUMN_GAP;
+    let columns = ((width + LEGEND_COLUMN_GAP) / column).clamp(1, entries.len().max(1) as u32);
+    let rows = (entries.len() as u32).div_ceil(columns);
+    Ok((columns, column, rows))
+}
+
+/// Height in pixels of a legend band holding `entries` across `width` pixels (0 without
+/// entries); `area` only measures the text.
+pub(crate) fn legend_band_height<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    width: u32,
+) -> Result<u32, DrawingAreaErrorKind<DB::ErrorType>> {
+    if entries.is_empty() {
+        return Ok(0);
+    }
+    let (_, _, rows) = legend_grid(area, entries, width)?;
+    Ok(LEGEND_TOP_GAP + rows * LEGEND_ROW + 2 * LEGEND_PAD)
+}
+
+/// Draws a legend outside the plots, filling `area` (a band under the panels): the
+/// entries in equal columns, row by row, centred, each said once.
+pub(crate) fn draw_legend_band<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let (w, _) = area.dim_in_pixel();
+    let (columns, column, _) = legend_grid(area, entries, w)?;
+    let used = columns * column - LEGEND_COLUMN_GAP;
+    let left = w.saturating_sub(used) as i32 / 2;
+    let font = legend_font().pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, entry) in entries.iter().enumerate() {
+        let (c, r) = (i as u32 % columns, i as u32 / columns);
+        let x = left + (c * column) as i32;
+        let y = (LEGEND_TOP_GAP + LEGEND_PAD + r * LEGEND_ROW + LEGEND_ROW / 2) as i32;
+        let mid = x + LEGEND_SAMPLE as i32 / 2;
+        match entry.sample {
+            LegendSample::Marker { shape, colour } => {
+                let style = colour.filled();
+                match marker_polygon(shape, MARKER_SIZE) {
+                    None => area.draw(&Circle::new((mid, y), MARKER_SIZE, style))?,
+                    Some(points) => area.draw(&Polygon::new(
+                        points
+                            .into_iter()
+                            .map(|(dx, dy)| (mid + dx, y + dy))
+                            .collect::<Vec<_>>(),
+                        style,
+                    ))?,
+                }
+            }
+            LegendSample::Line { colour, dashed } => {
+                let stroke = colour.stroke_width(LINE_WIDTH);
+                let (x0, x1) = (x, x + LEGEND_SAMPLE as i32);
+                if dashed {
+                    let mut a = x0;
+                    while a < x1 {
+                        area.draw(&PathElement::new(
+                            vec![(a, y), ((a + 8).min(x1), y)],
+                            stroke,
+                        ))?;
+                        a += 13;
+                    }
+                } else {
+                    area.draw(&PathElement::new(vec![(x0, y), (x1, y)], stroke))?;
+                }
+            }
+        }
+        area.draw_text(
+            &entry.label,
+            &font,
+            (x + (LEGEND_SAMPLE + LEGEND_SAMPLE_GAP) as i32, y),
+        )?;
     }
     Ok(())
 }
