@@ -580,10 +580,20 @@ fn draw_parameters(results: &Results, w: &mut Writer) {
         .map(|r| (r.width, r.d_p.value, r.d_p.error))
         .collect();
     w.png("gamma0_vs_D.png", |p| {
-        plot::scatter::parameter_vs_width(p, "Kinematic model: amplitude", "γ₀ (d_g)", &g)
+        plot::scatter::parameter_vs_width(
+            p,
+            "Kinematic model: amplitude (error bars: over runs)",
+            "γ₀ (d_g)",
+            &g,
+        )
     });
     w.png("Dp_vs_D.png", |p| {
-        plot::scatter::parameter_vs_width(p, "Kinematic model: diffusion length", "D_p (d_g)", &dp)
+        plot::scatter::parameter_vs_width(
+            p,
+            "Kinematic model: diffusion length (error bars: over runs)",
+            "D_p (d_g)",
+            &dp,
+        )
     });
     let series =
         |pick: fn(&crate::analysis::ensemble::RegionFit) -> crate::analysis::ensemble::Measured| {
@@ -943,11 +953,11 @@ pub fn summary(results: &Results) -> String {
             t.least_squares_slope.error,
         ));
         for (name, w) in [
-            ("above <N_A>", &r.waiting_above_mean),
-            ("above 50", &r.waiting_above_50),
+            ("<N_A>", &r.waiting_above_mean),
+            ("50", &r.waiting_above_50),
         ] {
             s.push_str(&format!(
-                "  waiting times    {name} = {:.1}: {} times, mean {:.1} steps, {} at level {}\n",
+                "  waiting times    N_A > {name} ({:.1}): {} times, mean {:.1} steps, {} at level {}\n",
                 w.threshold,
                 w.count,
                 w.mean,
@@ -955,7 +965,10 @@ pub fn summary(results: &Results) -> String {
                 w.significance,
             ));
         }
-        s.push_str(&format!(
+        if a.arches == 0 {
+            s.push_str("  arches           none\n");
+        } else {
+            s.push_str(&format!(
             "  arches           {} states with an arch (share {}); {} arches: {} broken, {} standing at the end; lifetime median {} states (range {}..{}), tip travel median {:.2} d_g; size mode {}, range {}..{}\n",
             a.states_with_arch,
             with_errors(a.share_of_states.value, a.share_of_states.error, None),
@@ -970,6 +983,7 @@ pub fn summary(results: &Results) -> String {
             a.size_min,
             a.size_max,
         ));
+        }
         for e in [&a.above_100, &a.above_50] {
             s.push_str(&format!(
                 "  N_A > {:<3}        {} avalanches; share ending an arch {}, breaking one fully {}; free space before: median {:.2} d_g (range {:.2}..{:.2})\n",
