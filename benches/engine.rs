@@ -4,8 +4,8 @@
 //! rebuilding it from the same seed, so every sample starts from the same state 0.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use intruder::packing;
-use intruder::scene::Scene;
+use intruder::input::scene::Scene;
+use intruder::sim::packing;
 use std::path::Path;
 use std::time::Duration;
 

@@ -9,7 +9,7 @@
 //! `states.csv` (state, tip height, `N_A` of the step that led to it). The fixture committed
 //! was cut from `intruder run scenes/d2.5.ron --seed 3`, states 66 to 123.
 
-use intruder::record::{RecordedRun, RunFolder};
+use intruder::output::run_folder::{RecordedRun, RunFolder};
 use std::io::Write;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -2,8 +2,8 @@
 //! prints, while that step settles, the bodies not yet still. A diagnostic for choosing a
 //! rest rule: `cargo run --release --example restless -- SCENE STEP [EVERY]`.
 
-use intruder::packing;
-use intruder::scene::Scene;
+use intruder::input::scene::Scene;
+use intruder::sim::packing;
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().collect();

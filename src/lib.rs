@@ -2,21 +2,18 @@
 //! bidisperse discs, simulated with rapier2d, and the analysis of the runs into the figures
 //! of the study (displacement field, kinematic model fit, avalanches, waiting times, arches).
 //!
-//! Data flows one way: a [`scene::Scene`] is validated, [`packing`] builds state 0 in a
-//! [`world::World`], [`run`] withdraws the intruder step by step and [`record`] writes the run
-//! folder; [`analysis`], the figures and [`seeing`] read run folders only.
+//! Data flows one way (docs/ARCHITECTURE.md): a scene is read and validated in [`input`];
+//! [`sim`] builds state 0 and withdraws the intruder step by step in the one room that names
+//! rapier2d ([`sim::world`]); [`output`] writes the run folder; [`analysis`], [`figures`]
+//! and [`render`] read run folders only; [`studies`] drive ensembles, sweeps and the
+//! accuracy ladder; [`cli`] wires the commands.
 
-pub mod accuracy;
 pub mod analysis;
-pub mod batch;
 pub mod cli;
-pub mod contacts;
 pub mod figures;
-pub mod packing;
+pub mod input;
+pub mod output;
 pub mod plot;
-pub mod record;
-pub mod run;
-pub mod scene;
-pub mod seeing;
-pub mod sweep;
-pub mod world;
+pub mod render;
+pub mod sim;
+pub mod studies;

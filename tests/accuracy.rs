@@ -2,9 +2,9 @@
 //! reference against itself has no error, the table and the figure are written, and the
 //! rungs share the reference's packing unless each is asked to deposit its own.
 
-use intruder::accuracy::{measure, AccuracyOptions, ReferenceRest};
-use intruder::record::RecordedRun;
-use intruder::scene::Scene;
+use intruder::input::scene::Scene;
+use intruder::output::run_folder::RecordedRun;
+use intruder::studies::accuracy::{measure, AccuracyOptions, ReferenceRest};
 use std::path::Path;
 
 fn small() -> Scene {
@@ -72,7 +72,7 @@ fn ladder_shares_the_reference_packing_unless_asked_not_to() {
 
 /// Total recorded wall time of each rung, by name: equal only where the runs were reused,
 /// since the wall times are read back from the run folders.
-fn wall_times(report: &intruder::accuracy::AccuracyReport) -> Vec<(String, f64)> {
+fn wall_times(report: &intruder::studies::accuracy::AccuracyReport) -> Vec<(String, f64)> {
     report
         .rungs
         .iter()

@@ -7,7 +7,7 @@
 
 use intruder::analysis::arch::{classify_arch, free_space_height, ArchParams};
 use intruder::analysis::arch_life::{follow_arches, ArchEnd};
-use intruder::record::RunFolder;
+use intruder::output::run_folder::RunFolder;
 use std::path::Path;
 
 struct Fixture {

@@ -2,10 +2,10 @@
 //! rest state, the bookkeeping of the run folder, and exact determinism.
 
 use intruder::analysis::avalanche::avalanche_sizes;
-use intruder::packing;
-use intruder::record::{files, RecordedRun};
-use intruder::run::{run, RunOptions};
-use intruder::scene::Scene;
+use intruder::input::scene::Scene;
+use intruder::output::run_folder::{files, RecordedRun};
+use intruder::sim::packing;
+use intruder::sim::withdrawal::{run, RunOptions};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;

@@ -3,9 +3,9 @@
 //! resumes to the very bytes of an uninterrupted run, finished runs are skipped, and the
 //! packing cache is reused exactly when the packing's physics is the same.
 
-use intruder::record::files;
-use intruder::run::{run, RunOptions, CHECKPOINT};
-use intruder::scene::Scene;
+use intruder::input::scene::Scene;
+use intruder::output::run_folder::files;
+use intruder::sim::withdrawal::{run, RunOptions, CHECKPOINT};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;
@@ -212,11 +212,11 @@ fn the_packing_cache_is_reused_only_for_the_same_packing() {
     );
     // Fewer steps and another step bound use the same packing...
     let shorter = Scene {
-        intruder: intruder::scene::Intruder {
+        intruder: intruder::input::scene::Intruder {
             steps: 4,
             ..scene.intruder.clone()
         },
-        solver: intruder::scene::Solver {
+        solver: intruder::input::scene::Solver {
             max_substeps: 3000,
             ..scene.solver.clone()
         },
@@ -226,7 +226,7 @@ fn the_packing_cache_is_reused_only_for_the_same_packing() {
     assert_eq!(cache_entries(&cache), 1);
     // ...while other friction or another seed never reuse a stale one.
     let rougher = Scene {
-        material: intruder::scene::Material {
+        material: intruder::input::scene::Material {
             friction: 0.3,
             ..scene.material.clone()
         },

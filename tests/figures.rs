@@ -3,10 +3,10 @@
 
 use intruder::analysis::ensemble::{AnalysisOptions, Results};
 use intruder::figures::figures;
+use intruder::input::scene::Scene;
+use intruder::output::run_folder::files;
 use intruder::plot::map::MapScale;
-use intruder::record::files;
-use intruder::run::{run, RunOptions};
-use intruder::scene::Scene;
+use intruder::sim::withdrawal::{run, RunOptions};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 

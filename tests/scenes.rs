@@ -25,7 +25,7 @@ fn shipped_scenes_are_valid() {
         assert!(ok, "{path}: {stderr}");
         assert!(stdout.contains("valid scene"), "{stdout}");
     }
-    let full = intruder::scene::Scene::load(Path::new("scenes/d2.5.ron")).unwrap();
+    let full = intruder::input::scene::Scene::load(Path::new("scenes/d2.5.ron")).unwrap();
     assert_eq!(full.discs.count, 5500);
     assert_eq!(full.intruder.width, 2.5);
     assert_eq!(full.intruder.steps, 160);

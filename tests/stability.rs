@@ -4,12 +4,13 @@
 //! invariant it names; none reads the clock.
 
 use intruder::analysis::arch::{detect_arch, ArchParams};
-use intruder::contacts::{overlaps, Boundaries};
-use intruder::packing;
-use intruder::record::files;
-use intruder::run::{run, RunOptions};
-use intruder::scene::{ContactLoad, Scene, SOFT_CONTACT_OVERLAP};
-use intruder::world::{CellGeometry, World};
+use intruder::input::contact_load::{ContactLoad, SOFT_CONTACT_OVERLAP};
+use intruder::input::scene::Scene;
+use intruder::output::run_folder::files;
+use intruder::sim::contacts::{overlaps, Boundaries};
+use intruder::sim::packing;
+use intruder::sim::withdrawal::{run, RunOptions};
+use intruder::sim::world::{CellGeometry, World};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -201,7 +202,7 @@ fn narrow_intruder_arches_form_and_every_step_rests() {
 #[test]
 fn time_step_near_the_limit_stays_physical() {
     let mut scene = small();
-    scene.solver.dt = intruder::scene::MAX_DT;
+    scene.solver.dt = intruder::input::scene::MAX_DT;
     scene.intruder.steps = 12;
     scene.validate().unwrap();
     let (radii, states) = withdraw(&scene);

@@ -2,7 +2,7 @@
 //! differ in that field only, both ensembles run, and the summary against the value is
 //! drawn; bad paths and values are refused before anything runs.
 
-use intruder::scene::Scene;
+use intruder::input::scene::Scene;
 use std::path::Path;
 use std::process::Command;
 

@@ -16,7 +16,7 @@ use crate::analysis::powerlaw::{
 };
 use crate::analysis::resample::bootstrap_over_runs;
 use crate::analysis::waiting::{analyse_waiting_times, ThresholdRule, WaitingAnalysis};
-use crate::record::RecordedRun;
+use crate::output::run_folder::RecordedRun;
 use serde::{Deserialize, Serialize};
 
 /// Avalanches larger than this many discs are "large" when checked against arch ends.
@@ -253,7 +253,7 @@ impl Ensemble {
             return Err(EnsembleError::DiscCount {
                 path: run
                     .folder
-                    .file(crate::record::files::POSITIONS)
+                    .file(crate::output::run_folder::files::POSITIONS)
                     .display()
                     .to_string(),
                 width: self.width,

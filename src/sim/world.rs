@@ -11,11 +11,10 @@
 //! sqrt(d_g/g) = 20 ms, so the contact constraints are made stiff (natural frequency of order
 //! 1 kHz against the default 30 Hz) and the sleep rule is set from the scene.
 
-use crate::scene::Scene;
+use crate::input::scene::{Scene, GRAVITY};
 use rapier2d::prelude::*;
 
 /// Gravitational acceleration in `d_g`/s^2 (9.81 m/s^2 with `d_g` = 4 mm).
-pub const GRAVITY: f64 = 9.81 / 0.004;
 
 /// Thickness of the fixed walls and floor, `d_g`: thick enough that no disc can cross one in
 /// a substep even at the engine's speed cap.
@@ -465,8 +464,28 @@ impl World {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_contact_load_model_uses_the_engines_spring_coefficients() {
+        for (h, f, z) in [
+            (2.5e-4, 1000.0, 1.0),
+            (1e-3, 2000.0, 0.5),
+            (6.25e-5, 8000.0, 1.0),
+        ] {
+            let (erp, cfm) = crate::input::contact_load::spring_coefficients(h, f, z);
+            let spring = SpringCoefficients::<f32>::new(f as f32, z as f32);
+            let (e, c) = (
+                spring.erp(h as f32) as f64,
+                spring.cfm_coeff(h as f32) as f64,
+            );
+            assert!(
+                (erp - e).abs() < 1e-5 * e && (cfm - c).abs() < 1e-4 * c,
+                "{erp} {e} {cfm} {c}"
+            );
+        }
+    }
     use super::*;
-    use crate::packing;
+    use crate::sim::packing;
 
     /// A saved and restored world continues bit for bit as the original does: this is what
     /// makes resumed runs identical to uninterrupted ones.

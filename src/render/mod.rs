@@ -12,20 +12,20 @@
 //!   collection over them, so ParaView opens the run as a time series.
 //!
 //! Everything is computed from the run folder alone ([`RecordedRun`]): the lids' extents
-//! from the scene's lid layout ([`crate::packing::lids`]) and the bottoms in `lids.npy`, the
+//! from the scene's lid layout ([`crate::sim::packing::lids`]) and the bottoms in `lids.npy`, the
 //! arch of a state with [`detect_arch`] at that state's tip height. The drawing itself is
 //! done by [`crate::plot::packing`].
 
 use crate::analysis::arch::{detect_arch, Arch, ArchParams};
+use crate::output::run_folder::{write_atomic, RecordError, RecordedRun};
 use crate::plot::packing::{
     packing_frames_gif_with_progress, packing_snapshot, CellOutline, PackingFrame, PackingLayout,
     Rect,
 };
 use crate::plot::style::DivergingScale;
 use crate::plot::PlotError;
-use crate::record::{write_atomic, RecordError, RecordedRun};
-use crate::run::{bar, Progress};
-use crate::world::CellGeometry;
+use crate::sim::withdrawal::{bar, Progress};
+use crate::sim::world::CellGeometry;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -93,7 +93,7 @@ pub fn vertical_displacement(run: &RecordedRun, k: usize) -> Vec<f64> {
 /// layout, each block's bottom at its recorded height.
 pub fn lid_rects(run: &RecordedRun, k: usize) -> Vec<Rect> {
     let scene = &run.info.scene;
-    let specs = crate::packing::lids(scene, 0.0);
+    let specs = crate::sim::packing::lids(scene, 0.0);
     specs
         .iter()
         .zip(&run.lids[k])

@@ -3,8 +3,8 @@
 //! that fails is reported with its reason and does not stop the others.
 
 use crate::analysis::ensemble::AnalysisOptions;
-use crate::run::{run, Progress, RunOptions};
-use crate::scene::Scene;
+use crate::input::scene::Scene;
+use crate::sim::withdrawal::{run, Progress, RunOptions};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};

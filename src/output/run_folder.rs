@@ -12,7 +12,7 @@
 //! height, lengths in `d_g`. Every file is written to a temporary name in the same folder and
 //! renamed into place, so an interrupted run never leaves a truncated file under a final name.
 
-use crate::scene::Scene;
+use crate::input::scene::Scene;
 use npyz::WriterBuilder;
 use serde::{Deserialize, Serialize};
 use std::io::Write;

@@ -5,11 +5,11 @@
 
 use crate::analysis::avalanche::avalanche_size;
 use crate::analysis::median;
-use crate::contacts::{overlaps, Boundaries};
-use crate::packing;
-use crate::record::{RecordError, RunFolder, RunInfo, StepRow, Totals};
-use crate::scene::Scene;
-use crate::world::{CellGeometry, World};
+use crate::input::scene::Scene;
+use crate::output::run_folder::{RecordError, RunFolder, RunInfo, StepRow, Totals};
+use crate::sim::contacts::{overlaps, Boundaries};
+use crate::sim::packing;
+use crate::sim::world::{CellGeometry, World};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -158,13 +158,13 @@ struct CachedPacking {
 #[derive(serde::Serialize)]
 struct PackingKey<'a> {
     seed: u64,
-    discs: &'a crate::scene::Discs,
-    cell: &'a crate::scene::Cell,
+    discs: &'a crate::input::scene::Discs,
+    cell: &'a crate::input::scene::Cell,
     intruder_width: f64,
     tip_height: f64,
-    lids: &'a crate::scene::Lids,
-    material: &'a crate::scene::Material,
-    solver: crate::scene::Solver,
+    lids: &'a crate::input::scene::Lids,
+    material: &'a crate::input::scene::Material,
+    solver: crate::input::scene::Solver,
     intruder_version: &'a str,
     rapier2d_version: &'a str,
 }
@@ -180,12 +180,12 @@ pub fn packing_cache_file(scene: &Scene, dir: &std::path::Path) -> PathBuf {
         tip_height: scene.intruder.tip_height,
         lids: &scene.lids,
         material: &scene.material,
-        solver: crate::scene::Solver {
+        solver: crate::input::scene::Solver {
             max_substeps: 0,
             ..scene.solver.clone()
         },
-        intruder_version: crate::record::INTRUDER_VERSION,
-        rapier2d_version: crate::record::RAPIER_VERSION,
+        intruder_version: crate::output::run_folder::INTRUDER_VERSION,
+        rapier2d_version: crate::output::run_folder::RAPIER_VERSION,
     };
     let text = ron::to_string(&key).expect("a packing key always serialises");
     let digest = sha2::Sha256::digest(text.as_bytes());
@@ -254,7 +254,7 @@ fn packing(
                 source,
             })?;
         }
-        crate::record::write_atomic(file, |w| std::io::Write::write_all(w, &bytes))?;
+        crate::output::run_folder::write_atomic(file, |w| std::io::Write::write_all(w, &bytes))?;
     }
     Ok((built.world, built.radii, record))
 }
@@ -312,7 +312,9 @@ fn run_inner(
         if options.resume {
             let info = folder.read_info()?;
             if &info.scene != scene {
-                return Err(RunError::OtherScene(folder.file(crate::record::files::RUN)));
+                return Err(RunError::OtherScene(
+                    folder.file(crate::output::run_folder::files::RUN),
+                ));
             }
             let steps = folder.read_steps()?;
             return Ok(RunOutcome {
@@ -328,7 +330,7 @@ fn run_inner(
     if options.force {
         // The old record goes first, so a crash now cannot leave a mix of old and new files
         // that looks finished; an old checkpoint would resume another run.
-        let _ = std::fs::remove_file(folder.file(crate::record::files::RUN));
+        let _ = std::fs::remove_file(folder.file(crate::output::run_folder::files::RUN));
         let _ = std::fs::remove_file(folder.file(CHECKPOINT));
     }
     let checkpoint = if options.resume {
@@ -410,7 +412,7 @@ fn run_inner(
                 withdrawal_wall_time: withdrawal_before + started.elapsed().as_secs_f64(),
             };
             let bytes = postcard::to_stdvec(&c).expect("a checkpoint always serialises");
-            crate::record::write_atomic(&folder.file(CHECKPOINT), |w| {
+            crate::output::run_folder::write_atomic(&folder.file(CHECKPOINT), |w| {
                 std::io::Write::write_all(w, &bytes)
             })?;
             last_checkpoint = Some(Instant::now());
@@ -477,8 +479,8 @@ fn run_inner(
     };
     let info = RunInfo {
         scene: scene.clone(),
-        intruder_version: crate::record::INTRUDER_VERSION.into(),
-        rapier2d_version: crate::record::RAPIER_VERSION.into(),
+        intruder_version: crate::output::run_folder::INTRUDER_VERSION.into(),
+        rapier2d_version: crate::output::run_folder::RAPIER_VERSION.into(),
         states: states.len(),
         discs: radii.len(),
         totals,

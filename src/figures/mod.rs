@@ -3,6 +3,8 @@
 //! groups them by intruder width, analyses each group ([`crate::analysis::ensemble`]) and
 //! draws ([`crate::plot`]). Reads run folders only, never the engine.
 
+pub mod sweep;
+
 use crate::analysis::avalanche::PdfPoint;
 use crate::analysis::displacement::ProfilePoint;
 use crate::analysis::ensemble::{
@@ -10,11 +12,11 @@ use crate::analysis::ensemble::{
 };
 use crate::analysis::kinematic_fit::KinematicFit;
 use crate::analysis::waiting::WaitingAnalysis;
+use crate::output::run_folder::{files, write_atomic, RecordedRun};
 use crate::plot::map::{MapData, MapScale};
 use crate::plot::scatter::RegionSeries;
 use crate::plot::survival::SurvivalCurve;
 use crate::plot::{self, pdf, profile::ProfileCurve, series::Panel};
-use crate::record::{files, write_atomic, RecordedRun};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -41,7 +43,7 @@ pub struct FiguresReport {
     /// Runs that could not be analysed, with the reason (naming the file).
     pub skipped: Vec<String>,
     /// Over a sweep: where each fitted quantity steps along the swept field.
-    pub change_points: Vec<crate::sweep::ChangePoint>,
+    pub change_points: Vec<crate::figures::sweep::ChangePoint>,
 }
 
 /// Finished run folders under `roots` (a root may itself be a run), sorted.
@@ -175,9 +177,11 @@ pub fn figures(
     writer.results(&results);
     let mut change_points = Vec::new();
     for root in roots {
-        if let Ok(text) = std::fs::read_to_string(root.join(crate::sweep::SWEEP_FILE)) {
-            match ron::from_str::<crate::sweep::Sweep>(&text) {
-                Ok(sweep) => match crate::sweep::summary_figures(&sweep, &results, out) {
+        if let Ok(text) =
+            std::fs::read_to_string(root.join(crate::output::sweep_record::SWEEP_FILE))
+        {
+            match ron::from_str::<crate::output::sweep_record::Sweep>(&text) {
+                Ok(sweep) => match crate::figures::sweep::summary_figures(&sweep, &results, out) {
                     Ok(summary) => {
                         writer.written.extend(summary.written);
                         if !summary.change_points.is_empty() {
@@ -189,7 +193,7 @@ pub fn figures(
                 },
                 Err(e) => writer.problems.push(format!(
                     "{}: not a sweep description: {e}",
-                    root.join(crate::sweep::SWEEP_FILE).display()
+                    root.join(crate::output::sweep_record::SWEEP_FILE).display()
                 )),
             }
         }

@@ -7,8 +7,8 @@
 //! above them. Gravity then packs everything into a dense random packing. The bidisperse
 //! mix (1 and 1.25 `d_g`) keeps it from crystallising. Same scene and seed, same packing.
 
-use crate::scene::Scene;
-use crate::world::{areal_density, CellGeometry, DiscSpec, LidSpec, Settling, World};
+use crate::input::scene::Scene;
+use crate::sim::world::{areal_density, CellGeometry, DiscSpec, LidSpec, Settling, World};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -150,20 +150,20 @@ pub fn build(scene: &Scene, on_substep: impl FnMut(usize, usize)) -> Packing {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contacts::{for_each_disc_pair, Boundaries};
+    use crate::sim::contacts::{for_each_disc_pair, Boundaries};
 
     #[test]
     fn loose_deposit_never_overlaps_and_avoids_the_intruder() {
         let scene = Scene {
-            discs: crate::scene::Discs {
+            discs: crate::input::scene::Discs {
                 count: 800,
                 ..Default::default()
             },
-            cell: crate::scene::Cell {
+            cell: crate::input::scene::Cell {
                 width: 30.0,
                 height: 40.0,
             },
-            intruder: crate::scene::Intruder {
+            intruder: crate::input::scene::Intruder {
                 width: 5.0,
                 tip_height: 8.0,
                 ..Default::default()

@@ -12,12 +12,12 @@
 
 use crate::analysis::arch::Arch;
 use crate::analysis::ensemble::{AnalysisOptions, Ensemble};
-use crate::packing::{self, Packing};
+use crate::input::scene::{Scene, Solver};
+use crate::output::run_folder::{RecordedRun, StepRow};
 use crate::plot::{style, write_atomically, PlotError};
-use crate::record::{RecordedRun, StepRow};
-use crate::run::{run_from, RunError, RunOptions};
-use crate::scene::{Scene, Solver};
-use crate::world::World;
+use crate::sim::packing::{self, Packing};
+use crate::sim::withdrawal::{run_from, RunError, RunOptions};
+use crate::sim::world::World;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -61,12 +61,12 @@ const PACKINGS_FILE: &str = "packings";
 /// A finished run in `dir` that recorded exactly `scene` (seed and steps included) with
 /// this program's and this engine's versions.
 fn reusable(dir: &Path, scene: &Scene) -> bool {
-    let folder = crate::record::RunFolder::new(dir);
+    let folder = crate::output::run_folder::RunFolder::new(dir);
     folder.is_finished()
         && folder.read_info().is_ok_and(|info| {
             info.scene == *scene
-                && info.intruder_version == crate::record::INTRUDER_VERSION
-                && info.rapier2d_version == crate::record::RAPIER_VERSION
+                && info.intruder_version == crate::output::run_folder::INTRUDER_VERSION
+                && info.rapier2d_version == crate::output::run_folder::RAPIER_VERSION
         })
 }
 
@@ -86,7 +86,7 @@ pub fn custom_rung(base: &Scene, text: &str) -> Result<Rung, String> {
         let field = field.trim();
         let field = field.strip_prefix("solver.").unwrap_or(field);
         sets_bounds |= field == "max_substeps" || field == "packing_max_substeps";
-        scene = crate::sweep::set_field(&scene, &format!("solver.{field}"), value.trim())
+        scene = crate::input::fields::set_field(&scene, &format!("solver.{field}"), value.trim())
             .map_err(|e| format!("--rung {text}: {e}"))?;
     }
     let solver = if sets_bounds {
@@ -129,7 +129,7 @@ pub enum AccuracyError {
     Run(#[from] RunError),
     /// A run folder could not be read back.
     #[error(transparent)]
-    Record(#[from] crate::record::RecordError),
+    Record(#[from] crate::output::run_folder::RecordError),
     /// The analysis of a rung failed.
     #[error("{0}")]
     Analysis(String),
@@ -153,7 +153,7 @@ pub struct Rung {
 /// The reference: the tightest solver settings of the ladder. Its contacts may push
 /// overlaps out ten times faster than the scene's (`max_corrective_velocity`), because at
 /// its smaller sub-substep the same cap holds less force: with the scene's cap the
-/// full-size pile's strongest force chains would yield (see [`crate::scene::ContactLoad`]).
+/// full-size pile's strongest force chains would yield (see [`crate::input::contact_load::ContactLoad`]).
 pub fn reference_solver(base: &Solver, rest: ReferenceRest) -> Solver {
     with_bounds(
         base,
@@ -635,7 +635,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         for rung in &rungs {
             for &seed in &seeds {
                 let dir = dir_of(rung, seed);
-                if crate::record::RunFolder::new(&dir).is_finished() {
+                if crate::output::run_folder::RunFolder::new(&dir).is_finished() {
                     return Err(AccuracyError::Options(format!(
                         "{}: a finished run; pass --resume to reuse the finished runs of the \
                          same settings, or --force to run every rung again",
@@ -654,9 +654,9 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
     if options.resume {
         // A folder from before the file was written holds shared-packing runs.
         let has_runs = rungs.iter().any(|r| {
-            seeds
-                .iter()
-                .any(|&seed| crate::record::RunFolder::new(dir_of(r, seed)).is_finished())
+            seeds.iter().any(|&seed| {
+                crate::output::run_folder::RunFolder::new(dir_of(r, seed)).is_finished()
+            })
         });
         let found = std::fs::read_to_string(&packings_file)
             .ok()
@@ -673,11 +673,13 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
             }
         }
     }
-    std::fs::create_dir_all(&options.out).map_err(|source| crate::record::RecordError::Io {
-        path: options.out.clone(),
-        source,
+    std::fs::create_dir_all(&options.out).map_err(|source| {
+        crate::output::run_folder::RecordError::Io {
+            path: options.out.clone(),
+            source,
+        }
     })?;
-    crate::record::write_atomic(&packings_file, |w| {
+    crate::output::run_folder::write_atomic(&packings_file, |w| {
         std::io::Write::write_all(w, format!("{packings}\n").as_bytes())
     })?;
 
@@ -794,7 +796,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         own_packings: options.own_packings,
     };
     let csv = options.out.join("accuracy.csv");
-    crate::record::write_atomic(&csv, |w| {
+    crate::output::run_folder::write_atomic(&csv, |w| {
         std::io::Write::write_all(w, table_csv(&report).as_bytes())
     })?;
     speed_vs_error(&options.out.join("speed_vs_error.png"), &report)?;

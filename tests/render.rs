@@ -2,10 +2,10 @@
 //! them, the animation has one frame per requested state, the VTK export lists every state
 //! with the right number of points, and bad input gives a clear error.
 
-use intruder::record::RecordedRun;
-use intruder::run::{run, Progress, RunOptions};
-use intruder::scene::Scene;
-use intruder::seeing::{self, AnimateOptions, SnapshotOptions};
+use intruder::input::scene::Scene;
+use intruder::output::run_folder::RecordedRun;
+use intruder::render::{self, AnimateOptions, SnapshotOptions};
+use intruder::sim::withdrawal::{run, Progress, RunOptions};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
@@ -51,7 +51,7 @@ fn snapshot_shows_discs_at_their_centres() {
     let k = 30;
     let path = out_dir("snapshot").join("state-30.png");
     let scale = 20.0;
-    let picture = seeing::snapshot(
+    let picture = render::snapshot(
         &s.run,
         &SnapshotOptions {
             state: Some(k),
@@ -63,7 +63,7 @@ fn snapshot_shows_discs_at_their_centres() {
     .unwrap();
     assert_eq!(picture.path, path);
     assert_eq!(picture.states, vec![k]);
-    let layout = seeing::layout(&s.run, false, Some(scale), 0.0).unwrap();
+    let layout = render::layout(&s.run, false, Some(scale), 0.0).unwrap();
     let img = image::open(&path).unwrap().to_rgb8();
     assert_eq!(img.dimensions(), layout.figure_size());
     assert_eq!(img.dimensions(), picture.size);
@@ -81,7 +81,7 @@ fn snapshot_shows_discs_at_their_centres() {
         assert_ne!(pixel, background, "disc {i} at ({x}, {y}) not drawn");
     }
     // The disc that fell farthest is drawn blue (downward on the diverging scale).
-    let dy = seeing::vertical_displacement(&s.run, k);
+    let dy = render::vertical_displacement(&s.run, k);
     let fell = (0..dy.len())
         .min_by(|&a, &b| dy[a].total_cmp(&dy[b]))
         .unwrap();
@@ -96,7 +96,7 @@ fn snapshot_shows_discs_at_their_centres() {
     assert!(b > r + 40, "fallen disc is blue: {r} {b}");
 
     // Default: the last state, into the run folder.
-    let picture = seeing::snapshot(&s.run, &SnapshotOptions::default()).unwrap();
+    let picture = render::snapshot(&s.run, &SnapshotOptions::default()).unwrap();
     assert_eq!(picture.states, vec![states - 1]);
     assert_eq!(
         picture.path,
@@ -124,7 +124,7 @@ fn animation_has_one_frame_per_requested_state() {
     let states = s.run.positions.len();
     assert_eq!(states, 49);
     let path = out_dir("animate").join("every-5.gif");
-    let picture = seeing::animate(
+    let picture = render::animate(
         &s.run,
         &AnimateOptions {
             out: Some(path.clone()),
@@ -157,7 +157,7 @@ fn animation_has_one_frame_per_requested_state() {
     );
     assert_eq!(gif_frames(&path).0, 4);
 
-    let err = seeing::animate(
+    let err = render::animate(
         &s.run,
         &AnimateOptions {
             out: Some(path),
@@ -183,7 +183,7 @@ fn values(array: roxmltree::Node) -> Vec<f64> {
 fn vtk_export_lists_every_state_with_every_disc() {
     let s = shared();
     let dir = out_dir("vtk").join("export");
-    let export = seeing::export_vtk(&s.run, Some(&dir), Progress::Quiet).unwrap();
+    let export = render::export_vtk(&s.run, Some(&dir), Progress::Quiet).unwrap();
     let states = s.run.positions.len();
     let discs = s.run.radii.len();
     assert_eq!(export.states, states);
@@ -239,7 +239,7 @@ fn vtk_export_lists_every_state_with_every_disc() {
         let members = arch.iter().filter(|&&v| v == 1.0).count();
         assert_eq!(
             members,
-            seeing::arch_of(&s.run, k).map_or(0, |a| a.size),
+            render::arch_of(&s.run, k).map_or(0, |a| a.size),
             "{file}"
         );
         arch_states += usize::from(members > 0);

@@ -2,10 +2,11 @@
 
 use crate::analysis::ensemble::AnalysisOptions;
 use crate::figures::{figures, summary};
-use crate::record::{RecordedRun, RunInfo};
-use crate::run::{run, Progress, RunOptions};
-use crate::scene::{template, Scene};
-use crate::seeing;
+use crate::input::scene::Scene;
+use crate::input::template::template;
+use crate::output::run_folder::{RecordedRun, RunInfo};
+use crate::render;
+use crate::sim::withdrawal::{run, Progress, RunOptions};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -58,7 +59,7 @@ pub enum Command {
         #[arg(long, default_value_t = 0)]
         max_unsettled: usize,
         /// Least wall-clock time between checkpoints of a run, s (0: after every step).
-        #[arg(long, default_value_t = crate::run::DEFAULT_CHECKPOINT_INTERVAL)]
+        #[arg(long, default_value_t = crate::sim::withdrawal::DEFAULT_CHECKPOINT_INTERVAL)]
         checkpoint_interval: f64,
         /// No progress bars.
         #[arg(long)]
@@ -320,7 +321,7 @@ fn execute(command: Command) -> Result<(), String> {
                 return run_one(&scene, &options, !no_figures, quiet);
             }
             let seeds = match (seeds, seed) {
-                (Some(text), _) => crate::batch::parse_seeds(&text)?,
+                (Some(text), _) => crate::studies::batch::parse_seeds(&text)?,
                 (None, Some(seed)) => vec![seed],
                 (None, None) => Vec::new(),
             };
@@ -332,13 +333,13 @@ fn execute(command: Command) -> Result<(), String> {
                 } else {
                     seeds.clone()
                 };
-                all_jobs.extend(crate::batch::jobs(
+                all_jobs.extend(crate::studies::batch::jobs(
                     std::slice::from_ref(scene),
                     &seeds,
                     &root,
                 ));
             }
-            let options = crate::batch::BatchOptions {
+            let options = crate::studies::batch::BatchOptions {
                 jobs: jobs
                     .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
                 force,
@@ -361,7 +362,7 @@ fn execute(command: Command) -> Result<(), String> {
                 },
                 options.jobs
             );
-            let results = crate::batch::run_all(&all_jobs, &options);
+            let results = crate::studies::batch::run_all(&all_jobs, &options);
             let failed = results.iter().filter(|r| r.outcome.is_err()).count();
             println!(
                 "{} runs: {} done, {failed} failed",
@@ -447,28 +448,29 @@ fn execute(command: Command) -> Result<(), String> {
             let base = Scene::load(&scene).map_err(|e| e.to_string())?;
             let axes = set
                 .iter()
-                .map(|s| crate::sweep::parse_set(s))
+                .map(|s| crate::studies::sweep::parse_set(s))
                 .collect::<Result<Vec<_>, _>>()?;
             // Every derived scene is validated before anything runs.
-            let (sweep, scenes) = crate::sweep::derive(&base, &axes)
+            let (sweep, scenes) = crate::studies::sweep::derive(&base, &axes)
                 .map_err(|e| format!("{}: {e}", scene.display()))?;
-            let seeds = crate::batch::parse_seeds(&seeds)?;
+            let seeds = crate::studies::batch::parse_seeds(&seeds)?;
             let root = out.unwrap_or_else(|| base.output.join(format!("sweep-{}", base.name)));
             std::fs::create_dir_all(&root).map_err(|e| format!("{}: {e}", root.display()))?;
             for s in &scenes {
                 let path = root.join(format!("{}.ron", s.name));
-                crate::record::write_atomic(&path, |w| {
+                crate::output::run_folder::write_atomic(&path, |w| {
                     std::io::Write::write_all(w, s.to_ron().as_bytes())
                 })
                 .map_err(|e| e.to_string())?;
             }
             let sweep_text = ron::ser::to_string_pretty(&sweep, Default::default())
                 .map_err(|e| e.to_string())?;
-            crate::record::write_atomic(&root.join(crate::sweep::SWEEP_FILE), |w| {
-                std::io::Write::write_all(w, sweep_text.as_bytes())
-            })
+            crate::output::run_folder::write_atomic(
+                &root.join(crate::output::sweep_record::SWEEP_FILE),
+                |w| std::io::Write::write_all(w, sweep_text.as_bytes()),
+            )
             .map_err(|e| e.to_string())?;
-            let runs = crate::batch::jobs(&scenes, &seeds, &root);
+            let runs = crate::studies::batch::jobs(&scenes, &seeds, &root);
             eprintln!(
                 "sweep of {}: {} scenes x {} seeds = {} runs into {}",
                 base.name,
@@ -477,7 +479,7 @@ fn execute(command: Command) -> Result<(), String> {
                 runs.len(),
                 root.display()
             );
-            let options = crate::batch::BatchOptions {
+            let options = crate::studies::batch::BatchOptions {
                 jobs: jobs_or_cores(jobs),
                 force: false,
                 resume,
@@ -486,7 +488,7 @@ fn execute(command: Command) -> Result<(), String> {
                 figures: false,
                 progress: !quiet,
             };
-            let results = crate::batch::run_all(&runs, &options);
+            let results = crate::studies::batch::run_all(&runs, &options);
             let failed = results.iter().filter(|r| r.outcome.is_err()).count();
             let out = root.join("figures");
             let report = figures(
@@ -530,7 +532,7 @@ fn execute(command: Command) -> Result<(), String> {
                 "  pile         about {:.1} d_g high (disc area {:.0} d_g^2 at packing fraction {})",
                 r.expected_pile_height,
                 r.disc_area,
-                crate::scene::EXPECTED_PACKING_FRACTION
+                crate::input::scene::EXPECTED_PACKING_FRACTION
             );
             println!(
                 "  intruder     D = {} d_g, tip {} d_g above the floor",
@@ -554,20 +556,20 @@ fn execute(command: Command) -> Result<(), String> {
                 scene.solver.sleep_time,
                 scene.solver.max_substeps
             );
-            let load = crate::scene::ContactLoad::of(&scene);
+            let load = crate::input::contact_load::ContactLoad::of(&scene);
             println!(
                 "  contacts     at the floor about {:.0} disc weights each ({:.0} in strong chains), \
                  held up to {:.0}; overlap there about {:.4} d_g",
                 load.bottom_contact_load,
-                crate::scene::STRONG_CHAIN_FACTOR * load.bottom_contact_load,
+                crate::input::contact_load::STRONG_CHAIN_FACTOR * load.bottom_contact_load,
                 load.contact_hold_limit,
                 load.bottom_overlap
             );
-            if load.bottom_overlap > crate::scene::SOFT_CONTACT_OVERLAP {
+            if load.bottom_overlap > crate::input::contact_load::SOFT_CONTACT_OVERLAP {
                 println!(
                     "  warning      the contacts are soft for this load (overlap above {} d_g): \
                      raise solver.contact_frequency (with a smaller solver.dt to keep it stable)",
-                    crate::scene::SOFT_CONTACT_OVERLAP
+                    crate::input::contact_load::SOFT_CONTACT_OVERLAP
                 );
             }
             println!("  run folder   {}", scene.default_run_dir().display());
@@ -581,13 +583,13 @@ fn execute(command: Command) -> Result<(), String> {
             scale,
         } => {
             let recorded = RecordedRun::load(&run).map_err(|e| e.to_string())?;
-            let options = seeing::SnapshotOptions {
+            let options = render::SnapshotOptions {
                 state,
                 out,
                 zoom,
                 pixels_per_dg: scale,
             };
-            let picture = seeing::snapshot(&recorded, &options).map_err(|e| e.to_string())?;
+            let picture = render::snapshot(&recorded, &options).map_err(|e| e.to_string())?;
             println!(
                 "{}: state {} ({} x {} pixels)",
                 picture.path.display(),
@@ -606,7 +608,7 @@ fn execute(command: Command) -> Result<(), String> {
             quiet,
         } => {
             let recorded = RecordedRun::load(&run).map_err(|e| e.to_string())?;
-            let options = seeing::AnimateOptions {
+            let options = render::AnimateOptions {
                 out,
                 every,
                 zoom,
@@ -614,7 +616,7 @@ fn execute(command: Command) -> Result<(), String> {
                 progress: progress(quiet),
             };
             let started = std::time::Instant::now();
-            let picture = seeing::animate(&recorded, &options).map_err(|e| e.to_string())?;
+            let picture = render::animate(&recorded, &options).map_err(|e| e.to_string())?;
             println!(
                 "{}: {} frames ({} x {} pixels) in {:.1} s",
                 picture.path.display(),
@@ -632,7 +634,7 @@ fn execute(command: Command) -> Result<(), String> {
             quiet,
         } => {
             let recorded = RecordedRun::load(&run).map_err(|e| e.to_string())?;
-            let export = seeing::export_vtk(&recorded, out.as_deref(), progress(quiet))
+            let export = render::export_vtk(&recorded, out.as_deref(), progress(quiet))
                 .map_err(|e| e.to_string())?;
             println!(
                 "{}: {} state files, open {} in ParaView",
@@ -658,7 +660,7 @@ fn execute(command: Command) -> Result<(), String> {
         } => {
             let scene = Scene::load(&scene).map_err(|e| e.to_string())?;
             let out = out.unwrap_or_else(|| scene.output.join("accuracy").join(&scene.name));
-            let options = crate::accuracy::AccuracyOptions {
+            let options = crate::studies::accuracy::AccuracyOptions {
                 out: out.clone(),
                 seeds,
                 steps,
@@ -666,8 +668,10 @@ fn execute(command: Command) -> Result<(), String> {
                 verbose: !quiet,
                 only,
                 reference_rest: match reference_rest.as_deref() {
-                    None => crate::accuracy::ReferenceRest::TIGHT,
-                    Some(&[velocity, time]) => crate::accuracy::ReferenceRest { velocity, time },
+                    None => crate::studies::accuracy::ReferenceRest::TIGHT,
+                    Some(&[velocity, time]) => {
+                        crate::studies::accuracy::ReferenceRest { velocity, time }
+                    }
                     Some(_) => {
                         return Err("--reference-rest takes two numbers: VELOCITY,TIME".into())
                     }
@@ -677,8 +681,9 @@ fn execute(command: Command) -> Result<(), String> {
                 resume,
                 force,
             };
-            let report = crate::accuracy::measure(&scene, &options).map_err(|e| e.to_string())?;
-            print!("{}", crate::accuracy::table_text(&report));
+            let report =
+                crate::studies::accuracy::measure(&scene, &options).map_err(|e| e.to_string())?;
+            print!("{}", crate::studies::accuracy::table_text(&report));
             match report.fastest_within_floor() {
                 Some(r) => println!("fastest setting within the noise floor: {}", r.rung.name),
                 None => println!("no setting is within the noise floor"),
@@ -705,8 +710,10 @@ fn execute(command: Command) -> Result<(), String> {
             let text = template(&name, width);
             // Refuse to write a template that would not pass `check` (e.g. a width too large).
             Scene::parse(&text, &path).map_err(|e| e.to_string())?;
-            crate::record::write_atomic(&path, |w| std::io::Write::write_all(w, text.as_bytes()))
-                .map_err(|e| e.to_string())?;
+            crate::output::run_folder::write_atomic(&path, |w| {
+                std::io::Write::write_all(w, text.as_bytes())
+            })
+            .map_err(|e| e.to_string())?;
             println!(
                 "{}: scene template written (D = {width} d_g)",
                 path.display()

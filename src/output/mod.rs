@@ -1,0 +1,5 @@
+//! What a run leaves behind: the [`run_folder`] (written atomically, read back with
+//! consistency checks), and the [`sweep_record`] that describes a sweep's folder.
+
+pub mod run_folder;
+pub mod sweep_record;
