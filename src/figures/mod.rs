@@ -12,7 +12,8 @@ use crate::analysis::ensemble::{
 };
 use crate::analysis::kinematic_fit::KinematicFit;
 use crate::analysis::waiting::WaitingAnalysis;
-use crate::output::run_folder::{files, write_atomic, RecordedRun};
+use crate::output::atomic::write_atomic;
+use crate::output::run_folder::{files, RecordedRun};
 use crate::plot::map::{MapData, MapScale};
 use crate::plot::scatter::RegionSeries;
 use crate::plot::survival::SurvivalCurve;

@@ -50,6 +50,9 @@ pub enum RecordError {
         /// The system's reason.
         source: std::io::Error,
     },
+    /// A file could not be written whole.
+    #[error(transparent)]
+    Write(#[from] crate::output::atomic::WriteError),
     /// A file is there but its content is not what a run folder holds.
     #[error("{path}: {reason}")]
     Invalid {
@@ -74,30 +77,7 @@ fn invalid(path: &Path, reason: impl Into<String>) -> RecordError {
     }
 }
 
-/// Writes a file atomically: to a temporary name beside it, flushed to disk, then renamed.
-pub fn write_atomic(
-    path: &Path,
-    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<(), RecordError> {
-    // A temporary name unique to this process and call: several processes (a job array on a
-    // shared filesystem) or threads may write the same cache entry at once.
-    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let tmp = path.with_extension(format!(
-        "{}.{}-{call}.partial",
-        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
-        std::process::id()
-    ));
-    let file = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-    let mut w = std::io::BufWriter::new(file);
-    write(&mut w).map_err(io_err(&tmp))?;
-    let file = w.into_inner().map_err(|e| RecordError::Io {
-        path: tmp.clone(),
-        source: e.into_error(),
-    })?;
-    file.sync_all().map_err(io_err(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(io_err(path))
-}
+pub use crate::output::atomic::write_atomic;
 
 /// One row of the per-step table: how rest state `step` was reached and what it is like.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -217,7 +197,8 @@ impl RunFolder {
                 }
             }
             npy.finish()
-        })
+        })?;
+        Ok(())
     }
 
     /// Writes a 1-D or 2-D f32 array.
@@ -231,7 +212,8 @@ impl RunFolder {
                 .begin_nd()?;
             npy.extend(data.iter().copied())?;
             npy.finish()
-        })
+        })?;
+        Ok(())
     }
 
     /// Writes the disc radii.
@@ -255,14 +237,16 @@ impl RunFolder {
                 csv.serialize(r).map_err(std::io::Error::other)?;
             }
             csv.flush()
-        })
+        })?;
+        Ok(())
     }
 
     /// Writes `run.ron`, which marks the run as finished: write it last.
     pub fn write_info(&self, info: &RunInfo) -> Result<(), RecordError> {
         let text = ron::ser::to_string_pretty(info, ron::ser::PrettyConfig::default())
             .map_err(|e| invalid(&self.file(files::RUN), e.to_string()))?;
-        write_atomic(&self.file(files::RUN), |w| w.write_all(text.as_bytes()))
+        write_atomic(&self.file(files::RUN), |w| w.write_all(text.as_bytes()))?;
+        Ok(())
     }
 
     /// Reads `run.ron`.

@@ -59,49 +59,31 @@ impl PlotError {
     }
 }
 
-/// Draws a figure into a temporary file beside `path` (same extension, so the encoder
-/// picks the same format) and renames it to `path` once `draw` has succeeded; on failure
-/// the temporary file is removed. `draw` receives the temporary path.
+/// Draws a figure through the one atomic writer ([`crate::output::atomic`]): `draw`
+/// receives a temporary path beside `path` with the same extension (so the encoder picks
+/// the same format); the file appears under `path` only once `draw` has succeeded.
 pub(crate) fn write_atomically(
     path: &Path,
     draw: impl FnOnce(&Path) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    static COUNTER: AtomicUsize = AtomicUsize::new(0);
-
     if !style::ensure_font() {
         return Err(PlotError::Font {
             path: path.to_path_buf(),
         });
     }
-    let name = path
-        .file_name()
-        .ok_or_else(|| PlotError::no_data(path, "the path names no file"))?
-        .to_string_lossy()
-        .into_owned();
-    let extension = path
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "png".to_string());
-    let folder = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let temporary = folder.join(format!(
-        ".{name}.{}-{}.tmp.{extension}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let result = draw(&temporary).and_then(|()| {
-        std::fs::rename(&temporary, path).map_err(|source| PlotError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
-    });
-    if result.is_err() {
-        let _ = std::fs::remove_file(&temporary);
+    if path.file_name().is_none() {
+        return Err(PlotError::no_data(path, "the path names no file"));
     }
-    result
+    crate::output::atomic::write_atomic_by_name(path, draw)
+}
+
+impl From<crate::output::atomic::WriteError> for PlotError {
+    fn from(e: crate::output::atomic::WriteError) -> Self {
+        PlotError::Io {
+            path: e.path,
+            source: e.source,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -17,7 +17,8 @@
 //! done by [`crate::plot::packing`].
 
 use crate::analysis::arch::{detect_arch, Arch, ArchParams};
-use crate::output::run_folder::{write_atomic, RecordError, RecordedRun};
+use crate::output::atomic::write_atomic;
+use crate::output::run_folder::{RecordError, RecordedRun};
 use crate::plot::packing::{
     packing_frames_gif_with_progress, packing_snapshot, CellOutline, PackingFrame, PackingLayout,
     Rect,
@@ -47,6 +48,9 @@ pub enum SeeingError {
     /// The run folder could not be read, or an export could not be written.
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// A file could not be written whole.
+    #[error(transparent)]
+    Write(#[from] crate::output::atomic::WriteError),
     /// A picture could not be drawn or written.
     #[error(transparent)]
     Plot(#[from] PlotError),

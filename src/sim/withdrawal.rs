@@ -25,6 +25,9 @@ pub enum RunError {
     /// Writing the run failed.
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// A file could not be written whole.
+    #[error(transparent)]
+    Write(#[from] crate::output::atomic::WriteError),
     /// The run folder holds (part of) a run of another scene.
     #[error("{0}: belongs to a run of another scene (or seed); use another --out, or --force to start afresh")]
     OtherScene(PathBuf),
@@ -254,7 +257,7 @@ fn packing(
                 source,
             })?;
         }
-        crate::output::run_folder::write_atomic(file, |w| std::io::Write::write_all(w, &bytes))?;
+        crate::output::atomic::write_atomic(file, |w| std::io::Write::write_all(w, &bytes))?;
     }
     Ok((built.world, built.radii, record))
 }
@@ -412,7 +415,7 @@ fn run_inner(
                 withdrawal_wall_time: withdrawal_before + started.elapsed().as_secs_f64(),
             };
             let bytes = postcard::to_stdvec(&c).expect("a checkpoint always serialises");
-            crate::output::run_folder::write_atomic(&folder.file(CHECKPOINT), |w| {
+            crate::output::atomic::write_atomic(&folder.file(CHECKPOINT), |w| {
                 std::io::Write::write_all(w, &bytes)
             })?;
             last_checkpoint = Some(Instant::now());
