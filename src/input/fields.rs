@@ -6,24 +6,76 @@ use crate::input::scene::Scene;
 use crate::output::sweep_record::Axis;
 use ron::Value;
 
-/// Parses `FIELD=V1,V2,...`.
+/// Splits `text` on the commas outside brackets, parentheses, braces and double-quoted
+/// strings, trimming each piece: `(10,7),(1,1)` is `(10,7)` and `(1,1)`, so that a RON
+/// tuple, list or struct is one value. Refused when a bracket closes one never opened or
+/// is never closed.
+pub fn split_values(text: &str) -> Result<Vec<&str>, String> {
+    let mut pieces = Vec::new();
+    let mut open = Vec::new();
+    let (mut in_string, mut escaped, mut start) = (false, false, 0);
+    for (i, c) in text.char_indices() {
+        if in_string {
+            match c {
+                _ if escaped => escaped = false,
+                '\\' => escaped = true,
+                '"' => in_string = false,
+                _ => {}
+            }
+            continue;
+        }
+        match c {
+            '"' => in_string = true,
+            '(' | '[' | '{' => open.push(c),
+            ')' | ']' | '}' => {
+                let opener = match c {
+                    ')' => '(',
+                    ']' => '[',
+                    _ => '{',
+                };
+                if open.pop() != Some(opener) {
+                    return Err(format!("`{c}` closes no `{opener}` in `{text}`"));
+                }
+            }
+            ',' if open.is_empty() => {
+                pieces.push(text[start..i].trim());
+                start = i + 1;
+            }
+            _ => {}
+        }
+    }
+    if let Some(c) = open.last() {
+        return Err(format!("`{c}` is never closed in `{text}`"));
+    }
+    if in_string {
+        return Err(format!("a string is never closed in `{text}`"));
+    }
+    pieces.push(text[start..].trim());
+    Ok(pieces)
+}
+
+/// Parses `FIELD=V1,V2,...` (the value of `--set`, which clap names in its message), the
+/// values split on the commas outside brackets ([`split_values`]): `discs.number_ratio=
+/// (10,7),(1,1)` is two values. Refused without a field, without a value, or with an
+/// empty one (`2.5,,3`).
 pub fn parse_set(text: &str) -> Result<Axis, String> {
-    let (field, values) = text.split_once('=').ok_or_else(|| {
-        format!("--set {text}: expected FIELD=V1,V2,... (e.g. intruder.width=2.5,5)")
-    })?;
-    let values: Vec<String> = values
-        .split(',')
-        .map(|v| v.trim().to_string())
-        .filter(|v| !v.is_empty())
-        .collect();
-    if field.trim().is_empty() || values.is_empty() {
+    let (field, values) = text
+        .split_once('=')
+        .ok_or("expected FIELD=V1,V2,... (e.g. intruder.width=2.5,5)")?;
+    let field = field.trim();
+    if field.is_empty() || values.trim().is_empty() {
+        return Err("expected FIELD=V1,V2,... with at least one value".into());
+    }
+    let values = split_values(values)?;
+    if let Some(k) = values.iter().position(|v| v.is_empty()) {
         return Err(format!(
-            "--set {text}: expected FIELD=V1,V2,... with at least one value"
+            "expected FIELD=V1,V2,... with no empty value (value {} of `{field}` is empty)",
+            k + 1
         ));
     }
     Ok(Axis {
-        field: field.trim().to_string(),
-        values,
+        field: field.to_string(),
+        values: values.into_iter().map(str::to_string).collect(),
     })
 }
 
@@ -90,4 +142,39 @@ pub fn set_field(scene: &Scene, path: &str, value: &str) -> Result<Scene, String
         .map_err(|e| format!("field `{path}` = {value}: {e}"))?;
     derived.validate().map_err(|e| e.to_string())?;
     Ok(derived)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_split_on_the_commas_outside_brackets() {
+        assert_eq!(split_values("2.5, 3 ,3.5").unwrap(), ["2.5", "3", "3.5"]);
+        assert_eq!(split_values("(10,7),(1,1)").unwrap(), ["(10,7)", "(1,1)"]);
+        assert_eq!(
+            split_values("[1,(2,3)], {\"a\": 1, \"b\": 2},\"x,)\\\"y\"").unwrap(),
+            ["[1,(2,3)]", "{\"a\": 1, \"b\": 2}", "\"x,)\\\"y\""]
+        );
+        assert!(split_values("(10,7").unwrap_err().contains("never closed"));
+        assert!(split_values("10,7)").unwrap_err().contains("closes no"));
+        assert!(split_values("(10,7]").unwrap_err().contains("closes no"));
+    }
+
+    #[test]
+    fn a_set_is_a_field_and_its_values() {
+        let axis = parse_set("discs.number_ratio=(10,7),(1,1)").unwrap();
+        assert_eq!(axis.field, "discs.number_ratio");
+        assert_eq!(axis.values, ["(10,7)", "(1,1)"]);
+        let axis = parse_set(" intruder.width = 2.5,5 ").unwrap();
+        assert_eq!((axis.field.as_str(), &axis.values[..]), ("intruder.width", &["2.5".to_string(), "5".into()][..]));
+        assert!(parse_set("intruder.width").unwrap_err().contains("FIELD=V1,V2"));
+        for no_value in ["intruder.width=", "intruder.width= ", "=3"] {
+            assert!(parse_set(no_value).unwrap_err().contains("at least one value"));
+        }
+        for empty in ["intruder.width=2.5,,3", "intruder.width=2.5,", "intruder.width=,2.5"] {
+            assert!(parse_set(empty).unwrap_err().contains("empty"), "{empty}");
+        }
+        assert!(parse_set("discs.number_ratio=(10,7").unwrap_err().contains("never closed"));
+    }
 }

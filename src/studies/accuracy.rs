@@ -77,16 +77,10 @@ fn reusable(dir: &Path, scene: &Scene) -> bool {
 pub fn custom_rung(base: &Scene, text: &str) -> Result<Rung, String> {
     let mut scene = base.clone();
     let mut sets_bounds = false;
-    for assignment in text.split(',') {
-        let Some((field, value)) = assignment.split_once('=') else {
-            return Err(format!(
-                "--rung {text}: `{assignment}` is not field=value (e.g. sleep_time=0.005)"
-            ));
-        };
-        let field = field.trim();
-        let field = field.strip_prefix("solver.").unwrap_or(field);
+    for (field, value) in parse_rung(text).map_err(|e| format!("--rung {text}: {e}"))? {
+        let field = field.strip_prefix("solver.").unwrap_or(&field);
         sets_bounds |= field == "max_substeps" || field == "packing_max_substeps";
-        scene = crate::input::fields::set_field(&scene, &format!("solver.{field}"), value.trim())
+        scene = crate::input::fields::set_field(&scene, &format!("solver.{field}"), &value)
             .map_err(|e| format!("--rung {text}: {e}"))?;
     }
     let solver = if sets_bounds {
@@ -98,6 +92,24 @@ pub fn custom_rung(base: &Scene, text: &str) -> Result<Rung, String> {
         name: text.replace('=', "-").replace(',', "+").replace(' ', ""),
         solver,
     })
+}
+
+/// The settings of a rung of one's own, `field=value[,field=value...]`, split on the
+/// commas outside brackets ([`crate::input::fields::split_values`]), each field and value
+/// trimmed (the field as written, `solver.` prefix and all). Refused when a piece is not
+/// `field=value` with both sides non-empty; the message does not name `--rung`.
+pub fn parse_rung(text: &str) -> Result<Vec<(String, String)>, String> {
+    crate::input::fields::split_values(text)?
+        .into_iter()
+        .map(|assignment| match assignment.split_once('=') {
+            Some((field, value)) if !field.trim().is_empty() && !value.trim().is_empty() => {
+                Ok((field.trim().to_string(), value.trim().to_string()))
+            }
+            _ => Err(format!(
+                "`{assignment}` is not field=value (e.g. sleep_time=0.005)"
+            )),
+        })
+        .collect()
 }
 
 /// The rest rule of the reference: a body is still below `velocity` (`d_g`/s) held for
@@ -130,6 +142,9 @@ pub enum AccuracyError {
     /// A run folder could not be read back.
     #[error(transparent)]
     Record(#[from] crate::output::run_folder::RecordError),
+    /// A file could not be written whole.
+    #[error(transparent)]
+    Write(#[from] crate::output::atomic::WriteError),
     /// The analysis of a rung failed.
     #[error("{0}")]
     Analysis(String),
@@ -679,7 +694,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
             source,
         }
     })?;
-    crate::output::run_folder::write_atomic(&packings_file, |w| {
+    crate::output::atomic::write_atomic(&packings_file, |w| {
         std::io::Write::write_all(w, format!("{packings}\n").as_bytes())
     })?;
 
@@ -796,7 +811,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         own_packings: options.own_packings,
     };
     let csv = options.out.join("accuracy.csv");
-    crate::output::run_folder::write_atomic(&csv, |w| {
+    crate::output::atomic::write_atomic(&csv, |w| {
         std::io::Write::write_all(w, table_csv(&report).as_bytes())
     })?;
     speed_vs_error(&options.out.join("speed_vs_error.png"), &report)?;
