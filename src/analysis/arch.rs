@@ -49,9 +49,11 @@
 //!
 //! The arch's size is its number of discs (bases included); its base separation is the
 //! horizontal distance between the centres of the two base discs. Each state is analysed
-//! independently. Neighbours are found with a uniform cell grid (cell `2 r_max + tol`,
-//! about 1.3 `d_g`) over the discs near the column only, so a 5500-disc state costs well
+//! independently. Neighbours are found with the neighbour grid ([`crate::analysis::neighbours`], cell
+//! `2 r_max + tol`, about 1.3 `d_g`) over the discs near the column only, so a 5500-disc state costs well
 //! under a millisecond.
+
+use crate::analysis::neighbours::NeighbourGrid;
 
 /// Spacing, in `d_g`, of the vertical rays that find the ceiling of the gap above the tip.
 /// Much finer than a disc, so that no ceiling disc is missed between two rays.
@@ -195,7 +197,7 @@ pub fn classify_arch(
         let last = chain[chain.len() - 1];
         if !contact(last, next) {
             let bridge = grid
-                .neighbours(&local.p[last])
+                .near(local.p32[last])
                 .filter(|&j| !seen[j] && !pile[j] && contact(last, j) && contact(j, next))
                 .min_by(|&a, &b| {
                     let height = |j: usize| local.p[j][1];
@@ -230,11 +232,7 @@ pub fn classify_arch(
         if !in_column(k) {
             continue;
         }
-        if cap_gap(k) <= tol
-            || grid
-                .neighbours(&local.p[k])
-                .any(|j| pile[j] && contact(k, j))
-        {
+        if cap_gap(k) <= tol || grid.near(local.p32[k]).any(|j| pile[j] && contact(k, j)) {
             return Err(NoArch::RestsOnTip);
         }
     }
@@ -261,7 +259,7 @@ pub fn classify_arch(
                 None => unit([side, -1.0]),
             };
             let support = grid
-                .neighbours(&pe)
+                .near(local.p32[end])
                 .filter(|&j| {
                     !member[j]
                         && (local.p[j][0] - pe[0]) * side > 0.0
@@ -411,7 +409,7 @@ pub fn still_standing(
 /// discs resting on the tip (step 1 of the rule).
 struct Column {
     local: Local,
-    grid: Grid,
+    grid: NeighbourGrid,
     pile: Vec<bool>,
     half: f64,
     cap: [f64; 2],
@@ -471,6 +469,7 @@ impl Column {
             if x.abs() <= x_reach && y >= y_lo && y <= y_hi {
                 local.index.push(i);
                 local.p.push([x, y]);
+                local.p32.push(positions[i]);
                 local.r.push(radii[i] as f64);
             }
         }
@@ -478,7 +477,7 @@ impl Column {
             return Err(NoArch::OpenColumn);
         }
         let n = local.index.len();
-        let grid = Grid::new(&local.p, 2.0 * r_max + tol);
+        let grid = NeighbourGrid::new(&local.p32, (2.0 * r_max + tol) as f32);
         let in_column = |k: usize| local.p[k][0].abs() < half;
         let contact = |a: usize, b: usize| local.gap(a, b) <= tol;
         let cap_gap = |k: usize| {
@@ -501,7 +500,7 @@ impl Column {
             pile[k] = true;
         }
         while let Some(k) = queue.pop() {
-            for j in grid.neighbours(&local.p[k]) {
+            for j in grid.near(local.p32[k]) {
                 if !pile[j] && in_column(j) && local.p[j][1] > local.p[k][1] && contact(k, j) {
                     pile[j] = true;
                     queue.push(j);
@@ -584,6 +583,8 @@ fn unit(v: [f64; 2]) -> [f64; 2] {
 struct Local {
     index: Vec<usize>,
     p: Vec<[f64; 2]>,
+    /// The same positions as recorded, for the neighbour grid.
+    p32: Vec<[f32; 2]>,
     r: Vec<f64>,
 }
 
@@ -593,84 +594,6 @@ impl Local {
         let dx = self.p[a][0] - self.p[b][0];
         let dy = self.p[a][1] - self.p[b][1];
         (dx * dx + dy * dy).sqrt() - self.r[a] - self.r[b]
-    }
-}
-
-/// Uniform cell grid (counting sort of the discs by cell); with a cell at least as large as
-/// the largest contact distance, all contacts of a disc lie in the 3 x 3 cells around it.
-struct Grid {
-    origin: [f64; 2],
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    start: Vec<usize>,
-    items: Vec<usize>,
-}
-
-impl Grid {
-    fn new(points: &[[f64; 2]], cell: f64) -> Self {
-        let cell = if cell.is_finite() && cell > 0.0 {
-            cell
-        } else {
-            1.0
-        };
-        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-        for p in points {
-            x0 = x0.min(p[0]);
-            y0 = y0.min(p[1]);
-            x1 = x1.max(p[0]);
-            y1 = y1.max(p[1]);
-        }
-        let nx = (((x1 - x0) / cell).floor() as usize + 1).min(1 << 16);
-        let ny = (((y1 - y0) / cell).floor() as usize + 1).min(1 << 16);
-        let mut grid = Self {
-            origin: [x0, y0],
-            cell,
-            nx,
-            ny,
-            start: vec![0; nx * ny + 1],
-            items: vec![0; points.len()],
-        };
-        let cells: Vec<usize> = points.iter().map(|p| grid.cell_of(p)).collect();
-        for &c in &cells {
-            grid.start[c + 1] += 1;
-        }
-        for c in 0..nx * ny {
-            grid.start[c + 1] += grid.start[c];
-        }
-        let mut fill = grid.start.clone();
-        for (k, &c) in cells.iter().enumerate() {
-            grid.items[fill[c]] = k;
-            fill[c] += 1;
-        }
-        grid
-    }
-
-    fn coords(&self, p: &[f64; 2]) -> (i64, i64) {
-        (
-            ((p[0] - self.origin[0]) / self.cell).floor() as i64,
-            ((p[1] - self.origin[1]) / self.cell).floor() as i64,
-        )
-    }
-
-    fn cell_of(&self, p: &[f64; 2]) -> usize {
-        let (cx, cy) = self.coords(p);
-        let cx = cx.clamp(0, self.nx as i64 - 1) as usize;
-        let cy = cy.clamp(0, self.ny as i64 - 1) as usize;
-        cy * self.nx + cx
-    }
-
-    /// Discs in the 3 x 3 cells around `p` (the disc at `p` itself included).
-    fn neighbours<'a>(&'a self, p: &[f64; 2]) -> impl Iterator<Item = usize> + 'a {
-        let (cx, cy) = self.coords(p);
-        (cy - 1..=cy + 1)
-            .filter(move |&y| y >= 0 && y < self.ny as i64)
-            .flat_map(move |y| {
-                (cx - 1..=cx + 1)
-                    .filter(move |&x| x >= 0 && x < self.nx as i64)
-                    .map(move |x| y as usize * self.nx + x as usize)
-            })
-            .flat_map(move |c| self.items[self.start[c]..self.start[c + 1]].iter().copied())
     }
 }
 

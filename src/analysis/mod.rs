@@ -17,6 +17,7 @@
 //! - [`arch_life`]: arches followed over their whole life, from formation to the step
 //!   that breaks them.
 //! - [`resample`]: errors of ensemble quantities by resampling whole runs.
+//! - [`neighbours`]: the one neighbour grid over disc centres.
 //!
 //! All statistics are in `f64`; lengths in `d_g`; times in steps. No function panics on
 //! any input: empty or degenerate data give `None`, `Err` or an empty result.
@@ -28,6 +29,7 @@ pub mod change_point;
 pub mod displacement;
 pub mod ensemble;
 pub mod kinematic_fit;
+pub mod neighbours;
 pub mod powerlaw;
 pub mod resample;
 pub mod waiting;

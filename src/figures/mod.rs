@@ -13,12 +13,12 @@ use crate::analysis::ensemble::{
 use crate::analysis::kinematic_fit::KinematicFit;
 use crate::analysis::waiting::WaitingAnalysis;
 use crate::output::atomic::write_atomic;
+use crate::output::progress::{bar, Progress};
 use crate::output::run_folder::{files, RecordedRun};
 use crate::plot::map::{MapData, MapScale};
 use crate::plot::scatter::RegionSeries;
 use crate::plot::survival::SurvivalCurve;
 use crate::plot::{self, pdf, profile::ProfileCurve, series::Panel};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -78,19 +78,6 @@ pub fn find_runs(roots: &[PathBuf]) -> Vec<PathBuf> {
     out
 }
 
-fn bar(show: bool, len: u64) -> ProgressBar {
-    if !show {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::new(len);
-    b.set_style(
-        ProgressStyle::with_template("analysing [{bar:40}] {pos}/{len} runs  {msg}  eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    b
-}
-
 /// Width key that sorts and compares exactly (the scene's `D` in thousandths of `d_g`).
 fn width_key(d: f64) -> i64 {
     (d * 1000.0).round() as i64
@@ -124,7 +111,11 @@ pub fn figures(
     // a sweep over any other field (same width, one scene per value).
     let mut ensembles: BTreeMap<(i64, String), Ensemble> = BTreeMap::new();
     let mut skipped = Vec::new();
-    let b = bar(progress, runs.len() as u64);
+    let b = bar(
+        Progress::bars_if(progress),
+        runs.len() as u64,
+        "analysing [{bar:40}] {pos}/{len} runs  {msg}  eta {eta}",
+    );
     for dir in &runs {
         b.set_message(dir.display().to_string());
         let run = match RecordedRun::load(dir) {

@@ -18,6 +18,7 @@
 
 use crate::analysis::arch::{detect_arch, Arch, ArchParams};
 use crate::output::atomic::write_atomic;
+use crate::output::progress::{bar, Progress};
 use crate::output::run_folder::{RecordError, RecordedRun};
 use crate::plot::packing::{
     packing_frames_gif_with_progress, packing_snapshot, CellOutline, PackingFrame, PackingLayout,
@@ -25,7 +26,6 @@ use crate::plot::packing::{
 };
 use crate::plot::style::DivergingScale;
 use crate::plot::PlotError;
-use crate::sim::withdrawal::{bar, Progress};
 use crate::sim::world::CellGeometry;
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -6,11 +6,11 @@
 use crate::analysis::avalanche::avalanche_size;
 use crate::analysis::median;
 use crate::input::scene::Scene;
+use crate::output::progress::bar;
 use crate::output::run_folder::{RecordError, RunFolder, RunInfo, StepRow, Totals};
 use crate::sim::contacts::{overlaps, Boundaries};
 use crate::sim::packing;
 use crate::sim::world::{CellGeometry, World};
-use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -33,16 +33,7 @@ pub enum RunError {
     OtherScene(PathBuf),
 }
 
-/// How a run reports its progress.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Progress {
-    /// Progress bars on the terminal.
-    Bars,
-    /// One line per step on stderr, for logs of batch jobs (no terminal control codes).
-    Lines,
-    /// Nothing (tests, ensembles that report per run).
-    Quiet,
-}
+pub use crate::output::progress::Progress;
 
 /// Options of one run.
 #[derive(Debug, Clone)]
@@ -90,22 +81,6 @@ pub struct RunOutcome {
     pub resumed_from: Option<usize>,
     /// The run was already finished (with `resume`): nothing was done.
     pub already_finished: bool,
-}
-
-/// A progress bar of `len` items drawn with `template` (hidden when quiet).
-pub(crate) fn bar(progress: Progress, len: u64, template: &str) -> ProgressBar {
-    match progress {
-        Progress::Quiet | Progress::Lines => ProgressBar::hidden(),
-        Progress::Bars => {
-            let b = ProgressBar::new(len);
-            b.set_style(
-                ProgressStyle::with_template(template)
-                    .unwrap_or_else(|_| ProgressStyle::default_bar())
-                    .progress_chars("=> "),
-            );
-            b
-        }
-    }
 }
 
 /// The boundaries a disc can press into, at the world's present state.

@@ -4,8 +4,9 @@
 
 use crate::analysis::ensemble::AnalysisOptions;
 use crate::input::scene::Scene;
-use crate::sim::withdrawal::{run, Progress, RunOptions};
-use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use crate::output::progress::{self, Progress};
+use crate::sim::withdrawal::{run, RunOptions};
+use indicatif::MultiProgress;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -112,16 +113,17 @@ fn one(job: &Job, options: &BatchOptions) -> Result<String, String> {
 /// Runs every job, `options.jobs` at a time; returns how each ended, in job order.
 pub fn run_all(jobs: &[Job], options: &BatchOptions) -> Vec<JobResult> {
     let multi = MultiProgress::new();
-    let bar = if options.progress {
-        multi.add(ProgressBar::new(jobs.len() as u64))
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("runs [{bar:40}] {pos}/{len}  {msg}  eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+    let bar = progress::bar(
+        Progress::bars_if(options.progress),
+        jobs.len() as u64,
+        "runs [{bar:40}] {pos}/{len}  {msg}  eta {eta}",
     );
+    // Drawn through the group, so that the runs' own bars can stand under it.
+    let bar = if options.progress {
+        multi.add(bar)
+    } else {
+        bar
+    };
     let failed = AtomicUsize::new(0);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
