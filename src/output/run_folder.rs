@@ -20,8 +20,13 @@ use std::path::{Path, PathBuf};
 
 /// Version of this program, recorded in every run.
 pub const INTRUDER_VERSION: &str = env!("CARGO_PKG_VERSION");
-/// Version of the rigid-body engine (pinned exactly in Cargo.toml), recorded in every run.
-pub const RAPIER_VERSION: &str = "0.36.1";
+/// Version of the rigid-body engine that this program was built with (read from Cargo.lock
+/// by build.rs), recorded in every run.
+pub const RAPIER_VERSION: &str = env!("RAPIER2D_VERSION");
+/// Version of the `rand` crate whose `StdRng` draws the packings (read from Cargo.lock by
+/// build.rs): `StdRng`'s stream may change between its releases, so the packing cache's key
+/// holds it.
+pub const RAND_VERSION: &str = env!("RAND_VERSION");
 
 /// Names of the files of a run folder.
 pub mod files {

@@ -168,56 +168,28 @@ pub fn curve_colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
-fn interpolate(stops: &[(u8, u8, u8)], t: f64) -> RGBColor {
-    let t = t.clamp(0.0, 1.0) * (stops.len() - 1) as f64;
-    let i = (t.floor() as usize).min(stops.len() - 2);
-    let f = t - i as f64;
-    let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
-    let (a, b) = (stops[i], stops[i + 1]);
-    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
-}
-
 /// Diverging colour map (ColorBrewer RdBu): `t = -1` dark blue, `0` near-white, `+1` dark
 /// red; `t` is clamped to `[-1, 1]`, a NaN gives [`EMPTY_BIN`]. Blue is downward
 /// displacement, red upward.
 pub fn diverging(t: f64) -> RGBColor {
-    const STOPS: [(u8, u8, u8); 11] = [
-        (5, 48, 97),
-        (33, 102, 172),
-        (67, 147, 195),
-        (146, 197, 222),
-        (209, 229, 240),
-        (247, 247, 247),
-        (253, 219, 199),
-        (244, 165, 130),
-        (214, 96, 77),
-        (178, 24, 43),
-        (103, 0, 31),
-    ];
     if t.is_nan() {
         return EMPTY_BIN;
     }
-    interpolate(&STOPS, 0.5 * (t + 1.0))
+    // colorous' RdBu runs from red (0) to blue (1): blue is downward, at t = -1.
+    rgb(colorous::RED_BLUE.eval_continuous(0.5 * (1.0 - t.clamp(-1.0, 1.0))))
+}
+
+fn rgb(c: colorous::Color) -> RGBColor {
+    RGBColor(c.r, c.g, c.b)
 }
 
 /// Sequential colour map (viridis): `t = 0` dark purple to `t = 1` yellow; clamped, NaN
 /// gives [`EMPTY_BIN`].
 pub fn sequential(t: f64) -> RGBColor {
-    const STOPS: [(u8, u8, u8); 9] = [
-        (68, 1, 84),
-        (71, 45, 123),
-        (59, 82, 139),
-        (44, 114, 142),
-        (33, 145, 140),
-        (40, 174, 128),
-        (94, 201, 98),
-        (173, 220, 48),
-        (253, 231, 37),
-    ];
     if t.is_nan() {
         return EMPTY_BIN;
     }
-    interpolate(&STOPS, t)
+    rgb(colorous::VIRIDIS.eval_continuous(t.clamp(0.0, 1.0)))
 }
 
 /// A colour scale of a signed field on the diverging map [`diverging`]: each value has a
@@ -845,7 +817,7 @@ mod tests {
     #[test]
     fn diverging_map_is_symmetric_and_white_at_zero() {
         let c = diverging(0.0);
-        assert!(c.0 > 240 && c.1 > 240 && c.2 > 240);
+        assert!(c.0 > 230 && c.1 > 230 && c.2 > 230, "near-white: {c:?}");
         let blue = diverging(-1.0);
         let red = diverging(1.0);
         assert!(blue.2 > blue.0 && red.0 > red.2);

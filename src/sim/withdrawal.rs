@@ -145,6 +145,7 @@ struct PackingKey<'a> {
     solver: crate::input::scene::Solver,
     intruder_version: &'a str,
     rapier2d_version: &'a str,
+    rand_version: &'a str,
 }
 
 /// File of a scene's packing in the packing cache `dir`.
@@ -164,6 +165,7 @@ pub fn packing_cache_file(scene: &Scene, dir: &std::path::Path) -> PathBuf {
         },
         intruder_version: crate::output::run_folder::INTRUDER_VERSION,
         rapier2d_version: crate::output::run_folder::RAPIER_VERSION,
+        rand_version: crate::output::run_folder::RAND_VERSION,
     };
     let text = ron::to_string(&key).expect("a packing key always serialises");
     let digest = sha2::Sha256::digest(text.as_bytes());
