@@ -1,5 +1,5 @@
 //! How hard a scene loads its grain contacts, against what the engine's soft contacts can
-//! hold at the scene's solver settings (README: Heavy confining weights).
+//! hold at the scene's solver settings (docs/decisions.md: heavy confining weights).
 
 use super::scene::{Scene, GRAVITY};
 

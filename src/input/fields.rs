@@ -3,8 +3,17 @@
 //! `FIELD=V1,V2,...` lists of values for sweeps and ladders.
 
 use crate::input::scene::Scene;
-use crate::output::sweep_record::Axis;
 use ron::Value;
+use serde::{Deserialize, Serialize};
+
+/// One swept field and its values (as RON text, e.g. `3.5`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Axis {
+    /// Path of the field, e.g. `intruder.width`.
+    pub field: String,
+    /// The values, as written on the command line.
+    pub values: Vec<String>,
+}
 
 /// Splits `text` on the commas outside brackets, parentheses, braces and double-quoted
 /// strings, trimming each piece: `(10,7),(1,1)` is `(10,7)` and `(1,1)`, so that a RON
@@ -167,14 +176,27 @@ mod tests {
         assert_eq!(axis.field, "discs.number_ratio");
         assert_eq!(axis.values, ["(10,7)", "(1,1)"]);
         let axis = parse_set(" intruder.width = 2.5,5 ").unwrap();
-        assert_eq!((axis.field.as_str(), &axis.values[..]), ("intruder.width", &["2.5".to_string(), "5".into()][..]));
-        assert!(parse_set("intruder.width").unwrap_err().contains("FIELD=V1,V2"));
+        assert_eq!(
+            (axis.field.as_str(), &axis.values[..]),
+            ("intruder.width", &["2.5".to_string(), "5".into()][..])
+        );
+        assert!(parse_set("intruder.width")
+            .unwrap_err()
+            .contains("FIELD=V1,V2"));
         for no_value in ["intruder.width=", "intruder.width= ", "=3"] {
-            assert!(parse_set(no_value).unwrap_err().contains("at least one value"));
+            assert!(parse_set(no_value)
+                .unwrap_err()
+                .contains("at least one value"));
         }
-        for empty in ["intruder.width=2.5,,3", "intruder.width=2.5,", "intruder.width=,2.5"] {
+        for empty in [
+            "intruder.width=2.5,,3",
+            "intruder.width=2.5,",
+            "intruder.width=,2.5",
+        ] {
             assert!(parse_set(empty).unwrap_err().contains("empty"), "{empty}");
         }
-        assert!(parse_set("discs.number_ratio=(10,7").unwrap_err().contains("never closed"));
+        assert!(parse_set("discs.number_ratio=(10,7")
+            .unwrap_err()
+            .contains("never closed"));
     }
 }

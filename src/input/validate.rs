@@ -281,7 +281,7 @@ impl Scene {
                     "must be at least {:.0} d_g/s for this load: the contacts at the floor carry \
                      about {:.0} disc weights ({:.0} in the strongest force chains), but at {} d_g/s \
                      a contact holds at most {:.0} and beyond that the pile is crushed; raise \
-                     it, or lighten lids.weight (README: Heavy confining weights)",
+                     it, or lighten lids.weight (docs/decisions.md: heavy confining weights, the least corrective speed)",
                     load.min_max_corrective_velocity.ceil(),
                     load.bottom_contact_load,
                     STRONG_CHAIN_FACTOR * load.bottom_contact_load,

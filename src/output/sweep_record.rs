@@ -7,14 +7,7 @@ use serde::{Deserialize, Serialize};
 /// Name of the file that describes a sweep in its folder.
 pub const SWEEP_FILE: &str = "sweep.ron";
 
-/// One swept field and its values (as RON text, e.g. `3.5`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Axis {
-    /// Path of the field, e.g. `intruder.width`.
-    pub field: String,
-    /// The values, as written on the command line.
-    pub values: Vec<String>,
-}
+pub use crate::input::fields::Axis;
 
 /// One point of a sweep: a derived scene and the values that made it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
