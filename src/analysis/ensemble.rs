@@ -657,6 +657,7 @@ impl Measured {
 
 /// The kinematic model fitted over one region.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Fit")]
 pub struct RegionFit {
     /// The region.
     pub region: FitRegion,
@@ -673,6 +674,7 @@ pub struct RegionFit {
 
 /// The fitted avalanche-size tail, `p(N_A) ~ N_A^-alpha` for `N_A >= x_min`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Tail")]
 pub struct TailResult {
     /// Maximum-likelihood exponent (positive): the headline number.
     pub alpha: f64,
@@ -710,6 +712,7 @@ impl TailResult {
 
 /// Waiting times above one threshold and the verdict on their distribution.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Waiting")]
 pub struct WaitingResult {
     /// The threshold on `N_A` (the ensemble mean, or 50).
     pub threshold: f64,
@@ -771,6 +774,7 @@ impl WaitingResult {
 
 /// What the avalanches above a threshold did to the arches standing before them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "ArchEnds")]
 pub struct AvalancheArchEnds {
     /// The threshold on `N_A`.
     pub threshold: u32,
@@ -791,6 +795,7 @@ pub struct AvalancheArchEnds {
 
 /// Arch statistics of an ensemble.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Arches")]
 pub struct ArchResults {
     /// Rest states with a standing arch, over all runs.
     pub states_with_arch: usize,

@@ -238,25 +238,15 @@ impl Writer {
         }
     }
 
-    /// `results.ron` in its documented shape: `Results(widths: [Width(D: .., gamma_0:
-    /// (value: .., error: ..), ..)])`, the outer structs named, the inner ones bare.
+    /// `results.ron`, every struct under the name its type has in the file (`Results(widths:
+    /// [Width(D: .., gamma_0: Measured(value: .., error: .., fit_error: ..), ..)])`).
     fn results(&mut self, results: &Results) {
         let path = self.path("results.ron");
         let text = match ron::ser::to_string_pretty(
             results,
             ron::ser::PrettyConfig::default().struct_names(true),
         ) {
-            Ok(t) => [
-                "Estimate(",
-                "Measured(",
-                "RegionFit(",
-                "TailResult(",
-                "WaitingResult(",
-                "AvalancheArchEnds(",
-                "ArchResults(",
-            ]
-            .iter()
-            .fold(t, |t, name| t.replace(name, "(")),
+            Ok(t) => t,
             Err(e) => {
                 self.problems.push(format!("{}: {e}", path.display()));
                 return;

@@ -1,0 +1,90 @@
+//! `intruder check`: validate a scene and print what it resolves to.
+
+use super::CliError;
+use crate::input::contact_load::{ContactLoad, SOFT_CONTACT_OVERLAP, STRONG_CHAIN_FACTOR};
+use crate::input::scene::{Scene, EXPECTED_PACKING_FRACTION};
+use clap::Args;
+use std::path::PathBuf;
+
+/// The options of `intruder check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The scene file (RON).
+    scene: PathBuf,
+}
+
+/// Runs `intruder check`.
+pub fn execute(args: CheckArgs) -> Result<(), CliError> {
+    let path = args.scene;
+    let scene = Scene::load(&path)?;
+    println!("{}: valid scene `{}`", path.display(), scene.name);
+    print_geometry(&scene);
+    print_contacts(&scene);
+    println!("  run folder   {}", scene.default_run_dir().display());
+    Ok(())
+}
+
+/// The discs, cell, pile, intruder, withdrawal, lids and solver of the scene.
+fn print_geometry(scene: &Scene) {
+    let r = scene.resolve();
+    println!(
+        "  discs        {} ({} of {} d_g, {} of {} d_g), density {} kg/m^3",
+        scene.discs.count,
+        r.small_discs,
+        scene.discs.small_diameter,
+        r.large_discs,
+        scene.discs.large_diameter,
+        scene.discs.density
+    );
+    println!(
+        "  cell         {} x {} d_g; floor at y = {} d_g",
+        scene.cell.width, scene.cell.height, r.floor_y
+    );
+    println!(
+        "  pile         about {:.1} d_g high (disc area {:.0} d_g^2 at packing fraction {})",
+        r.expected_pile_height, r.disc_area, EXPECTED_PACKING_FRACTION
+    );
+    println!(
+        "  intruder     D = {} d_g, tip {} d_g above the floor",
+        scene.intruder.width, scene.intruder.tip_height
+    );
+    println!(
+        "  withdrawal   {} steps of {} d_g = {} d_g; final tip at y = {} d_g",
+        scene.intruder.steps, scene.intruder.step, r.withdrawal, r.final_tip_y
+    );
+    println!(
+        "  lids         {} blocks weighing {} x the discs",
+        scene.lids.count, scene.lids.weight
+    );
+    let s = &scene.solver;
+    println!(
+        "  solver       dt {} s, {} iterations, contacts {} Hz / {} Hz (fixed), rest below {} d_g/s for {} s, at most {} substeps a step",
+        s.dt,
+        s.iterations,
+        s.contact_frequency,
+        s.static_contact_frequency,
+        s.sleep_velocity,
+        s.sleep_time,
+        s.max_substeps
+    );
+}
+
+/// The load the contacts at the floor carry, and a warning when they are too soft for it.
+fn print_contacts(scene: &Scene) {
+    let load = ContactLoad::of(scene);
+    println!(
+        "  contacts     at the floor about {:.0} disc weights each ({:.0} in strong chains), \
+         held up to {:.0}; overlap there about {:.4} d_g",
+        load.bottom_contact_load,
+        STRONG_CHAIN_FACTOR * load.bottom_contact_load,
+        load.contact_hold_limit,
+        load.bottom_overlap
+    );
+    if load.bottom_overlap > SOFT_CONTACT_OVERLAP {
+        println!(
+            "  warning      the contacts are soft for this load (overlap above {} d_g): \
+             raise solver.contact_frequency (with a smaller solver.dt to keep it stable)",
+            SOFT_CONTACT_OVERLAP
+        );
+    }
+}
