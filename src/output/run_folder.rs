@@ -44,6 +44,15 @@ pub mod files {
     pub const ALL: [&str; 5] = [POSITIONS, RADII, LIDS, STEPS, RUN];
 }
 
+/// The lock file of a run folder (see [`RunFolder::lock`]).
+pub const LOCK: &str = ".lock";
+
+/// A run folder's lock, held until dropped.
+#[derive(Debug)]
+pub struct FolderLock {
+    _file: std::fs::File,
+}
+
 /// Why a run folder could not be written or read. Each message names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
@@ -58,6 +67,16 @@ pub enum RecordError {
     /// A file could not be written whole.
     #[error(transparent)]
     Write(#[from] crate::output::atomic::WriteError),
+    /// Another process is writing the run folder.
+    #[error(
+        "{dir}: another process ({holder}) is writing this run folder; wait for it, or use another --out"
+    )]
+    Locked {
+        /// The run folder.
+        dir: PathBuf,
+        /// Who holds it: `process <pid>`, as that process wrote it.
+        holder: String,
+    },
     /// A file is there but its content is not what a run folder holds.
     #[error("{path}: {reason}")]
     Invalid {
@@ -183,6 +202,43 @@ impl RunFolder {
     /// Creates the folder (and its parents).
     pub fn create(&self) -> Result<(), RecordError> {
         std::fs::create_dir_all(&self.dir).map_err(io_err(&self.dir))
+    }
+
+    /// Takes the folder's lock for this process, creating the folder: while the returned
+    /// guard lives, no other process can take it, and a second writer is refused naming the
+    /// folder and the holder's process id. The lock is the operating system's lock on
+    /// `.lock` in the folder, so it dies with the process that holds it: a stale `.lock`
+    /// left by a killed run blocks nothing (`--resume` continues that run).
+    pub fn lock(&self) -> Result<FolderLock, RecordError> {
+        self.create()?;
+        let path = self.file(LOCK);
+        let file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(io_err(&path))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                return Err(RecordError::Locked {
+                    dir: self.dir.clone(),
+                    holder: if holder.trim().is_empty() {
+                        "unknown".to_string()
+                    } else {
+                        holder.trim().to_string()
+                    },
+                });
+            }
+            Err(std::fs::TryLockError::Error(e)) => return Err(io_err(&path)(e)),
+        }
+        file.set_len(0).map_err(io_err(&path))?;
+        (&file)
+            .write_all(format!("process {}\n", std::process::id()).as_bytes())
+            .map_err(io_err(&path))?;
+        Ok(FolderLock { _file: file })
     }
 
     /// Writes the positions of every state, `[states, discs, 2]` f32.
@@ -423,5 +479,37 @@ impl RecordedRun {
     /// Tip height at every rest state, `d_g`.
     pub fn tip_heights(&self) -> Vec<f64> {
         self.steps.iter().map(|r| r.tip_y).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_second_writer_is_refused_naming_the_folder_and_the_holder() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = RunFolder::new(dir.path().join("seed-1"));
+        let held = folder.lock().unwrap();
+        // A second lock on its own open file, as another process would take it.
+        let err = folder.lock().unwrap_err().to_string();
+        assert!(err.contains(&folder.dir.display().to_string()), "{err}");
+        assert!(
+            err.contains(&format!("process {}", std::process::id())),
+            "{err}"
+        );
+        drop(held);
+        folder.lock().expect("free once the holder is gone");
+    }
+
+    #[test]
+    fn a_stale_lock_file_blocks_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = RunFolder::new(dir.path());
+        // What a killed run leaves: the file, without the operating system's lock.
+        std::fs::write(folder.file(LOCK), "process 4000000\n").unwrap();
+        let _lock = folder.lock().expect("a stale lock is taken over");
+        let text = std::fs::read_to_string(folder.file(LOCK)).unwrap();
+        assert_eq!(text, format!("process {}\n", std::process::id()));
     }
 }

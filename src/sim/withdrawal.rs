@@ -282,31 +282,30 @@ pub fn run_from(
     run_inner(scene, options, Some((packing.world, packing.radii, record)))
 }
 
+/// A run in progress: the world and everything recorded so far.
+struct InProgress {
+    world: World,
+    radii: Vec<f32>,
+    packing: PackingRecord,
+    states: Vec<Vec<[f32; 2]>>,
+    lid_states: Vec<Vec<f32>>,
+    rows: Vec<StepRow>,
+    withdrawal_wall_time: f64,
+}
+
 fn run_inner(
     scene: &Scene,
     options: &RunOptions,
     given: Option<(World, Vec<f32>, PackingRecord)>,
 ) -> Result<RunOutcome, RunError> {
     let folder = RunFolder::new(&options.dir);
-    if folder.is_finished() && !options.force {
-        if options.resume {
-            let info = folder.read_info()?;
-            if &info.scene != scene {
-                return Err(RunError::OtherScene(
-                    folder.file(crate::output::run_folder::files::RUN),
-                ));
-            }
-            let steps = folder.read_steps()?;
-            return Ok(RunOutcome {
-                info,
-                steps,
-                resumed_from: None,
-                already_finished: true,
-            });
-        }
+    if folder.is_finished() && !options.force && !options.resume {
         return Err(RunError::Finished(options.dir.clone()));
     }
-    folder.create()?;
+    let _lock = folder.lock()?;
+    if let Some(outcome) = finished_before(&folder, scene, options)? {
+        return Ok(outcome);
+    }
     if options.force {
         // The old record goes first, so a crash now cannot leave a mix of old and new files
         // that looks finished; an old checkpoint would resume another run.
@@ -319,106 +318,135 @@ fn run_inner(
         None
     };
     let resumed_from = checkpoint.as_ref().map(|c| c.states.len() - 1);
-    let (mut world, radii, packing, mut states, mut lid_states, mut rows, mut withdrawal_wall_time) =
-        match checkpoint {
-            Some(c) => {
-                let world = World::restore(&c.world).map_err(|e| {
-                    RunError::Record(RecordError::Invalid {
-                        path: folder.file(CHECKPOINT),
-                        reason: e.to_string(),
-                    })
-                })?;
-                (
-                    world,
-                    c.radii,
-                    c.packing,
-                    c.states,
-                    c.lid_states,
-                    c.rows,
-                    c.withdrawal_wall_time,
-                )
-            }
-            None => {
-                let (mut world, radii, packing) = match given {
-                    Some(p) => p,
-                    None => packing(scene, options)?,
-                };
-                // A cached packing may come from a scene with another step bound: the
-                // scene's own solver settings hold from here on.
-                world.apply_solver(scene);
-                let state0 = world.disc_positions();
-                let o = overlaps(&state0, &radii, &boundaries(scene, &world));
-                let rows = vec![StepRow {
-                    step: 0,
-                    tip_y: world.tip_y(),
-                    substeps: packing.substeps,
-                    sim_time: world.time(),
-                    wall_time: packing.wall_time,
-                    avalanche_size: 0,
-                    settled: packing.settled,
-                    max_overlap: o.max,
-                    mean_overlap: o.mean,
-                    rest_speed: packing.rest_speed,
-                }];
-                let lids = vec![world.lid_boxes().iter().map(|b| b[2]).collect::<Vec<_>>()];
-                (world, radii, packing, vec![state0], lids, rows, 0.0)
-            }
-        };
+    let mut run = match checkpoint {
+        Some(c) => from_checkpoint(c, &folder)?,
+        None => from_packing(scene, options, given)?,
+    };
+    withdraw(scene, options, &folder, &mut run)?;
+    let info = write_run(scene, &folder, &run)?;
+    let _ = std::fs::remove_file(folder.file(CHECKPOINT));
+    Ok(RunOutcome {
+        info,
+        steps: run.rows,
+        resumed_from,
+        already_finished: false,
+    })
+}
 
-    // The withdrawal.
+/// A finished run already in the folder: its outcome with `resume`, refused otherwise;
+/// `None` when there is none, or `force` asks to redo it.
+fn finished_before(
+    folder: &RunFolder,
+    scene: &Scene,
+    options: &RunOptions,
+) -> Result<Option<RunOutcome>, RunError> {
+    if !folder.is_finished() || options.force {
+        return Ok(None);
+    }
+    if !options.resume {
+        return Err(RunError::Finished(options.dir.clone()));
+    }
+    let info = folder.read_info()?;
+    if &info.scene != scene {
+        return Err(RunError::OtherScene(
+            folder.file(crate::output::run_folder::files::RUN),
+        ));
+    }
+    let steps = folder.read_steps()?;
+    Ok(Some(RunOutcome {
+        info,
+        steps,
+        resumed_from: None,
+        already_finished: true,
+    }))
+}
+
+/// The run as its checkpoint left it.
+fn from_checkpoint(c: Checkpoint, folder: &RunFolder) -> Result<InProgress, RunError> {
+    let world = World::restore(&c.world).map_err(|e| {
+        RunError::Record(RecordError::Invalid {
+            path: folder.file(CHECKPOINT),
+            reason: e.to_string(),
+        })
+    })?;
+    Ok(InProgress {
+        world,
+        radii: c.radii,
+        packing: c.packing,
+        states: c.states,
+        lid_states: c.lid_states,
+        rows: c.rows,
+        withdrawal_wall_time: c.withdrawal_wall_time,
+    })
+}
+
+/// The run at state 0: the given packing, or the cached or newly built one.
+fn from_packing(
+    scene: &Scene,
+    options: &RunOptions,
+    given: Option<(World, Vec<f32>, PackingRecord)>,
+) -> Result<InProgress, RunError> {
+    let (mut world, radii, packing) = match given {
+        Some(p) => p,
+        None => packing(scene, options)?,
+    };
+    // A cached packing may come from a scene with another step bound: the scene's own
+    // solver settings hold from here on.
+    world.apply_solver(scene);
+    let state0 = world.disc_positions();
+    let o = overlaps(&state0, &radii, &boundaries(scene, &world));
+    let rows = vec![StepRow {
+        step: 0,
+        tip_y: world.tip_y(),
+        substeps: packing.substeps,
+        sim_time: world.time(),
+        wall_time: packing.wall_time,
+        avalanche_size: 0,
+        settled: packing.settled,
+        max_overlap: o.max,
+        mean_overlap: o.mean,
+        rest_speed: packing.rest_speed,
+    }];
+    let lids = vec![world.lid_boxes().iter().map(|b| b[2]).collect::<Vec<_>>()];
+    Ok(InProgress {
+        world,
+        radii,
+        packing,
+        states: vec![state0],
+        lid_states: lids,
+        rows,
+        withdrawal_wall_time: 0.0,
+    })
+}
+
+/// The withdrawal: every step not yet made, each settled to rest and recorded, with a
+/// checkpoint at most every `checkpoint_interval` seconds.
+fn withdraw(
+    scene: &Scene,
+    options: &RunOptions,
+    folder: &RunFolder,
+    run: &mut InProgress,
+) -> Result<(), RunError> {
     let steps_bar = bar(
         options.progress,
         scene.intruder.steps as u64,
         "withdrawal [{bar:40}] {pos}/{len} steps  {msg}  eta {eta}",
     );
-    let first = states.len();
+    let first = run.states.len();
     steps_bar.set_position((first - 1) as u64);
     steps_bar.reset_eta();
     let mut last_checkpoint: Option<Instant> = None;
     let started = Instant::now();
-    let withdrawal_before = withdrawal_wall_time;
+    let withdrawal_before = run.withdrawal_wall_time;
     for step in first..=scene.intruder.steps {
-        // A checkpoint of the state reached so far, at most every `checkpoint_interval`.
         if last_checkpoint.is_none_or(|t| t.elapsed().as_secs_f64() >= options.checkpoint_interval)
         {
-            let c = Checkpoint {
-                scene: scene.clone(),
-                world: world.save(),
-                radii: radii.clone(),
-                states: states.clone(),
-                lid_states: lid_states.clone(),
-                rows: rows.clone(),
-                packing,
-                withdrawal_wall_time: withdrawal_before + started.elapsed().as_secs_f64(),
-            };
-            let bytes = postcard::to_stdvec(&c).expect("a checkpoint always serialises");
-            crate::output::atomic::write_atomic(&folder.file(CHECKPOINT), |w| {
-                std::io::Write::write_all(w, &bytes)
-            })?;
+            let elapsed = withdrawal_before + started.elapsed().as_secs_f64();
+            write_checkpoint(scene, folder, run, elapsed)?;
             last_checkpoint = Some(Instant::now());
         }
         let t0 = Instant::now();
-        let sim0 = world.time();
-        world.move_tip_to(-(step as f64) * scene.intruder.step);
-        let settling = world.settle(scene.solver.max_substeps, |_, _| {});
-        let positions = world.disc_positions();
-        // SPEC: N_A counts the discs that moved farther than the intruder's step.
-        let n_a = avalanche_size(&states[step - 1], &positions, scene.intruder.step);
-        let o = overlaps(&positions, &radii, &boundaries(scene, &world));
-        rows.push(StepRow {
-            step,
-            tip_y: world.tip_y(),
-            substeps: settling.substeps,
-            sim_time: world.time() - sim0,
-            wall_time: t0.elapsed().as_secs_f64(),
-            avalanche_size: n_a,
-            settled: settling.settled,
-            max_overlap: o.max,
-            mean_overlap: o.mean,
-            rest_speed: settling.rest_speed,
-        });
-        states.push(positions);
-        lid_states.push(world.lid_boxes().iter().map(|b| b[2]).collect());
+        let (n_a, settling) = take_step(scene, run, step);
         steps_bar.set_message(format!(
             "N_A {n_a:>5}  substeps {:>5}{}",
             settling.substeps,
@@ -436,15 +464,78 @@ fn run_inner(
         }
     }
     steps_bar.finish_and_clear();
-    withdrawal_wall_time += started.elapsed().as_secs_f64();
+    run.withdrawal_wall_time += started.elapsed().as_secs_f64();
+    Ok(())
+}
 
+/// A checkpoint of the state reached so far.
+fn write_checkpoint(
+    scene: &Scene,
+    folder: &RunFolder,
+    run: &InProgress,
+    withdrawal_wall_time: f64,
+) -> Result<(), RunError> {
+    let c = Checkpoint {
+        scene: scene.clone(),
+        world: run.world.save(),
+        radii: run.radii.clone(),
+        states: run.states.clone(),
+        lid_states: run.lid_states.clone(),
+        rows: run.rows.clone(),
+        packing: run.packing,
+        withdrawal_wall_time,
+    };
+    let bytes = postcard::to_stdvec(&c).expect("a checkpoint always serialises");
+    crate::output::atomic::write_atomic(&folder.file(CHECKPOINT), |w| {
+        std::io::Write::write_all(w, &bytes)
+    })?;
+    Ok(())
+}
+
+/// One step: the tip moves down, the pile settles, the rest state is recorded. Returns the
+/// step's `N_A` and how it settled.
+fn take_step(
+    scene: &Scene,
+    run: &mut InProgress,
+    step: usize,
+) -> (u32, crate::sim::world::Settling) {
+    let t0 = Instant::now();
+    let world = &mut run.world;
+    let sim0 = world.time();
+    world.move_tip_to(-(step as f64) * scene.intruder.step);
+    let settling = world.settle(scene.solver.max_substeps, |_, _| {});
+    let positions = world.disc_positions();
+    // SPEC: N_A counts the discs that moved farther than the intruder's step.
+    let n_a = avalanche_size(&run.states[step - 1], &positions, scene.intruder.step);
+    let o = overlaps(&positions, &run.radii, &boundaries(scene, world));
+    run.rows.push(StepRow {
+        step,
+        tip_y: world.tip_y(),
+        substeps: settling.substeps,
+        sim_time: world.time() - sim0,
+        wall_time: t0.elapsed().as_secs_f64(),
+        avalanche_size: n_a,
+        settled: settling.settled,
+        max_overlap: o.max,
+        mean_overlap: o.mean,
+        rest_speed: settling.rest_speed,
+    });
+    run.states.push(positions);
+    run.lid_states
+        .push(world.lid_boxes().iter().map(|b| b[2]).collect());
+    (n_a, settling)
+}
+
+/// The finished run's totals and provenance, and every file of its folder.
+fn write_run(scene: &Scene, folder: &RunFolder, run: &InProgress) -> Result<RunInfo, RunError> {
+    let (rows, packing) = (&run.rows, &run.packing);
     let step_rows = &rows[1..];
     let withdrawal_substeps: usize = step_rows.iter().map(|r| r.substeps).sum();
     let totals = Totals {
         packing_wall_time: packing.wall_time,
         packing_substeps: packing.substeps,
         packing_settled: packing.settled,
-        withdrawal_wall_time,
+        withdrawal_wall_time: run.withdrawal_wall_time,
         withdrawal_substeps,
         unsettled_steps: step_rows.iter().filter(|r| !r.settled).count(),
         median_step_wall_time: median(step_rows.iter().map(|r| r.wall_time)).unwrap_or(0.0),
@@ -461,20 +552,14 @@ fn run_inner(
         scene: scene.clone(),
         intruder_version: crate::output::run_folder::INTRUDER_VERSION.into(),
         rapier2d_version: crate::output::run_folder::RAPIER_VERSION.into(),
-        states: states.len(),
-        discs: radii.len(),
+        states: run.states.len(),
+        discs: run.radii.len(),
         totals,
     };
-    folder.write_positions(&states)?;
-    folder.write_radii(&radii)?;
-    folder.write_lids(&lid_states)?;
-    folder.write_steps(&rows)?;
+    folder.write_positions(&run.states)?;
+    folder.write_radii(&run.radii)?;
+    folder.write_lids(&run.lid_states)?;
+    folder.write_steps(rows)?;
     folder.write_info(&info)?;
-    let _ = std::fs::remove_file(folder.file(CHECKPOINT));
-    Ok(RunOutcome {
-        info,
-        steps: rows,
-        resumed_from,
-        already_finished: false,
-    })
+    Ok(info)
 }
