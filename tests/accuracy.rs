@@ -2,14 +2,12 @@
 //! reference against itself has no error, the table and the figure are written, and the
 //! rungs share the reference's packing unless each is asked to deposit its own.
 
-use intruder::input::scene::Scene;
+mod common;
+
+use common::small;
 use intruder::output::run_folder::RecordedRun;
 use intruder::studies::accuracy::{measure, AccuracyOptions, ReferenceRest};
 use std::path::Path;
-
-fn small() -> Scene {
-    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap()
-}
 
 fn options(out: &Path, own_packings: bool) -> AccuracyOptions {
     AccuracyOptions {

@@ -1,18 +1,12 @@
 //! The simulation core on the small scene: reproducible packings, physical invariants of every
 //! rest state, the bookkeeping of the run folder, and exact determinism.
 
+mod common;
+
+use common::{damaged_copy, intruder, run_scene, small, small_run};
 use intruder::analysis::avalanche::avalanche_sizes;
-use intruder::input::scene::Scene;
 use intruder::output::run_folder::{files, RecordedRun};
 use intruder::sim::packing;
-use intruder::sim::withdrawal::{run, RunOptions};
-use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::OnceLock;
-
-fn small() -> Scene {
-    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap()
-}
 
 /// Largest overlap allowed at rest, `d_g`. The stiff contacts of the default solver give a
 /// mean overlap of a few thousandths of a grain and a largest of about 0.01 on this scene;
@@ -21,28 +15,6 @@ fn small() -> Scene {
 const MAX_OVERLAP: f32 = 0.03;
 /// Mean overlap allowed at rest, `d_g`.
 const MAX_MEAN_OVERLAP: f32 = 0.005;
-
-struct Shared {
-    _dir: tempfile::TempDir,
-    run_dir: PathBuf,
-    run: RecordedRun,
-}
-
-/// One run of the small scene shared by the tests of this file.
-fn shared() -> &'static Shared {
-    static RUN: OnceLock<Shared> = OnceLock::new();
-    RUN.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let run_dir = dir.path().join("run");
-        run(&small(), &RunOptions::new(run_dir.clone())).unwrap();
-        let run = RecordedRun::load(&run_dir).unwrap();
-        Shared {
-            _dir: dir,
-            run_dir,
-            run,
-        }
-    })
-}
 
 #[test]
 fn packing_is_reproducible_from_its_seed_and_differs_between_seeds() {
@@ -58,7 +30,7 @@ fn packing_is_reproducible_from_its_seed_and_differs_between_seeds() {
 
 #[test]
 fn every_state_is_a_packing_at_rest_inside_the_cell() {
-    let s = shared();
+    let s = small_run();
     let scene = &s.run.info.scene;
     let hw = (scene.cell.width / 2.0) as f32;
     let floor = -scene.intruder.tip_height as f32;
@@ -112,7 +84,7 @@ fn every_state_is_a_packing_at_rest_inside_the_cell() {
 
 #[test]
 fn intruder_ends_steps_times_step_below_its_start() {
-    let s = shared();
+    let s = small_run();
     let scene = &s.run.info.scene;
     let last = s.run.steps.last().unwrap();
     let expected = -(scene.intruder.steps as f64) * scene.intruder.step;
@@ -130,7 +102,7 @@ fn intruder_ends_steps_times_step_below_its_start() {
 
 #[test]
 fn avalanche_sizes_match_a_recount_from_the_recorded_positions() {
-    let s = shared();
+    let s = small_run();
     let recount = avalanche_sizes(&s.run.positions, s.run.info.scene.intruder.step);
     let recorded: Vec<u32> = s.run.steps[1..].iter().map(|r| r.avalanche_size).collect();
     assert_eq!(recount, recorded);
@@ -140,10 +112,10 @@ fn avalanche_sizes_match_a_recount_from_the_recorded_positions() {
 
 #[test]
 fn a_run_is_bit_for_bit_reproducible() {
-    let s = shared();
+    let s = small_run();
     let dir = tempfile::tempdir().unwrap();
     let again = dir.path().join("again");
-    run(&small(), &RunOptions::new(again.clone())).unwrap();
+    run_scene(&small(), &again);
     for f in [files::POSITIONS, files::RADII, files::LIDS] {
         let a = std::fs::read(s.run_dir.join(f)).unwrap();
         let b = std::fs::read(again.join(f)).unwrap();
@@ -153,12 +125,11 @@ fn a_run_is_bit_for_bit_reproducible() {
 
 #[test]
 fn a_finished_run_is_not_overwritten_without_force() {
-    let s = shared();
+    let s = small_run();
     let before = std::fs::read(s.run_dir.join(files::POSITIONS)).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_intruder"))
+    let out = intruder()
         .args(["run", "scenes/small.ron", "--quiet", "--out"])
         .arg(&s.run_dir)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
     assert!(!out.status.success());
@@ -172,14 +143,9 @@ fn a_finished_run_is_not_overwritten_without_force() {
 
 #[test]
 fn a_damaged_run_folder_is_refused_naming_the_file() {
-    let s = shared();
+    let s = small_run();
     let dir = tempfile::tempdir().unwrap();
-    for f in files::ALL {
-        std::fs::copy(s.run_dir.join(f), dir.path().join(f)).unwrap();
-    }
-    let pos = dir.path().join(files::POSITIONS);
-    let bytes = std::fs::read(&pos).unwrap();
-    std::fs::write(&pos, &bytes[..bytes.len() - 100]).unwrap();
+    damaged_copy(&s.run_dir, dir.path(), |len| len - 100);
     let err = RecordedRun::load(dir.path()).unwrap_err().to_string();
     assert!(err.contains("positions.npy"), "{err}");
 }

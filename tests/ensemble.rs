@@ -3,62 +3,40 @@
 //! resumes to the very bytes of an uninterrupted run, finished runs are skipped, and the
 //! packing cache is reused exactly when the packing's physics is the same.
 
+mod common;
+
+use common::{intruder, positions, small, small_seeds};
 use intruder::input::scene::Scene;
 use intruder::output::run_folder::files;
 use intruder::sim::withdrawal::{run, RunOptions, CHECKPOINT};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::sync::OnceLock;
+use std::process::Stdio;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn small() -> Scene {
-    Scene::load(&Path::new(ROOT).join("scenes/small.ron")).unwrap()
+/// Positions of an uninterrupted run of the small scene (seed 1 or 2), made in-process.
+fn reference(seed: u64) -> Vec<u8> {
+    positions(&small_seeds().runs[seed as usize - 1])
 }
 
-fn intruder() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_intruder"));
-    c.current_dir(ROOT);
+/// `intruder run scenes/small.ron --no-figures --no-packing-cache ARGS --out OUT`, not yet
+/// started: the runs of this file draw no figures and build every packing anew.
+fn run_small(args: &[&str], out: &Path) -> std::process::Command {
+    let mut c = intruder();
+    c.args([
+        "run",
+        "scenes/small.ron",
+        "--no-figures",
+        "--no-packing-cache",
+    ])
+    .args(args)
+    .arg("--out")
+    .arg(out);
     c
-}
-
-/// Positions of uninterrupted runs of the small scene (seeds 1 and 2), made in-process.
-fn reference(seed: u64) -> &'static [u8] {
-    static REF: OnceLock<(tempfile::TempDir, Vec<Vec<u8>>)> = OnceLock::new();
-    let (_, bytes) = REF.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let bytes = [1, 2]
-            .iter()
-            .map(|&seed| {
-                let d = dir.path().join(format!("seed-{seed}"));
-                run(&Scene { seed, ..small() }, &RunOptions::new(&d)).unwrap();
-                std::fs::read(d.join(files::POSITIONS)).unwrap()
-            })
-            .collect();
-        (dir, bytes)
-    });
-    &bytes[seed as usize - 1]
-}
-
-fn positions(dir: &Path) -> Vec<u8> {
-    std::fs::read(dir.join(files::POSITIONS)).unwrap()
 }
 
 #[test]
 fn an_ensemble_runs_every_seed_in_parallel_as_it_would_alone() {
     let out = tempfile::tempdir().unwrap();
-    let status = intruder()
-        .args([
-            "run",
-            "scenes/small.ron",
-            "--seeds",
-            "1..2",
-            "--jobs",
-            "2",
-            "--quiet",
-        ])
-        .args(["--no-figures", "--no-packing-cache", "--out"])
-        .arg(out.path())
+    let status = run_small(&["--seeds", "1..2", "--jobs", "2", "--quiet"], out.path())
         .status()
         .unwrap();
     assert!(status.success());
@@ -76,17 +54,7 @@ fn an_ensemble_runs_every_seed_in_parallel_as_it_would_alone() {
     }
     // Running it again with --resume skips both, touching nothing.
     let before = positions(&out.path().join("small/seed-1"));
-    let o = intruder()
-        .args([
-            "run",
-            "scenes/small.ron",
-            "--seeds",
-            "1..2",
-            "--resume",
-            "--quiet",
-        ])
-        .args(["--no-figures", "--no-packing-cache", "--out"])
-        .arg(out.path())
+    let o = run_small(&["--seeds", "1..2", "--resume", "--quiet"], out.path())
         .output()
         .unwrap();
     assert!(o.status.success());
@@ -98,16 +66,7 @@ fn an_ensemble_runs_every_seed_in_parallel_as_it_would_alone() {
 /// as soon as it prints a line for which `now(line)` holds and `also(dir)` holds.
 fn kill_run_at(dir: &Path, now: impl Fn(&str) -> bool, also: impl Fn(&Path) -> bool) {
     use std::io::BufRead;
-    let mut child = intruder()
-        .args([
-            "run",
-            "scenes/small.ron",
-            "--log",
-            "--no-figures",
-            "--no-packing-cache",
-        ])
-        .args(["--checkpoint-interval", "0", "--out"])
-        .arg(dir)
+    let mut child = run_small(&["--log", "--checkpoint-interval", "0"], dir)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -127,18 +86,7 @@ fn kill_run_at(dir: &Path, now: impl Fn(&str) -> bool, also: impl Fn(&Path) -> b
 }
 
 fn resume(dir: &Path) -> String {
-    let o = intruder()
-        .args([
-            "run",
-            "scenes/small.ron",
-            "--resume",
-            "--quiet",
-            "--no-figures",
-        ])
-        .args(["--no-packing-cache", "--out"])
-        .arg(dir)
-        .output()
-        .unwrap();
+    let o = run_small(&["--resume", "--quiet"], dir).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     String::from_utf8_lossy(&o.stdout).into_owned()
 }

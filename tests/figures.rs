@@ -1,55 +1,19 @@
 //! `figures` over real runs of the small scene: every figure and table is written, the
-//! results parse, and bad runs are reported by file while the others are analysed.
+//! results parse, and bad runs are reported by file while the others are analysed. (A
+//! folder without runs is refused in `refusals.rs`.)
 
+mod common;
+
+use common::{
+    analysis_options as options, damaged_copy, figures_of, run_scene, small, small_seeds,
+};
 use intruder::analysis::ensemble::{AnalysisOptions, Results};
-use intruder::figures::figures;
-use intruder::input::scene::Scene;
-use intruder::output::run_folder::files;
-use intruder::plot::map::MapScale;
-use intruder::sim::withdrawal::{run, RunOptions};
-use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
-
-fn small() -> Scene {
-    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap()
-}
-
-/// Two runs (seeds 1 and 2) of the small scene, shared by the tests.
-fn runs() -> &'static (tempfile::TempDir, Vec<PathBuf>) {
-    static RUNS: OnceLock<(tempfile::TempDir, Vec<PathBuf>)> = OnceLock::new();
-    RUNS.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let mut dirs = Vec::new();
-        for seed in [1, 2] {
-            let mut scene = small();
-            scene.seed = seed;
-            let d = dir.path().join("small").join(format!("seed-{seed}"));
-            run(&scene, &RunOptions::new(d.clone())).unwrap();
-            dirs.push(d);
-        }
-        (dir, dirs)
-    })
-}
-
-fn options() -> AnalysisOptions {
-    AnalysisOptions {
-        bootstrap: 50,
-        ..AnalysisOptions::default()
-    }
-}
 
 #[test]
 fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
-    let (root, _) = runs();
+    let root = &small_seeds().root;
     let out = tempfile::tempdir().unwrap();
-    let report = figures(
-        &[root.path().to_owned()],
-        out.path(),
-        options(),
-        MapScale::default(),
-        false,
-    )
-    .unwrap();
+    let report = figures_of(&[root.path().to_owned()], out.path(), options()).unwrap();
     assert!(report.skipped.is_empty(), "{:?}", report.skipped);
     for f in [
         "displacement_map_D5.png",
@@ -77,7 +41,7 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
     }
     let text = std::fs::read_to_string(out.path().join("results.ron")).unwrap();
     assert!(text.starts_with("Results("), "{text}");
-    assert!(text.contains("gamma_0: ("), "{text}");
+    assert!(text.contains("gamma_0: Measured("), "{text}");
     let results: Results = ron::from_str(&text).unwrap();
     // (NaN marks values that cannot be computed, e.g. too few large avalanches: compare
     // through their printed form, since NaN != NaN.)
@@ -101,48 +65,23 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
 }
 
 #[test]
-fn a_folder_without_runs_is_an_error_naming_it() {
-    let empty = tempfile::tempdir().unwrap();
-    let out = tempfile::tempdir().unwrap();
-    let err = figures(
-        &[empty.path().to_owned()],
-        out.path(),
-        options(),
-        MapScale::default(),
-        false,
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(err.contains(&empty.path().display().to_string()), "{err}");
-    assert!(err.contains("no finished run"), "{err}");
-}
-
-#[test]
 fn bad_runs_are_reported_by_file_and_the_others_analysed() {
-    let (_, dirs) = runs();
+    let dirs = &small_seeds().runs;
     let root = tempfile::tempdir().unwrap();
     // A copy of run 1 with a truncated positions file.
     let broken = root.path().join("broken");
-    std::fs::create_dir_all(&broken).unwrap();
-    for f in files::ALL {
-        std::fs::copy(dirs[0].join(f), broken.join(f)).unwrap();
-    }
-    let pos = broken.join(files::POSITIONS);
-    let bytes = std::fs::read(&pos).unwrap();
-    std::fs::write(&pos, &bytes[..bytes.len() / 2]).unwrap();
+    damaged_copy(&dirs[0], &broken, |len| len / 2);
     // A run of the same width with fewer discs.
     let fewer = root.path().join("fewer");
     let mut scene = small();
     scene.discs.count = 450;
     scene.intruder.steps = 4;
-    run(&scene, &RunOptions::new(fewer.clone())).unwrap();
+    run_scene(&scene, &fewer);
     let out = tempfile::tempdir().unwrap();
-    let report = figures(
+    let report = figures_of(
         &[dirs[1].clone(), broken.clone(), fewer.clone()],
         out.path(),
         options(),
-        MapScale::default(),
-        false,
     )
     .unwrap();
     assert_eq!(report.skipped.len(), 2, "{:?}", report.skipped);
@@ -165,23 +104,21 @@ fn bad_runs_are_reported_by_file_and_the_others_analysed() {
 
 #[test]
 fn a_fixed_tail_cut_off_is_used_for_the_exponent() {
-    let (root, _) = runs();
+    let root = &small_seeds().root;
     let out = tempfile::tempdir().unwrap();
-    let report = figures(
+    let report = figures_of(
         &[root.path().to_owned()],
         out.path(),
         AnalysisOptions {
             tail_x_min: Some(2),
             ..options()
         },
-        MapScale::default(),
-        false,
     )
     .unwrap();
     let tail = &report.results.widths[0].avalanche_tail;
     assert_eq!(tail.x_min, 2.0, "{tail:?}");
     // `--tail-from 0` is refused by the command, naming the option.
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_intruder"))
+    let o = common::intruder()
         .args(["figures", "--tail-from", "0", "--out"])
         .arg(out.path())
         .arg(root.path())

@@ -2,51 +2,23 @@
 //! them, the animation has one frame per requested state, the VTK export lists every state
 //! with the right number of points, and bad input gives a clear error.
 
-use intruder::input::scene::Scene;
-use intruder::output::run_folder::RecordedRun;
+mod common;
+
+use common::{intruder_output as intruder, small_run};
 use intruder::render::{self, AnimateOptions, SnapshotOptions};
-use intruder::sim::withdrawal::{run, Progress, RunOptions};
+use intruder::sim::withdrawal::Progress;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::sync::OnceLock;
-
-struct Shared {
-    dir: tempfile::TempDir,
-    run_dir: PathBuf,
-    run: RecordedRun,
-}
-
-/// One run of the small scene shared by the tests of this file.
-fn shared() -> &'static Shared {
-    static RUN: OnceLock<Shared> = OnceLock::new();
-    RUN.get_or_init(|| {
-        let scene =
-            Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap();
-        let dir = tempfile::tempdir().unwrap();
-        let run_dir = dir.path().join("run");
-        run(&scene, &RunOptions::new(run_dir.clone())).unwrap();
-        let run = RecordedRun::load(&run_dir).unwrap();
-        Shared { dir, run_dir, run }
-    })
-}
 
 /// A fresh folder beside the shared run.
 fn out_dir(name: &str) -> PathBuf {
-    let dir = shared().dir.path().join(name);
+    let dir = small_run().dir.path().join(name);
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
 
-fn intruder(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_intruder"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn snapshot_shows_discs_at_their_centres() {
-    let s = shared();
+    let s = small_run();
     let states = s.run.positions.len();
     let k = 30;
     let path = out_dir("snapshot").join("state-30.png");
@@ -120,7 +92,7 @@ fn gif_frames(path: &Path) -> (usize, (u32, u32)) {
 
 #[test]
 fn animation_has_one_frame_per_requested_state() {
-    let s = shared();
+    let s = small_run();
     let states = s.run.positions.len();
     assert_eq!(states, 49);
     let path = out_dir("animate").join("every-5.gif");
@@ -181,7 +153,7 @@ fn values(array: roxmltree::Node) -> Vec<f64> {
 
 #[test]
 fn vtk_export_lists_every_state_with_every_disc() {
-    let s = shared();
+    let s = small_run();
     let dir = out_dir("vtk").join("export");
     let export = render::export_vtk(&s.run, Some(&dir), Progress::Quiet).unwrap();
     let states = s.run.positions.len();
@@ -254,7 +226,7 @@ fn vtk_export_lists_every_state_with_every_disc() {
 
 #[test]
 fn bad_input_is_a_clear_error() {
-    let s = shared();
+    let s = small_run();
     let run_dir = s.run_dir.to_str().unwrap();
 
     let out = intruder(&["snapshot", run_dir, "--state", "49"]);

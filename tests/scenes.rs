@@ -1,21 +1,17 @@
 //! Scene files: every shipped scene is valid, and every bad scene in `tests/bad_scenes/`
-//! is refused by `intruder check` with the message it must give, without a panic.
+//! is refused, by `Scene::load` and by `intruder check`, with the message it must give,
+//! without a panic.
+//!
+//! A bad scene carries its expected message itself: each line `//^ TEXT` in the file is a
+//! text the message must contain (RON reads it as a comment). Put such lines after the
+//! offending line, so that they do not shift a `file:line:column` of a syntax error. A bad
+//! scene without a `//^` line fails the test.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn intruder(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_intruder"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::{intruder_said as intruder, ROOT};
+use intruder::input::scene::Scene;
+use std::path::{Path, PathBuf};
 
 #[test]
 fn shipped_scenes_are_valid() {
@@ -25,57 +21,84 @@ fn shipped_scenes_are_valid() {
         assert!(ok, "{path}: {stderr}");
         assert!(stdout.contains("valid scene"), "{stdout}");
     }
-    let full = intruder::input::scene::Scene::load(Path::new("scenes/d2.5.ron")).unwrap();
+    let full = Scene::load(Path::new("scenes/d2.5.ron")).unwrap();
     assert_eq!(full.discs.count, 5500);
     assert_eq!(full.intruder.width, 2.5);
     assert_eq!(full.intruder.steps, 160);
 }
 
-/// Each bad scene and fragments its error message must contain.
-const BAD: &[(&str, &[&str])] = &[
-    (
-        "syntax.ron",
-        &["tests/bad_scenes/syntax.ron:3:", "Expected"],
-    ),
-    (
-        "unknown_field.ron",
-        &["unknown_field.ron:3:", "tip_hieght", "tip_height"],
-    ),
-    ("negative_width.ron", &["intruder.width", "-2.5", "> 0"]),
-    ("zero_width.ron", &["intruder.width", "= 0", "> 0"]),
-    (
-        "wider_than_cell.ron",
-        &["intruder.width", "40", "narrower than the cell"],
-    ),
-    (
-        "too_many_discs.ron",
-        &["discs.count", "5500", "too many discs"],
-    ),
-    ("zero_dt.ron", &["solver.dt", "= 0", "[1e-6, 0.0015]"]),
-    (
-        "negative_friction.ron",
-        &["material.friction", "-0.1", "[0, 10]"],
-    ),
-    ("wrong_type.ron", &["wrong_type.ron:1:", "integer"]),
-    (
-        "heavy_lids.ron",
-        &[
-            "solver.max_corrective_velocity",
-            "must be at least 298",
-            "crushed",
-        ],
-    ),
-];
+/// The folder of the bad scenes, as a path relative to the crate's folder.
+const BAD_SCENES: &str = "tests/bad_scenes";
+
+/// Every `*.ron` file of `tests/bad_scenes/` (its path relative to the crate's folder) with
+/// the texts of its `//^` lines, in the order of their names.
+fn bad_scenes() -> Vec<(PathBuf, Vec<String>)> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(Path::new(ROOT).join(BAD_SCENES))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .map(|p| Path::new(BAD_SCENES).join(p.file_name().unwrap()))
+        .collect();
+    paths.sort();
+    assert!(!paths.is_empty(), "no bad scene in {BAD_SCENES}/");
+    paths
+        .into_iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(Path::new(ROOT).join(&path)).unwrap();
+            let expected: Vec<String> = text
+                .lines()
+                .filter_map(|l| l.trim_start().strip_prefix("//^"))
+                .map(|t| t.trim().to_owned())
+                .collect();
+            assert!(
+                !expected.is_empty() && expected.iter().all(|t| !t.is_empty()),
+                "{}: a bad scene says what its message must contain, in lines `//^ TEXT`",
+                path.display()
+            );
+            (path, expected)
+        })
+        .collect()
+}
 
 #[test]
-fn bad_scenes_are_refused_with_clear_messages() {
-    for (file, fragments) in BAD {
-        let path = format!("tests/bad_scenes/{file}");
-        let (ok, _, stderr) = intruder(&["check", &path]);
+fn bad_scenes_are_refused_by_load_with_the_message_each_file_expects() {
+    for (path, expected) in bad_scenes() {
+        let full = Path::new(ROOT).join(&path);
+        let e = match Scene::load(&full) {
+            Ok(_) => panic!("{} was accepted", path.display()),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            e.contains(&full.display().to_string()),
+            "{}: message does not name the file:\n{e}",
+            path.display()
+        );
+        for f in &expected {
+            assert!(
+                e.contains(f.as_str()),
+                "{}: message lacks `{f}`:\n{e}",
+                path.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_scenes_are_refused_by_check_naming_the_file() {
+    for (path, expected) in bad_scenes() {
+        let path = path.to_str().unwrap();
+        let (ok, _, stderr) = intruder(&["check", path]);
         assert!(!ok, "{path} was accepted");
         assert!(!stderr.contains("panicked"), "{path}: {stderr}");
-        for f in *fragments {
-            assert!(stderr.contains(f), "{path}: message lacks `{f}`:\n{stderr}");
+        assert!(
+            stderr.contains(path),
+            "{path}: message does not name the file:\n{stderr}"
+        );
+        for f in &expected {
+            assert!(
+                stderr.contains(f.as_str()),
+                "{path}: message lacks `{f}`:\n{stderr}"
+            );
         }
     }
 }
@@ -107,56 +130,4 @@ fn new_writes_a_template_that_check_accepts() {
     assert!(!ok);
     assert!(stderr.contains("intruder.width"), "{stderr}");
     assert!(!wide.exists());
-}
-
-/// Runs `intruder accuracy scenes/small.ron ARGS --out DIR`, which must be refused before
-/// anything runs (no reference run folder appears); returns what it said on stderr.
-fn accuracy_refused(args: &[&str]) -> String {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("acc");
-    let mut all = vec!["accuracy", "scenes/small.ron"];
-    all.extend_from_slice(args);
-    all.extend(["--out", out.to_str().unwrap()]);
-    let (ok, _, stderr) = intruder(&all);
-    assert!(!ok, "accuracy {args:?} was accepted");
-    assert!(
-        !out.join("reference").exists(),
-        "accuracy {args:?}: nothing runs before the check"
-    );
-    stderr
-}
-
-#[test]
-fn accuracy_refuses_an_unknown_rung_naming_the_known_ones() {
-    let stderr = accuracy_refused(&["--only", "sleept-0.02,nope"]);
-    assert!(stderr.contains("--only nope: no such rung"), "{stderr}");
-    assert!(
-        stderr.contains("sleept-0.02") && stderr.contains("dt-0.5ms"),
-        "{stderr}"
-    );
-}
-
-#[test]
-fn accuracy_refuses_a_reference_rest_rule_that_is_not_a_speed_and_a_time() {
-    let stderr = accuracy_refused(&["--reference-rest=-0.2,0.05"]);
-    assert!(
-        stderr.contains("rung reference") && stderr.contains("solver.sleep_velocity"),
-        "{stderr}"
-    );
-    let stderr = accuracy_refused(&["--reference-rest", "0.2"]);
-    assert!(stderr.contains("--reference-rest"), "{stderr}");
-}
-
-#[test]
-fn accuracy_refuses_a_rung_of_ones_own_that_repeats_another() {
-    let stderr = accuracy_refused(&["--rung", "sleep_velocity=2.0"]);
-    assert!(
-        stderr.contains("--rung sleep_velocity=2.0: the same settings as the rung default"),
-        "{stderr}"
-    );
-    let stderr = accuracy_refused(&["--rung", "sleep_speed=1"]);
-    assert!(
-        stderr.contains("sleep_speed") && stderr.contains("sleep_velocity"),
-        "{stderr}"
-    );
 }

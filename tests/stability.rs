@@ -3,21 +3,19 @@
 //! tip passes the floor, a long run, and determinism under load. Each test asserts the
 //! invariant it names; none reads the clock.
 
+mod common;
+
+use common::{run_scene, small};
 use intruder::analysis::arch::{detect_arch, ArchParams};
 use intruder::input::contact_load::{ContactLoad, SOFT_CONTACT_OVERLAP};
 use intruder::input::scene::Scene;
 use intruder::output::run_folder::files;
 use intruder::sim::contacts::{overlaps, Boundaries};
 use intruder::sim::packing;
-use intruder::sim::withdrawal::{run, RunOptions};
 use intruder::sim::world::{CellGeometry, World};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-
-fn small() -> Scene {
-    Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/small.ron")).unwrap()
-}
 
 /// A disc may press into a boundary by this much at rest, `d_g`, before it counts as pushed
 /// through it: far above the overlaps of a sound contact (hundredths of a grain), far below
@@ -199,6 +197,7 @@ fn narrow_intruder_arches_form_and_every_step_rests() {
 /// A time step at the stability limit (1.5 ms, the largest `check` accepts; at 2 ms no
 /// step of the small scene ever comes to rest): the run stays physical — every step rests,
 /// positions stay finite and inside the cell, the energy stays bounded, overlaps small.
+/// (Above the limit `check` refuses the time step: `tests/bad_scenes/dt_above_limit.ron`.)
 #[test]
 fn time_step_near_the_limit_stays_physical() {
     let mut scene = small();
@@ -215,20 +214,6 @@ fn time_step_near_the_limit_stays_physical() {
         let o = overlaps(&s.positions, &radii, &s.bounds);
         assert!(o.max < 0.05, "{label}: largest overlap {}", o.max);
     }
-}
-
-/// Above the stability limit (2 ms: nothing ever rests), `check` refuses the time step and
-/// says why.
-#[test]
-fn check_rejects_a_time_step_above_the_limit() {
-    let text = "Scene(name: \"fast\", discs: (count: 500), cell: (width: 30.0, height: 30.0), \
-                intruder: (width: 5.0, tip_height: 8.0, steps: 48), lids: (count: 2), \
-                solver: (dt: 0.002))";
-    let e = Scene::parse(text, Path::new("fast.ron"))
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("solver.dt"), "{e}");
-    assert!(e.contains("stability"), "{e}");
 }
 
 /// A disc pinched between the intruder and the slot's edge as the tip passes the floor: the
@@ -388,7 +373,7 @@ fn determinism_under_load() {
     let dir = tempfile::tempdir().unwrap();
     let go = |name: &str| {
         let d = dir.path().join(name);
-        run(&scene, &RunOptions::new(d.clone())).unwrap();
+        run_scene(&scene, &d);
         d
     };
     let a = go("a");
