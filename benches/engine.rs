@@ -1,13 +1,29 @@
 //! Speed of the engine on the full-size d10 scene: one engine substep of the dense pile
 //! (bare, and as the run takes it with its rest check), and one quasistatic step to rest.
-//! The settled packing is built once (it takes seconds) and cloned into each measurement by
-//! rebuilding it from the same seed, so every sample starts from the same state 0.
+//!
+//! The settled packing (state 0) is built once (it takes seconds) and saved; each of the
+//! three measurements starts from its own restored copy of it, so none depends on which of
+//! the others ran before it. Within a measurement the world is not reset between samples:
+//!
+//! - the two substep measurements keep the pile of state 0 awake (every body woken before
+//!   each substep, the tip held still), and each sample continues from where the warm-up
+//!   and the samples before it left the pile; the cost of a substep of the awake pile
+//!   hardly depends on which substep it is.
+//! - the quasistatic-step measurement takes the run's steps in the run's order (step `k`
+//!   moves the tip to `-k` times the step length, then settles to rest), from step 1 on,
+//!   and starts again from state 0 after the scene's last step (the restore is not
+//!   timed). Each sample thus times the next steps of the withdrawal, as a run makes them:
+//!   the mean is a per-step cost of the real withdrawal, and the spread between samples
+//!   is mostly the spread between steps (avalanches), not noise. Restarting every sample
+//!   from state 0 instead would time step 1 again and again: the cost of one step, not of
+//!   a step.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use intruder::input::scene::Scene;
 use intruder::sim::packing;
+use intruder::sim::world::World;
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 fn d10() -> Scene {
     Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/d10.ron")).unwrap()
@@ -15,19 +31,20 @@ fn d10() -> Scene {
 
 fn engine(c: &mut Criterion) {
     let scene = d10();
-    let mut world = packing::build(&scene, |_, _| {}).world;
+    let state0 = packing::build(&scene, |_, _| {}).world.save();
+    let restore = || World::restore(&state0).expect("a world just saved restores");
     let mut group = c.benchmark_group("d10");
     group
         .sample_size(20)
         .measurement_time(Duration::from_secs(20));
-    // Keep the pile awake and loaded: the tip moves by one step, then substeps run.
-    let mut tip = 0.0;
+    let mut world = restore();
     group.bench_function("engine substep (pile awake)", |b| {
         b.iter(|| {
             world.wake_all();
             world.substep();
         })
     });
+    let mut world = restore();
     group.bench_function("substep + rest check (as in a run)", |b| {
         b.iter(|| {
             world.wake_all();
@@ -36,11 +53,23 @@ fn engine(c: &mut Criterion) {
         })
     });
     group.sample_size(10);
+    let mut world = restore();
+    let mut step = 0;
     group.bench_function("quasistatic step to rest", |b| {
-        b.iter(|| {
-            tip -= scene.intruder.step;
-            world.move_tip_to(tip);
-            world.settle(scene.solver.max_substeps, |_, _| {})
+        b.iter_custom(|iterations| {
+            let mut timed = Duration::ZERO;
+            for _ in 0..iterations {
+                if step == scene.intruder.steps {
+                    world = restore();
+                    step = 0;
+                }
+                step += 1;
+                let t0 = Instant::now();
+                world.move_tip_to(-(step as f64) * scene.intruder.step);
+                std::hint::black_box(world.settle(scene.solver.max_substeps, |_, _| {}));
+                timed += t0.elapsed();
+            }
+            timed
         })
     });
     group.finish();

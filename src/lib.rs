@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod figures;
+pub mod import;
 pub mod input;
 pub mod output;
 pub mod plot;

@@ -138,159 +138,13 @@ pub fn classify_arch(
     tip_y: f64,
     params: &ArchParams,
 ) -> Result<Arch, NoArch> {
+    // Step 1 is made with the column: the discs resting on the tip.
     let column = Column::new(positions, radii, width, tip_y, params)?;
-    let Column {
-        local,
-        grid,
-        pile,
-        half,
-        y_top,
-        tol,
-        ..
-    } = &column;
-    let (half, y_top, tol) = (*half, *y_top, *tol);
-    let n = local.index.len();
-    let in_column = |k: usize| column.in_column(k);
-    let contact = |a: usize, b: usize| column.contact(a, b);
-    let cap_gap = |k: usize| column.cap_gap(k);
-
-    // Step 2: the ceiling met by vertical rays from the cap.
-    let candidates: Vec<usize> = (0..n)
-        .filter(|&k| local.p[k][0].abs() < half + local.r[k] + 0.5 * tol)
-        .collect();
-    let mut ceiling: Vec<usize> = Vec::new();
-    let mut seen = vec![false; n];
-    for (x, y_start) in column.rays() {
-        let mut first: Option<(f64, usize)> = None;
-        let mut crossed_pile = false;
-        for &k in &candidates {
-            let Some((hit, _)) = column.crossing(k, x, y_start) else {
-                continue;
-            };
-            if hit > y_top {
-                continue;
-            }
-            if pile[k] {
-                crossed_pile = true;
-                continue;
-            }
-            if first.is_none_or(|(best, _)| hit < best) {
-                first = Some((hit, k));
-            }
-        }
-        match first {
-            Some((_, k)) => {
-                if !seen[k] {
-                    seen[k] = true;
-                    ceiling.push(k);
-                }
-            }
-            None if crossed_pile => return Err(NoArch::RestsOnTip),
-            None => return Err(NoArch::OpenColumn),
-        }
-    }
-
-    // Step 3: the ceiling must be one chain of contacts; two consecutive discs that do
-    // not touch are joined through one disc that touches both.
-    let mut chain = vec![ceiling[0]];
-    for &next in &ceiling[1..] {
-        let last = chain[chain.len() - 1];
-        if !contact(last, next) {
-            let bridge = grid
-                .near(local.p32[last])
-                .filter(|&j| !seen[j] && !pile[j] && contact(last, j) && contact(j, next))
-                .min_by(|&a, &b| {
-                    let height = |j: usize| local.p[j][1];
-                    height(a).total_cmp(&height(b)).then(a.cmp(&b))
-                });
-            let Some(j) = bridge else {
-                return Err(NoArch::BrokenChain);
-            };
-            seen[j] = true;
-            chain.push(j);
-        }
-        chain.push(next);
-    }
-    // Ceiling discs beyond the first one outside the column on each side hang below the
-    // arch's end, beside the intruder: they do not span the column.
-    let outside = |k: usize, side: f64| local.p[k][0] * side >= half;
-    while chain.len() > 1 && outside(chain[0], -1.0) && outside(chain[1], -1.0) {
-        seen[chain[0]] = false;
-        chain.remove(0);
-    }
-    while chain.len() > 1
-        && outside(chain[chain.len() - 1], 1.0)
-        && outside(chain[chain.len() - 2], 1.0)
-    {
-        seen[chain[chain.len() - 1]] = false;
-        chain.pop();
-    }
-    let ceiling = chain;
-
-    // Step 4: a gap below the chain's discs inside the column.
-    for &k in &ceiling {
-        if !in_column(k) {
-            continue;
-        }
-        if cap_gap(k) <= tol || grid.near(local.p32[k]).any(|j| pile[j] && contact(k, j)) {
-            return Err(NoArch::RestsOnTip);
-        }
-    }
-
-    // Step 5: extend both ends to their base discs.
-    let mut member = seen;
-    let mut chain = ceiling;
-    for side in [-1.0_f64, 1.0] {
-        for _ in 0..MAX_BASE_STEPS {
-            let (end, prev) = if side < 0.0 {
-                (chain[0], chain.get(1).copied())
-            } else {
-                (
-                    chain[chain.len() - 1],
-                    chain.len().checked_sub(2).map(|i| chain[i]),
-                )
-            };
-            if !in_column(end) {
-                break;
-            }
-            let pe = local.p[end];
-            let direction = match prev {
-                Some(q) => unit([pe[0] - local.p[q][0], pe[1] - local.p[q][1]]),
-                None => unit([side, -1.0]),
-            };
-            let support = grid
-                .near(local.p32[end])
-                .filter(|&j| {
-                    !member[j]
-                        && (local.p[j][0] - pe[0]) * side > 0.0
-                        && local.p[j][1] < pe[1]
-                        && contact(end, j)
-                })
-                .map(|j| {
-                    let link = unit([local.p[j][0] - pe[0], local.p[j][1] - pe[1]]);
-                    (link[0] * direction[0] + link[1] * direction[1], j)
-                })
-                .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
-            let Some((_, j)) = support else {
-                return Err(NoArch::UnsupportedEnd);
-            };
-            member[j] = true;
-            if side < 0.0 {
-                chain.insert(0, j);
-            } else {
-                chain.push(j);
-            }
-        }
-        let end = if side < 0.0 {
-            chain[0]
-        } else {
-            chain[chain.len() - 1]
-        };
-        if in_column(end) {
-            return Err(NoArch::UnsupportedEnd);
-        }
-    }
-
+    let (ceiling, mut member) = column.ceiling()?;
+    let chain = column.chain(&ceiling, &mut member)?;
+    column.gap_below(&chain)?;
+    let chain = column.extend_to_bases(chain, &mut member)?;
+    let local = &column.local;
     let left = local.p[chain[0]][0];
     let right = local.p[chain[chain.len() - 1]][0];
     Ok(Arch {
@@ -418,6 +272,8 @@ struct Column {
 }
 
 impl Column {
+    /// The column of a state: the discs near it (the only ones that can be arch members or
+    /// their contact neighbours), their grid, and the discs resting on the tip (step 1).
     fn new(
         positions: &[[f32; 2]],
         radii: &[f32],
@@ -441,81 +297,224 @@ impl Column {
         let half = 0.5 * width;
         let cap = [0.0, tip_y - half];
         let y_top = tip_y + params.max_height;
-
-        let usable = |i: usize| {
-            let [x, y] = positions[i];
-            let r = radii[i];
-            x.is_finite() && y.is_finite() && r.is_finite() && r > 0.0
-        };
-        let r_max = (0..positions.len())
-            .filter(|&i| usable(i))
-            .map(|i| radii[i] as f64)
-            .fold(0.0_f64, f64::max);
-        if r_max <= 0.0 {
-            return Err(NoArch::OpenColumn);
-        }
-
-        // Only discs near the column can be arch members or their contact neighbours.
-        let x_reach = half + 4.0 * r_max + tol;
-        let y_lo = cap[1] - 4.0 * r_max - tol;
-        let y_hi = y_top + 3.0 * r_max + tol;
-        let mut local = Local::default();
-        for i in 0..positions.len() {
-            if !usable(i) {
-                continue;
-            }
-            let x = positions[i][0] as f64;
-            let y = positions[i][1] as f64;
-            if x.abs() <= x_reach && y >= y_lo && y <= y_hi {
-                local.index.push(i);
-                local.p.push([x, y]);
-                local.p32.push(positions[i]);
-                local.r.push(radii[i] as f64);
-            }
-        }
-        if local.index.is_empty() {
-            return Err(NoArch::OpenColumn);
-        }
-        let n = local.index.len();
+        let (local, r_max) = Local::near_column(positions, radii, half, cap[1], y_top, tol)?;
         let grid = NeighbourGrid::new(&local.p32, (2.0 * r_max + tol) as f32);
-        let in_column = |k: usize| local.p[k][0].abs() < half;
-        let contact = |a: usize, b: usize| local.gap(a, b) <= tol;
-        let cap_gap = |k: usize| {
-            let [x, y] = local.p[k];
-            let d = if y >= cap[1] {
-                (x * x + (y - cap[1]).powi(2)).sqrt() - half
-            } else {
-                // Below the cap's centre the nearest point of the half-circle is an end.
-                ((x.abs() - half).powi(2) + (y - cap[1]).powi(2)).sqrt()
-            };
-            d - local.r[k]
+        let mut column = Column {
+            local,
+            grid,
+            pile: Vec::new(),
+            half,
+            cap,
+            y_top,
+            tol,
         };
+        column.pile = column.tip_pile();
+        Ok(column)
+    }
 
-        // Step 1: discs resting on the tip.
-        let mut pile = vec![false; n];
-        let mut queue: Vec<usize> = (0..n)
-            .filter(|&k| in_column(k) && cap_gap(k) <= tol)
+    /// Step 1: the discs resting on the tip, those in the column that touch the cap and,
+    /// recursively, those in the column that touch a resting disc and lie higher than it.
+    fn tip_pile(&self) -> Vec<bool> {
+        let local = &self.local;
+        let mut pile = vec![false; local.index.len()];
+        let mut queue: Vec<usize> = (0..local.index.len())
+            .filter(|&k| self.in_column(k) && self.cap_gap(k) <= self.tol)
             .collect();
         for &k in &queue {
             pile[k] = true;
         }
         while let Some(k) = queue.pop() {
-            for j in grid.near(local.p32[k]) {
-                if !pile[j] && in_column(j) && local.p[j][1] > local.p[k][1] && contact(k, j) {
+            for j in self.grid.near(local.p32[k]) {
+                if !pile[j]
+                    && self.in_column(j)
+                    && local.p[j][1] > local.p[k][1]
+                    && self.contact(k, j)
+                {
                     pile[j] = true;
                     queue.push(j);
                 }
             }
         }
-        Ok(Column {
-            local,
-            grid,
-            pile,
-            half,
-            cap,
-            y_top,
-            tol,
-        })
+        pile
+    }
+
+    /// Step 2: the ceiling, the distinct discs first met by the rays from the cap, from left
+    /// to right, and which local discs they are.
+    fn ceiling(&self) -> Result<(Vec<usize>, Vec<bool>), NoArch> {
+        let local = &self.local;
+        let n = local.index.len();
+        let candidates: Vec<usize> = (0..n)
+            .filter(|&k| local.p[k][0].abs() < self.half + local.r[k] + 0.5 * self.tol)
+            .collect();
+        let mut ceiling: Vec<usize> = Vec::new();
+        let mut seen = vec![false; n];
+        for (x, y_start) in self.rays() {
+            let mut first: Option<(f64, usize)> = None;
+            let mut crossed_pile = false;
+            for &k in &candidates {
+                let Some((hit, _)) = self.crossing(k, x, y_start) else {
+                    continue;
+                };
+                if hit > self.y_top {
+                    continue;
+                }
+                if self.pile[k] {
+                    crossed_pile = true;
+                    continue;
+                }
+                if first.is_none_or(|(best, _)| hit < best) {
+                    first = Some((hit, k));
+                }
+            }
+            match first {
+                Some((_, k)) => {
+                    if !seen[k] {
+                        seen[k] = true;
+                        ceiling.push(k);
+                    }
+                }
+                None if crossed_pile => return Err(NoArch::RestsOnTip),
+                None => return Err(NoArch::OpenColumn),
+            }
+        }
+        Ok((ceiling, seen))
+    }
+
+    /// Step 3: the ceiling as one chain of contacts; two consecutive discs that do not touch
+    /// are joined through one disc that touches both (the lowest), which joins `member`.
+    /// The ceiling discs beyond the first one outside the column on each side hang below
+    /// the arch's end, beside the intruder: they do not span the column and leave the chain
+    /// (and `member`).
+    fn chain(&self, ceiling: &[usize], member: &mut [bool]) -> Result<Vec<usize>, NoArch> {
+        let local = &self.local;
+        let mut chain = vec![ceiling[0]];
+        for &next in &ceiling[1..] {
+            let last = chain[chain.len() - 1];
+            if !self.contact(last, next) {
+                let bridge = self
+                    .grid
+                    .near(local.p32[last])
+                    .filter(|&j| {
+                        !member[j]
+                            && !self.pile[j]
+                            && self.contact(last, j)
+                            && self.contact(j, next)
+                    })
+                    .min_by(|&a, &b| {
+                        let height = |j: usize| local.p[j][1];
+                        height(a).total_cmp(&height(b)).then(a.cmp(&b))
+                    });
+                let Some(j) = bridge else {
+                    return Err(NoArch::BrokenChain);
+                };
+                member[j] = true;
+                chain.push(j);
+            }
+            chain.push(next);
+        }
+        let outside = |k: usize, side: f64| local.p[k][0] * side >= self.half;
+        while chain.len() > 1 && outside(chain[0], -1.0) && outside(chain[1], -1.0) {
+            member[chain[0]] = false;
+            chain.remove(0);
+        }
+        while chain.len() > 1
+            && outside(chain[chain.len() - 1], 1.0)
+            && outside(chain[chain.len() - 2], 1.0)
+        {
+            member[chain[chain.len() - 1]] = false;
+            chain.pop();
+        }
+        Ok(chain)
+    }
+
+    /// Step 4: a gap below the chain's discs inside the column: none touches the cap or a
+    /// disc resting on the tip.
+    fn gap_below(&self, chain: &[usize]) -> Result<(), NoArch> {
+        for &k in chain {
+            if !self.in_column(k) {
+                continue;
+            }
+            if self.cap_gap(k) <= self.tol
+                || self
+                    .grid
+                    .near(self.local.p32[k])
+                    .any(|j| self.pile[j] && self.contact(k, j))
+            {
+                return Err(NoArch::RestsOnTip);
+            }
+        }
+        Ok(())
+    }
+
+    /// Step 5: both ends of the chain extended, left then right, by the discs that support
+    /// them until each end lies outside the column; the supports join `member`.
+    fn extend_to_bases(
+        &self,
+        mut chain: Vec<usize>,
+        member: &mut [bool],
+    ) -> Result<Vec<usize>, NoArch> {
+        for side in [-1.0_f64, 1.0] {
+            let end = |chain: &[usize]| {
+                if side < 0.0 {
+                    chain[0]
+                } else {
+                    chain[chain.len() - 1]
+                }
+            };
+            for _ in 0..MAX_BASE_STEPS {
+                if !self.in_column(end(&chain)) {
+                    break;
+                }
+                let j = self
+                    .support(&chain, side, member)
+                    .ok_or(NoArch::UnsupportedEnd)?;
+                member[j] = true;
+                if side < 0.0 {
+                    chain.insert(0, j);
+                } else {
+                    chain.push(j);
+                }
+            }
+            if self.in_column(end(&chain)) {
+                return Err(NoArch::UnsupportedEnd);
+            }
+        }
+        Ok(chain)
+    }
+
+    /// The disc that supports the end of the chain on `side` (-1: left, 1: right): among
+    /// the discs not yet members in contact with the end, further out and lower, the one
+    /// whose link from the end continues the chain's last link most straightly (a one-disc
+    /// chain continues the outward 45° downward direction).
+    fn support(&self, chain: &[usize], side: f64, member: &[bool]) -> Option<usize> {
+        let local = &self.local;
+        let (end, prev) = if side < 0.0 {
+            (chain[0], chain.get(1).copied())
+        } else {
+            (
+                chain[chain.len() - 1],
+                chain.len().checked_sub(2).map(|i| chain[i]),
+            )
+        };
+        let pe = local.p[end];
+        let direction = match prev {
+            Some(q) => unit([pe[0] - local.p[q][0], pe[1] - local.p[q][1]]),
+            None => unit([side, -1.0]),
+        };
+        self.grid
+            .near(local.p32[end])
+            .filter(|&j| {
+                !member[j]
+                    && (local.p[j][0] - pe[0]) * side > 0.0
+                    && local.p[j][1] < pe[1]
+                    && self.contact(end, j)
+            })
+            .map(|j| {
+                let link = unit([local.p[j][0] - pe[0], local.p[j][1] - pe[1]]);
+                (link[0] * direction[0] + link[1] * direction[1], j)
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)))
+            .map(|(_, j)| j)
     }
 
     fn in_column(&self, k: usize) -> bool {
@@ -589,6 +588,53 @@ struct Local {
 }
 
 impl Local {
+    /// The usable discs (finite centre, finite positive radius) whose centres lie near the
+    /// column: within `half + 4 r_max + tol` of the axis, from `4 r_max + tol` below the cap's
+    /// centre `cap_y` to `3 r_max + tol` above `y_top`; and `r_max`, the largest usable
+    /// radius. No usable disc, or none near the column: [`NoArch::OpenColumn`].
+    fn near_column(
+        positions: &[[f32; 2]],
+        radii: &[f32],
+        half: f64,
+        cap_y: f64,
+        y_top: f64,
+        tol: f64,
+    ) -> Result<(Local, f64), NoArch> {
+        let usable = |i: usize| {
+            let [x, y] = positions[i];
+            let r = radii[i];
+            x.is_finite() && y.is_finite() && r.is_finite() && r > 0.0
+        };
+        let r_max = (0..positions.len())
+            .filter(|&i| usable(i))
+            .map(|i| radii[i] as f64)
+            .fold(0.0_f64, f64::max);
+        if r_max <= 0.0 {
+            return Err(NoArch::OpenColumn);
+        }
+        let x_reach = half + 4.0 * r_max + tol;
+        let y_lo = cap_y - 4.0 * r_max - tol;
+        let y_hi = y_top + 3.0 * r_max + tol;
+        let mut local = Local::default();
+        for i in 0..positions.len() {
+            if !usable(i) {
+                continue;
+            }
+            let x = positions[i][0] as f64;
+            let y = positions[i][1] as f64;
+            if x.abs() <= x_reach && y >= y_lo && y <= y_hi {
+                local.index.push(i);
+                local.p.push([x, y]);
+                local.p32.push(positions[i]);
+                local.r.push(radii[i] as f64);
+            }
+        }
+        if local.index.is_empty() {
+            return Err(NoArch::OpenColumn);
+        }
+        Ok((local, r_max))
+    }
+
     /// Surface gap between local discs `a` and `b` (negative when they overlap).
     fn gap(&self, a: usize, b: usize) -> f64 {
         let dx = self.p[a][0] - self.p[b][0];

@@ -55,6 +55,12 @@ pub enum ArchEnd {
     },
     /// Still standing at the run's last state (its lifetime is cut by the run).
     Standing,
+    /// Lost from view at `step`: the column was not fully observed in that state (an
+    /// experiment whose tracker missed discs near it); its lifetime is cut there.
+    Unobserved {
+        /// The first step whose state could not be judged.
+        step: usize,
+    },
 }
 
 /// One arch from formation to end.
@@ -125,10 +131,58 @@ impl ArchHistory {
     }
 }
 
+/// How far around the intruder's column, `d_g`, every disc must be seen for a state's
+/// arches to be judged: the arch rule's reach (its neighbours lie within four radii of
+/// the column).
+pub const OBSERVED_REACH: f64 = 3.0;
+
+/// Whether each state's column is fully observed: no disc whose position is unknown
+/// (non-finite) in that state was, where last seen (before, else after), within
+/// [`OBSERVED_REACH`] of the column, between below the cap and the arch rule's
+/// `max_height` above the tip. Always true for a simulation, whose every disc is known.
+pub fn column_observed(
+    states: &[Vec<[f32; 2]>],
+    width: f64,
+    tip_heights: &[f64],
+    params: &ArchParams,
+) -> Vec<bool> {
+    let n = states.len().min(tip_heights.len());
+    let known = |p: &[f32; 2]| p[0].is_finite() && p[1].is_finite();
+    let discs = states.first().map_or(0, |s| s.len());
+    let mut observed = vec![true; n];
+    for i in 0..discs {
+        let seen: Vec<usize> = (0..n)
+            .filter(|&k| states[k].get(i).is_some_and(known))
+            .collect();
+        if seen.len() == n {
+            continue;
+        }
+        for k in (0..n).filter(|k| seen.binary_search(k).is_err()) {
+            let nearest = match seen.partition_point(|&j| j < k) {
+                0 => seen.first(),
+                at => seen.get(at - 1),
+            };
+            let near_column = nearest.is_none_or(|&j| {
+                let [x, y] = states[j][i];
+                let (x, y, tip) = (f64::from(x), f64::from(y), tip_heights[k]);
+                x.abs() <= 0.5 * width + OBSERVED_REACH
+                    && y >= tip - width - OBSERVED_REACH
+                    && y <= tip + params.max_height + OBSERVED_REACH
+            });
+            if near_column {
+                observed[k] = false;
+            }
+        }
+    }
+    observed
+}
+
 /// Follows the arches of a run over its rest states (see the module documentation).
 /// `states[k]` are the positions of state `k`, `tip_heights[k]` its tip height and
 /// `avalanche_sizes[k - 1]` the `N_A` of step `k`; states without a tip height are left
-/// out.
+/// out. Arches are judged only in states whose column is fully observed
+/// ([`column_observed`]); an arch standing into a state that is not is cut there
+/// ([`ArchEnd::Unobserved`]).
 pub fn follow_arches(
     states: &[Vec<[f32; 2]>],
     radii: &[f32],
@@ -138,10 +192,18 @@ pub fn follow_arches(
     params: &ArchParams,
 ) -> ArchHistory {
     let n = states.len().min(tip_heights.len());
+    let observed = column_observed(states, width, tip_heights, params);
     let mut history = ArchHistory::default();
     // The arch standing at the previous state: (index into `lives`, arch there).
     let mut standing: Option<(usize, Arch)> = None;
     for k in 0..n {
+        if !observed[k] {
+            if let Some((life, _)) = standing.take() {
+                history.lives[life].end = ArchEnd::Unobserved { step: k };
+            }
+            history.states.push(None);
+            continue;
+        }
         let found = classify_arch(&states[k], radii, width, tip_heights[k], params).ok();
         if let Some((life, arch)) = standing.take() {
             let moved_by = |tolerance: f64| {
@@ -357,5 +419,32 @@ mod tests {
         let h = follow_arches(&states, &r, 2.5, &[0.0, -0.3], &[5], &ArchParams::default());
         assert_eq!(h.lives.len(), 1);
         assert_eq!(h.lives[0].last, 1);
+    }
+
+    #[test]
+    fn arches_are_judged_only_where_the_column_is_fully_observed() {
+        let (p, r) = arch_state(0.0);
+        let mut p = p;
+        // A far disc, unseen at state 2: the column stays observed.
+        p.push([40.0, 3.0]);
+        let mut r = r;
+        r.push(0.5);
+        let mut states = vec![p.clone(); 5];
+        states[2][7] = [f32::NAN, f32::NAN];
+        // An arch member unseen at state 3: that state cannot be judged.
+        states[3][2] = [f32::NAN, f32::NAN];
+        let tips: Vec<f64> = (0..5).map(|k| -0.0625 * k as f64).collect();
+        let params = ArchParams::default();
+        assert_eq!(
+            column_observed(&states, 2.5, &tips, &params),
+            vec![true, true, true, false, true]
+        );
+        let h = follow_arches(&states, &r, 2.5, &tips, &[0; 4], &params);
+        assert!(h.states[3].is_none());
+        assert_eq!(h.lives[0].end, ArchEnd::Unobserved { step: 3 });
+        assert_eq!((h.lives[0].formed, h.lives[0].last), (0, 2));
+        // Found again once the column is seen whole: a new life, not the old one.
+        assert_eq!(h.lives.len(), 2);
+        assert_eq!(h.lives[1].formed, 4);
     }
 }

@@ -196,6 +196,11 @@ impl DisplacementGrid {
         self.extent
     }
 
+    /// Disc displacements in the grid, over all runs.
+    pub fn discs(&self) -> usize {
+        self.discs.len()
+    }
+
     /// Number of runs added.
     pub fn runs(&self) -> usize {
         self.run_starts.len()

@@ -147,6 +147,11 @@ pub struct RunSummary {
     pub history: ArchHistory,
     /// Height of the free space above the tip at every rest state, `d_g`.
     pub free_space: Vec<f64>,
+    /// Discs seen in both states of each step, the ones its `N_A` can count (all of them
+    /// in a simulation; an experiment's tracker misses some).
+    pub discs_seen_per_step: Vec<usize>,
+    /// Rest states whose column was fully observed, where arches could be judged.
+    pub states_observed: usize,
 }
 
 impl RunSummary {
@@ -175,6 +180,9 @@ pub struct Ensemble {
     pub width: f64,
     /// Name of the scene of the first run.
     pub scene_name: String,
+    /// The label of the group of runs it belongs to (`figures --group LABEL=PATH`), e.g.
+    /// `sim` or `exp`; `None` when the runs were not grouped.
+    pub group: Option<String>,
     /// Discs per run (all runs of an ensemble must agree).
     pub discs: usize,
     /// The long-term displacement field.
@@ -235,6 +243,7 @@ impl Ensemble {
         Ok(Ensemble {
             width: scene.intruder.width,
             scene_name: scene.name.clone(),
+            group: None,
             discs: first.radii.len(),
             grid,
             runs: Vec::new(),
@@ -275,6 +284,26 @@ impl Ensemble {
             &avalanche_sizes,
             &self.options.arch,
         );
+        let known = |p: &[f32; 2]| p[0].is_finite() && p[1].is_finite();
+        let discs_seen_per_step = run
+            .positions
+            .windows(2)
+            .map(|w| {
+                w[0].iter()
+                    .zip(&w[1])
+                    .filter(|(a, b)| known(a) && known(b))
+                    .count()
+            })
+            .collect();
+        let states_observed = crate::analysis::arch_life::column_observed(
+            &run.positions,
+            self.width,
+            &tips,
+            &self.options.arch,
+        )
+        .iter()
+        .filter(|&&o| o)
+        .count();
         let free_space = run
             .positions
             .iter()
@@ -288,6 +317,8 @@ impl Ensemble {
             arches: history.arches(),
             history,
             free_space,
+            discs_seen_per_step,
+            states_observed,
         });
         Ok(())
     }
@@ -381,6 +412,7 @@ impl Ensemble {
         let above_mean = self.waiting(false);
         let above_50 = self.waiting(true);
         WidthResults {
+            group: self.group.clone(),
             width: self.width,
             scene: self.scene_name.clone(),
             runs: self.runs.len(),
@@ -393,6 +425,27 @@ impl Ensemble {
             waiting_above_mean: WaitingResult::new(&above_mean, self.options.significance),
             waiting_above_50: WaitingResult::new(&above_50, self.options.significance),
             arches: self.arch_results(),
+            coverage: self.coverage(),
+        }
+    }
+
+    /// How many discs and states each quantity could use.
+    fn coverage(&self) -> Coverage {
+        let per_step: Vec<usize> = self
+            .runs
+            .iter()
+            .flat_map(|r| r.discs_seen_per_step.iter().copied())
+            .collect();
+        Coverage {
+            field_discs: self.grid.discs(),
+            avalanche_discs_min: per_step.iter().copied().min().unwrap_or(0),
+            avalanche_discs_mean: if per_step.is_empty() {
+                f64::NAN
+            } else {
+                per_step.iter().sum::<usize>() as f64 / per_step.len() as f64
+            },
+            states: self.runs.iter().map(|r| r.arches.len()).sum(),
+            states_observed: self.runs.iter().map(|r| r.states_observed).sum(),
         }
     }
 
@@ -829,10 +882,31 @@ pub struct ArchResults {
     pub above_50: AvalancheArchEnds,
 }
 
+/// How many discs and states the quantities of an ensemble used: all of them in a
+/// simulation; in an experiment, only what the tracker saw.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "Coverage")]
+pub struct Coverage {
+    /// Disc displacements in the long-term field (discs seen in the first and last
+    /// state, starting inside the grid), over all runs.
+    pub field_discs: usize,
+    /// Fewest discs seen in both states of a step (what one `N_A` could count).
+    pub avalanche_discs_min: usize,
+    /// Mean number of discs seen in both states of a step.
+    pub avalanche_discs_mean: f64,
+    /// Rest states, over all runs.
+    pub states: usize,
+    /// Of them, states whose column was fully observed (where arches were judged).
+    pub states_observed: usize,
+}
+
 /// Every fitted value of one intruder width, with its uncertainty.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename = "Width")]
 pub struct WidthResults {
+    /// The group of runs (`figures --group LABEL=PATH`); absent when not grouped.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
     /// Intruder width, `d_g`.
     #[serde(rename = "D")]
     pub width: f64,
@@ -859,6 +933,8 @@ pub struct WidthResults {
     pub waiting_above_50: WaitingResult,
     /// Arch statistics.
     pub arches: ArchResults,
+    /// How many discs and states the quantities used.
+    pub coverage: Coverage,
 }
 
 /// `results.ron`: the results of every width analysed.

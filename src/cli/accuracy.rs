@@ -2,7 +2,7 @@
 
 use super::{values, CliError};
 use crate::input::scene::Scene;
-use crate::studies::accuracy::{measure, table_text, AccuracyOptions, ReferenceRest};
+use crate::studies::accuracy::{measure, table_text, AccuracyOptions, CustomRung, ReferenceRest};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -73,7 +73,14 @@ pub fn execute(args: AccuracyArgs) -> Result<(), CliError> {
         verbose: !args.quiet,
         only: args.only,
         reference_rest,
-        custom: args.rungs.into_iter().map(|r| r.text).collect(),
+        custom: args
+            .rungs
+            .into_iter()
+            .map(|r| CustomRung {
+                text: r.text,
+                settings: r.settings,
+            })
+            .collect(),
         own_packings: args.own_packings,
         resume: args.resume,
         force: args.force,

@@ -27,6 +27,17 @@ pub enum CliError {
     /// The accuracy ladder could not be measured.
     #[error(transparent)]
     Accuracy(#[from] crate::studies::accuracy::AccuracyError),
+    /// The scenes of a sweep could not be derived from the base scene.
+    #[error("{}: {source}", scene.display())]
+    Sweep {
+        /// The base scene file.
+        scene: PathBuf,
+        /// Why.
+        source: crate::studies::sweep::SweepError,
+    },
+    /// Experimental tracks could not be imported.
+    #[error(transparent)]
+    Import(#[from] crate::import::ImportError),
     /// A value could not be written as RON.
     #[error(transparent)]
     Ron(#[from] ron::Error),
@@ -79,7 +90,7 @@ pub enum CliError {
     /// Runs that `figures` skipped (each was reported).
     #[error("{0} run(s) could not be analysed (see above); the others were")]
     Unanalysed(usize),
-    /// A message from a layer that reports errors as text (the studies, the fit region).
+    /// A message from a layer that reports errors as text (the fit region of `figures`).
     #[error("{0}")]
     Message(String),
 }

@@ -2,7 +2,7 @@
 
 use super::CliError;
 use crate::analysis::ensemble::AnalysisOptions;
-use crate::figures::{figures, summary, FiguresReport};
+use crate::figures::{figures, figures_of_groups, summary, FiguresReport, RunGroup};
 use crate::plot::map::MapScale;
 use clap::Args;
 use std::path::{Path, PathBuf};
@@ -11,8 +11,13 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 pub struct FiguresArgs {
     /// Run folders, or folders holding runs (searched recursively).
-    #[arg(required = true)]
+    #[arg(required_unless_present = "group")]
     runs: Vec<PathBuf>,
+    /// A labelled group of runs, LABEL=PATH (repeat it: e.g. `--group sim=output/d2.5
+    /// --group exp=lab/d2.5`): each group is analysed apart, drawn on the same figures
+    /// and reported under its label in results.ron.
+    #[arg(long, value_name = "LABEL=PATH", value_parser = group)]
+    group: Vec<(String, PathBuf)>,
     /// Where to write (default: output/figures).
     #[arg(long, default_value = "output/figures")]
     out: PathBuf,
@@ -46,6 +51,22 @@ pub struct FiguresArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// Parses `LABEL=PATH` of `--group`.
+fn group(text: &str) -> Result<(String, PathBuf), String> {
+    match text.split_once('=') {
+        Some((label, path)) if !label.trim().is_empty() && !path.is_empty() => {
+            if label.contains(['/', '\\', ' ']) {
+                Err(format!(
+                    "label `{label}`: no slashes or spaces (it names files)"
+                ))
+            } else {
+                Ok((label.trim().to_string(), PathBuf::from(path)))
+            }
+        }
+        _ => Err("expected LABEL=PATH, e.g. sim=output/d2.5".into()),
+    }
 }
 
 impl FiguresArgs {
@@ -103,7 +124,28 @@ pub fn execute(args: FiguresArgs) -> Result<(), CliError> {
     } else {
         MapScale::SymLog
     };
-    let report = figures(&args.runs, &args.out, options, map_scale, !args.quiet)?;
+    let report = if args.group.is_empty() {
+        figures(&args.runs, &args.out, options, map_scale, !args.quiet)?
+    } else {
+        // Folders given without a label form a group of their own, unlabelled.
+        let mut groups: Vec<RunGroup> = Vec::new();
+        if !args.runs.is_empty() {
+            groups.push(RunGroup {
+                label: None,
+                roots: args.runs.clone(),
+            });
+        }
+        for (label, path) in &args.group {
+            match groups.iter_mut().find(|g| g.label.as_ref() == Some(label)) {
+                Some(g) => g.roots.push(path.clone()),
+                None => groups.push(RunGroup {
+                    label: Some(label.clone()),
+                    roots: vec![path.clone()],
+                }),
+            }
+        }
+        figures_of_groups(&groups, &args.out, options, map_scale, !args.quiet)?
+    };
     print_report(&report, &args.out);
     if !report.skipped.is_empty() {
         for s in &report.skipped {

@@ -8,6 +8,7 @@ mod check;
 pub mod error;
 mod export;
 mod figures;
+mod import;
 mod new;
 mod run;
 mod snapshot;
@@ -53,6 +54,8 @@ pub enum Command {
     Accuracy(accuracy::AccuracyArgs),
     /// Write a commented scene template that `check` accepts.
     New(new::NewArgs),
+    /// Import an experiment's particle tracks (trackpy's linked table) as a run folder.
+    Import(import::ImportArgs),
 }
 
 /// Runs the command line; the exit status is non-zero on any error.
@@ -79,6 +82,7 @@ fn execute(command: Command) -> Result<(), CliError> {
         Command::Export(args) => export::execute(args),
         Command::Accuracy(args) => accuracy::execute(args),
         Command::New(args) => new::execute(args),
+        Command::Import(args) => import::execute(args),
     }
 }
 

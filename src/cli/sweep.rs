@@ -48,8 +48,11 @@ pub struct SweepArgs {
 pub fn execute(args: SweepArgs) -> Result<(), CliError> {
     let base = Scene::load(&args.scene)?;
     // Every derived scene is validated before anything runs.
-    let (sweep, scenes) = crate::studies::sweep::derive(&base, &args.set)
-        .map_err(|e| CliError::Message(format!("{}: {e}", args.scene.display())))?;
+    let (sweep, scenes) =
+        crate::studies::sweep::derive(&base, &args.set).map_err(|source| CliError::Sweep {
+            scene: args.scene.clone(),
+            source,
+        })?;
     let seeds: Vec<u64> = args.seeds.clone().collect();
     let root = args
         .out

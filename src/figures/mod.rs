@@ -89,6 +89,16 @@ fn width_label(d: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// Runs to analyse together under one label: `sim`, `exp` (`figures --group
+/// LABEL=PATH`), or no label for plain `figures RUNS...`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunGroup {
+    /// The label in legends, file names and `results.ron`; `None`: ungrouped.
+    pub label: Option<String>,
+    /// Run folders, or folders holding runs.
+    pub roots: Vec<PathBuf>,
+}
+
 /// Reads, groups and analyses the runs under `roots`, writing everything into `out`.
 pub fn figures(
     roots: &[PathBuf],
@@ -97,7 +107,39 @@ pub fn figures(
     map_scale: MapScale,
     progress: bool,
 ) -> Result<FiguresReport, FiguresError> {
-    let runs = find_runs(roots);
+    let group = RunGroup {
+        label: None,
+        roots: roots.to_vec(),
+    };
+    figures_of_groups(
+        std::slice::from_ref(&group),
+        out,
+        options,
+        map_scale,
+        progress,
+    )
+}
+
+/// As [`figures`], for several labelled groups of runs (an experiment beside its
+/// simulation): each group's widths are analysed apart and drawn on the same figures.
+pub fn figures_of_groups(
+    groups: &[RunGroup],
+    out: &Path,
+    options: AnalysisOptions,
+    map_scale: MapScale,
+    progress: bool,
+) -> Result<FiguresReport, FiguresError> {
+    let roots: Vec<PathBuf> = groups.iter().flat_map(|g| g.roots.clone()).collect();
+    let roots = &roots[..];
+    let runs: Vec<(Option<String>, PathBuf)> = groups
+        .iter()
+        .flat_map(|g| {
+            find_runs(&g.roots)
+                .into_iter()
+                .map(|r| (g.label.clone(), r))
+                .collect::<Vec<_>>()
+        })
+        .collect();
     if runs.is_empty() {
         return Err(FiguresError::NoRuns(
             roots
@@ -109,14 +151,14 @@ pub fn figures(
     }
     // Grouped by width, then by scene name: the four widths of the study, or the points of
     // a sweep over any other field (same width, one scene per value).
-    let mut ensembles: BTreeMap<(i64, String), Ensemble> = BTreeMap::new();
+    let mut ensembles: BTreeMap<(Option<String>, i64, String), Ensemble> = BTreeMap::new();
     let mut skipped = Vec::new();
     let b = bar(
         Progress::bars_if(progress),
         runs.len() as u64,
         "analysing [{bar:40}] {pos}/{len} runs  {msg}  eta {eta}",
     );
-    for dir in &runs {
+    for (group, dir) in &runs {
         b.set_message(dir.display().to_string());
         let run = match RecordedRun::load(dir) {
             Ok(r) => r,
@@ -127,12 +169,14 @@ pub fn figures(
             }
         };
         let key = (
+            group.clone(),
             width_key(run.info.scene.intruder.width),
             run.info.scene.name.clone(),
         );
         let result = match ensembles.get_mut(&key) {
             Some(e) => e.add_run(&run),
             None => Ensemble::new(&run, options).and_then(|mut e| {
+                e.group = group.clone();
                 e.add_run(&run)?;
                 ensembles.insert(key, e);
                 Ok(())
@@ -364,28 +408,37 @@ fn tail_curve(r: &WidthResults, n: usize, x_max: f64) -> Option<pdf::PowerLawTai
 fn label_of(ensembles: &[Ensemble], e: &Ensemble) -> String {
     let shared = ensembles
         .iter()
-        .filter(|o| width_key(o.width) == width_key(e.width))
+        .filter(|o| o.group == e.group && width_key(o.width) == width_key(e.width))
         .count()
         > 1;
-    if shared {
+    let name = if shared {
         e.scene_name.clone()
     } else {
         format!("D = {}", width_label(e.width))
+    };
+    match &e.group {
+        Some(g) => format!("{g}: {name}"),
+        None => name,
     }
 }
 
-/// File-name tag of an ensemble: its width, and its scene name when the width is shared.
+/// File-name tag of an ensemble: its width, its scene name when the width is shared, and
+/// its group first when the runs were grouped.
 fn tag_of(ensembles: &[Ensemble], e: &Ensemble) -> String {
     let d = width_label(e.width);
-    if ensembles
+    let tag = if ensembles
         .iter()
-        .filter(|o| width_key(o.width) == width_key(e.width))
+        .filter(|o| o.group == e.group && width_key(o.width) == width_key(e.width))
         .count()
         > 1
     {
         format!("D{d}-{}", e.scene_name)
     } else {
         format!("D{d}")
+    };
+    match &e.group {
+        Some(g) => format!("{g}-{tag}"),
+        None => tag,
     }
 }
 
@@ -445,10 +498,12 @@ fn draw_maps(
     for (e, fit) in ensembles.iter().zip(fits) {
         let g = &e.grid;
         let tag = tag_of(ensembles, e);
-        let name = if tag.contains('-') {
-            e.scene_name.clone()
+        // The label, with the unit on a width ("D = 2.5 d_g"; a scene name stays as it is).
+        let label = label_of(ensembles, e);
+        let name = if label.ends_with(&format!("D = {}", width_label(e.width))) {
+            format!("{label} d_g")
         } else {
-            format!("D = {} d_g", width_label(e.width))
+            label
         };
         let runs = format!(
             "{} run{}",
@@ -839,7 +894,8 @@ fn draw_arches(ensembles: &[Ensemble], w: &mut Writer) {
                         avalanche_size,
                         members_moved,
                     } => (Some(step), Some(avalanche_size), Some(members_moved)),
-                    crate::analysis::arch_life::ArchEnd::Standing => (None, None, None),
+                    crate::analysis::arch_life::ArchEnd::Standing
+                    | crate::analysis::arch_life::ArchEnd::Unobserved { .. } => (None, None, None),
                 };
                 if step.is_some() {
                     broken.push(l.lifetime() as f64);
@@ -916,7 +972,8 @@ pub fn summary(results: &Results) -> String {
         let a = &r.arches;
         let t = &r.avalanche_tail;
         s.push_str(&format!(
-            "D = {} d_g: {} run{}\n",
+            "{}D = {} d_g: {} run{}\n",
+            r.group.as_ref().map_or(String::new(), |g| format!("{g}: ")),
             width_label(r.width),
             r.runs,
             if r.runs == 1 { "" } else { "s" },

@@ -8,6 +8,11 @@
 //! wide and 75 `d_g` high, friction 0.13, no restitution, a step of `d_g/16`, 160 steps.
 //! A scene file therefore only has to say what differs, and unknown fields are refused so
 //! that a misspelt setting never passes silently.
+//!
+//! The `///` comments on the fields below are the one text of each field's meaning: build.rs
+//! copies them (by field path, e.g. `intruder.step`) into the comments of the template that
+//! `intruder new` writes, a test fails for a field without one, and another for a field the
+//! README's scene table leaves out.
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -102,7 +107,6 @@ pub struct Lids {
     pub count: usize,
     /// Total weight of all the blocks, as a multiple of the total weight of the discs.
     pub weight: f64,
-    /// Height of each block, `d_g` (only its look and the room it takes depend on it).
     pub thickness: f64,
 }
 

@@ -174,6 +174,48 @@ pub struct RunInfo {
     pub discs: usize,
     /// Totals of the run.
     pub totals: Totals,
+    /// Where the run came from. A simulation's `run.ron` does not write it (and reads as a
+    /// simulation without it), so simulated run folders stay as they were.
+    #[serde(default, skip_serializing_if = "Source::is_simulation")]
+    pub source: Source,
+}
+
+/// Where a run folder's states came from: the engine, or an experiment's tracks imported by
+/// `intruder import` ([`crate::import`]). One per run: the size of its variants does not
+/// matter, and a boxed variant would nest one more pair of brackets in `run.ron`.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub enum Source {
+    /// Simulated by this program (the scene and seed make it again).
+    #[default]
+    Simulation,
+    /// Imported from an experiment's particle tracks.
+    Experiment {
+        /// The tracks file's name (trackpy's linked table).
+        tracks: String,
+        /// SHA-256 of the tracks file, hex.
+        tracks_sha256: String,
+        /// The calibration the tracks were imported with, as parsed.
+        calibration: crate::import::Calibration,
+        /// The frame of each rest state, in order.
+        frames: Vec<u64>,
+        /// Gaps of at most this many rest states were filled linearly (`None`: nothing was
+        /// interpolated; unseen discs are NaN).
+        interpolated_gaps: Option<usize>,
+        /// Positions filled by interpolation.
+        interpolated_positions: usize,
+        /// Rows (detections) of the tracks file, rest frames or not.
+        detections: usize,
+        /// Discs detected in each rest state (before any interpolation).
+        discs_seen_per_state: Vec<usize>,
+    },
+}
+
+impl Source {
+    /// Whether the run was simulated.
+    pub fn is_simulation(&self) -> bool {
+        matches!(self, Source::Simulation)
+    }
 }
 
 /// A run folder and the paths of its files.

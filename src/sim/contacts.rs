@@ -174,4 +174,220 @@ mod tests {
         assert_eq!(corner.overlap([-0.45, 7.55], 0.5), 0.0);
         assert!((corner.overlap([-0.3, 7.7], 0.5) - (0.5 - 0.18f32.sqrt())).abs() < 1e-5);
     }
+
+    mod parry_oracle {
+        //! [`Boundaries`] against parry2d, the geometry crate under rapier2d: the walls, floor,
+        //! intruder and lids of a real [`World`] (built by [`World::new`], its tip moved by
+        //! [`World::move_tip_to`] and one substep), queried from many disc positions.
+
+        use super::super::*;
+        use crate::input::scene::Scene;
+        use crate::sim::world::{CellGeometry, LidSpec, World};
+        use parry2d::math::{Pose, Vector};
+        use parry2d::query;
+        use parry2d::shape::Ball;
+        use rand::{rngs::StdRng, Rng, SeedableRng};
+        use rapier2d::prelude::Collider;
+
+        /// Largest difference allowed between the two answers, `d_g`: a hundredth of the
+        /// overlaps the runs report, and ten times the largest difference seen (8e-6 `d_g`,
+        /// the f32 rounding of positions 60 `d_g` from the axis).
+        const TOLERANCE: f32 = 1e-4;
+
+        /// The two disc radii of the study, `d_g`.
+        const RADII: [f32; 2] = [0.5, 0.625];
+
+        /// A world of no discs for the full-size cell with an intruder of width `width`, two
+        /// lids side by side whose bottom is 12 `d_g` above the initial tip, the tip moved
+        /// down until it is `above_floor` above the floor; and its boundaries as the run
+        /// computes them.
+        fn case(width: f64, above_floor: f64) -> (World, Boundaries) {
+            let mut scene = Scene::default();
+            scene.intruder.width = width;
+            let cell = CellGeometry::of(&scene);
+            let hw = cell.half_width as f32;
+            let lids: Vec<LidSpec> = [[-hw, 0.0], [0.0, hw]]
+                .into_iter()
+                .map(|x_range| LidSpec {
+                    x_range,
+                    bottom_y: 12.0,
+                    thickness: scene.lids.thickness as f32,
+                    mass: 1.0,
+                })
+                .collect();
+            let mut world = World::new(&scene, &[], &lids);
+            world.move_tip_to(above_floor - scene.intruder.tip_height);
+            world.substep();
+            let bounds = Boundaries {
+                half_width: hw,
+                floor_y: cell.floor_y as f32,
+                intruder_width: cell.intruder_width as f32,
+                tip_y: world.tip_y() as f32,
+                lids: world.lid_boxes(),
+            };
+            (world, bounds)
+        }
+
+        /// Disc centres (20337): 4000 uniform over the cell and 1 `d_g` into the walls, floor
+        /// and lids, seeded; and a grid of spacing 0.1 `d_g` over 1.5 `d_g` on every side of
+        /// each corner (walls and floor, the slot's edges, the lids) and of five points of
+        /// the cap (its top, its two ends on the bar and the two points between).
+        fn points(b: &Boundaries) -> Vec<[f32; 2]> {
+            let mut rng = StdRng::seed_from_u64(1);
+            let top = b.lids.iter().map(|l| l[3]).fold(b.tip_y, f32::max);
+            let mut pts: Vec<[f32; 2]> = (0..4000)
+                .map(|_| {
+                    [
+                        rng.random_range(-b.half_width - 1.0..b.half_width + 1.0),
+                        rng.random_range(b.floor_y - 1.0..top + 1.0),
+                    ]
+                })
+                .collect();
+            let r = b.intruder_width / 2.0;
+            let cy = b.tip_y - r;
+            let s = std::f32::consts::FRAC_1_SQRT_2 * r;
+            let mut features = vec![[0.0, b.tip_y], [-s, cy + s], [s, cy + s]];
+            for side in [-1.0, 1.0] {
+                features.push([side * r, cy]);
+                features.push([side * r, b.floor_y]);
+                features.push([side * b.half_width, b.floor_y]);
+            }
+            for l in &b.lids {
+                for x in [l[0], l[1]] {
+                    features.push([x, l[2]]);
+                    features.push([x, l[3]]);
+                }
+            }
+            for f in features {
+                for i in -15..=15 {
+                    for j in -15..=15 {
+                        pts.push([f[0] + 0.1 * i as f32, f[1] + 0.1 * j as f32]);
+                    }
+                }
+            }
+            pts
+        }
+
+        /// parry's signed distance from `p` to a collider's shape (negative inside).
+        fn signed_distance(c: &Collider, p: [f32; 2]) -> f32 {
+            let pt = Vector::new(p[0], p[1]);
+            let proj = c.shape().project_point(c.position(), pt, false);
+            let d = (proj.point - pt).length();
+            if proj.is_inside {
+                -d
+            } else {
+                d
+            }
+        }
+
+        /// parry's largest penetration of the disc `(p, r)` into any boundary (0 when it
+        /// touches none).
+        fn parry_overlap(world: &World, p: [f32; 2], r: f32) -> f32 {
+            let (ball, at) = (Ball::new(r), Pose::translation(p[0], p[1]));
+            world
+                .boundary_colliders()
+                .filter_map(|c| query::contact(&at, &ball, c.position(), c.shape(), 0.0).unwrap())
+                .map(|contact| -contact.dist)
+                .fold(0.0, f32::max)
+        }
+
+        /// The discs whose overlap `Boundaries` and parry give differently (beyond the
+        /// tolerance), among those whose centre lies outside every boundary (a disc at rest
+        /// overlaps by hundredths of `d_g`; deeper, the two measures differ by design: the
+        /// walls and floor are half-planes in `Boundaries`, boxes 5 `d_g` thick in the
+        /// world). Returns them as `(centre, radius, Boundaries, parry)` and the number of
+        /// discs compared.
+        fn overlap_disagreements(width: f64, above_floor: f64) -> (Vec<String>, usize) {
+            let (world, b) = case(width, above_floor);
+            let mut bad = Vec::new();
+            let mut compared = 0;
+            for p in points(&b) {
+                if world
+                    .boundary_colliders()
+                    .any(|c| signed_distance(c, p) <= 0.0)
+                {
+                    continue;
+                }
+                for r in RADII {
+                    compared += 1;
+                    let (ours, parry) = (b.overlap(p, r), parry_overlap(&world, p, r));
+                    if (ours - parry).abs() > TOLERANCE {
+                        bad.push(format!("{p:?} r {r}: {ours} against parry's {parry}"));
+                    }
+                }
+            }
+            (bad, compared)
+        }
+
+        /// The intruder's signed distance agrees with parry's capsule everywhere above the
+        /// floor's underside, inside and outside the bar, at the three widths of the tests
+        /// and from the start of the withdrawal down to the tip at the floor.
+        #[test]
+        fn intruder_distance_is_parrys_capsule() {
+            let mut compared = 0;
+            for width in [2.5, 5.0, 10.0] {
+                for above_floor in [20.0, 10.0, width / 2.0, 1.0, 0.0] {
+                    let (world, b) = case(width, above_floor);
+                    let capsule = world
+                        .boundary_colliders()
+                        .find(|c| c.shape().as_capsule().is_some())
+                        .expect("the intruder is a capsule");
+                    for p in points(&b) {
+                        let (ours, parry) = (b.intruder_distance(p), signed_distance(capsule, p));
+                        assert!(
+                            (ours - parry).abs() <= TOLERANCE,
+                            "D = {width}, tip {above_floor} above the floor, {p:?}: \
+                             {ours} against parry's {parry}"
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+            assert_eq!(compared, 15 * 20337);
+        }
+
+        /// The overlap of a disc with the walls, floor, intruder and lids agrees with parry's
+        /// contacts while the bar fills the slot at the floor's level (the tip at least
+        /// `D/2` above the floor: every state of the shipped scenes).
+        #[test]
+        fn overlap_is_parrys_while_the_bar_fills_the_slot() {
+            let mut compared = 0;
+            for width in [2.5, 5.0, 10.0] {
+                for above_floor in [20.0, 10.0, width / 2.0] {
+                    let (bad, n) = overlap_disagreements(width, above_floor);
+                    assert!(
+                        bad.is_empty(),
+                        "D = {width}, tip {above_floor} above the floor: {} disagree, e.g. {:?}",
+                        bad.len(),
+                        &bad[..bad.len().min(5)]
+                    );
+                    compared += n;
+                }
+            }
+            // 176026 discs: 88013 centres outside every boundary, each with both radii.
+            assert!(compared > 150_000, "{compared}");
+        }
+
+        /// Known disagreement (reported, not fixed): once the tip is less than `D/2` above
+        /// the floor, the cap no longer fills the slot at the floor's level, and a disc can
+        /// press on the slot's edge (the floor's corner at `|x| = D/2`), or below the floor's
+        /// level on the slot's side, which `Boundaries` ignores (its floor stops at
+        /// `|x| = D/2`). Validation lets the tip reach the floor (`steps * step <=
+        /// tip_height`); no shipped scene comes closer than `D/2`.
+        #[test]
+        #[ignore = "Boundaries ignores the slot's edges once the tip is within D/2 of the floor"]
+        fn overlap_is_parrys_down_to_the_floor() {
+            for width in [2.5, 5.0, 10.0] {
+                for above_floor in [width / 2.0 - 1.0, 1.0, 0.0] {
+                    let (bad, _) = overlap_disagreements(width, above_floor);
+                    assert!(
+                        bad.is_empty(),
+                        "D = {width}, tip {above_floor} above the floor: {} disagree, e.g. {:?}",
+                        bad.len(),
+                        &bad[..bad.len().min(5)]
+                    );
+                }
+            }
+        }
+    }
 }

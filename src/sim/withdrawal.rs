@@ -555,6 +555,7 @@ fn write_run(scene: &Scene, folder: &RunFolder, run: &InProgress) -> Result<RunI
         states: run.states.len(),
         discs: run.radii.len(),
         totals,
+        source: crate::output::run_folder::Source::Simulation,
     };
     folder.write_positions(&run.states)?;
     folder.write_radii(&run.radii)?;

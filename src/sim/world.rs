@@ -14,8 +14,6 @@
 use crate::input::scene::{Scene, GRAVITY};
 use rapier2d::prelude::*;
 
-/// Gravitational acceleration in `d_g`/s^2 (9.81 m/s^2 with `d_g` = 4 mm).
-
 /// Thickness of the fixed walls and floor, `d_g`: thick enough that no disc can cross one in
 /// a substep even at the engine's speed cap.
 const WALL_THICKNESS: f32 = 5.0;
@@ -132,70 +130,75 @@ fn integration_parameters(scene: &Scene) -> IntegrationParameters {
     }
 }
 
-impl World {
-    /// Builds the cell, the intruder with its tip at `y = 0`, the given discs and lids.
-    pub fn new(scene: &Scene, discs: &[DiscSpec], lids: &[LidSpec]) -> World {
-        let mut physics = PhysicsWorld {
-            gravity: Vector::new(0.0, -GRAVITY as f32),
-            integration_parameters: integration_parameters(scene),
-            ..PhysicsWorld::default()
-        };
-        let cell = CellGeometry::of(scene);
-        let m = &scene.material;
-        let hw = cell.half_width as f32;
-        let floor_y = cell.floor_y as f32;
-        // Side walls rise well above the cell so that the loose deposit, which starts taller
-        // than the settled pile, stays inside them.
-        let wall_top = (cell.top_y as f32) + scene.cell.height as f32;
-        let wall_half_h = (wall_top - floor_y) / 2.0 + WALL_THICKNESS;
-        let wall = |x: f32| {
-            ColliderBuilder::cuboid(WALL_THICKNESS / 2.0, wall_half_h)
-                .translation(Vector::new(x, floor_y + wall_half_h - WALL_THICKNESS))
-                .friction(m.wall_friction as f32)
-                .restitution(m.restitution as f32)
-        };
-        let fixed = physics.bodies.insert(RigidBodyBuilder::fixed());
-        let colliders = &mut physics.colliders;
-        let bodies = &mut physics.bodies;
-        colliders.insert_with_parent(wall(-hw - WALL_THICKNESS / 2.0), fixed, bodies);
-        colliders.insert_with_parent(wall(hw + WALL_THICKNESS / 2.0), fixed, bodies);
-        // Floor in two pieces, leaving the slot |x| < D/2 for the intruder.
-        let half_d = (scene.intruder.width / 2.0) as f32;
-        let piece_half_w = (hw + WALL_THICKNESS - half_d) / 2.0;
-        for side in [-1.0f32, 1.0] {
-            colliders.insert_with_parent(
-                ColliderBuilder::cuboid(piece_half_w, WALL_THICKNESS / 2.0)
-                    .translation(Vector::new(
-                        side * (half_d + piece_half_w),
-                        floor_y - WALL_THICKNESS / 2.0,
-                    ))
-                    .friction(m.wall_friction as f32)
-                    .restitution(m.restitution as f32),
-                fixed,
-                bodies,
-            );
-        }
-
-        // The intruder: a capsule whose upper round end is the tip. Its lower end lies far
-        // below the floor, so the bar fills the slot during the whole withdrawal.
-        let radius = half_d;
-        let below = scene.intruder.tip_height as f32 + 2.0 * WALL_THICKNESS + radius;
-        let half_length = (scene.intruder.tip_height as f32 + below) / 2.0;
-        let intruder = physics.bodies.insert(
-            RigidBodyBuilder::kinematic_position_based()
-                .translation(Vector::new(0.0, -radius - half_length)),
-        );
-        physics.colliders.insert_with_parent(
-            ColliderBuilder::capsule_y(half_length, radius)
+/// The fixed cell on one fixed body: the two side walls, then the floor in two pieces that
+/// leave the slot `|x| < D/2` for the intruder.
+fn insert_cell(physics: &mut PhysicsWorld, scene: &Scene) {
+    let cell = CellGeometry::of(scene);
+    let m = &scene.material;
+    let hw = cell.half_width as f32;
+    let floor_y = cell.floor_y as f32;
+    // Side walls rise well above the cell so that the loose deposit, which starts taller
+    // than the settled pile, stays inside them.
+    let wall_top = (cell.top_y as f32) + scene.cell.height as f32;
+    let wall_half_h = (wall_top - floor_y) / 2.0 + WALL_THICKNESS;
+    let wall = |x: f32| {
+        ColliderBuilder::cuboid(WALL_THICKNESS / 2.0, wall_half_h)
+            .translation(Vector::new(x, floor_y + wall_half_h - WALL_THICKNESS))
+            .friction(m.wall_friction as f32)
+            .restitution(m.restitution as f32)
+    };
+    let fixed = physics.bodies.insert(RigidBodyBuilder::fixed());
+    let colliders = &mut physics.colliders;
+    let bodies = &mut physics.bodies;
+    colliders.insert_with_parent(wall(-hw - WALL_THICKNESS / 2.0), fixed, bodies);
+    colliders.insert_with_parent(wall(hw + WALL_THICKNESS / 2.0), fixed, bodies);
+    let half_d = (scene.intruder.width / 2.0) as f32;
+    let piece_half_w = (hw + WALL_THICKNESS - half_d) / 2.0;
+    for side in [-1.0f32, 1.0] {
+        colliders.insert_with_parent(
+            ColliderBuilder::cuboid(piece_half_w, WALL_THICKNESS / 2.0)
+                .translation(Vector::new(
+                    side * (half_d + piece_half_w),
+                    floor_y - WALL_THICKNESS / 2.0,
+                ))
                 .friction(m.wall_friction as f32)
                 .restitution(m.restitution as f32),
-            intruder,
-            &mut physics.bodies,
+            fixed,
+            bodies,
         );
+    }
+}
 
-        let density = areal_density(scene);
-        let mut disc_handles = Vec::with_capacity(discs.len());
-        for d in discs {
+/// The intruder, its tip at `y = 0`: a kinematic body with a capsule whose upper round end
+/// is the tip. Its lower end lies far below the floor, so the bar fills the slot during the
+/// whole withdrawal. Returns the body, the half-length of the capsule's straight part and
+/// its radius.
+fn insert_intruder(physics: &mut PhysicsWorld, scene: &Scene) -> (RigidBodyHandle, f32, f32) {
+    let m = &scene.material;
+    let radius = (scene.intruder.width / 2.0) as f32;
+    let below = scene.intruder.tip_height as f32 + 2.0 * WALL_THICKNESS + radius;
+    let half_length = (scene.intruder.tip_height as f32 + below) / 2.0;
+    let (intruder, _) = physics.insert(
+        RigidBodyBuilder::kinematic_position_based()
+            .translation(Vector::new(0.0, -radius - half_length)),
+        ColliderBuilder::capsule_y(half_length, radius)
+            .friction(m.wall_friction as f32)
+            .restitution(m.restitution as f32),
+    );
+    (intruder, half_length, radius)
+}
+
+/// The discs: dynamic balls of the scene's density, allowed to sleep, in the given order.
+fn insert_discs(
+    physics: &mut PhysicsWorld,
+    scene: &Scene,
+    discs: &[DiscSpec],
+) -> Vec<RigidBodyHandle> {
+    let m = &scene.material;
+    let density = areal_density(scene);
+    discs
+        .iter()
+        .map(|d| {
             let (h, _) = physics.insert(
                 RigidBodyBuilder::dynamic()
                     .translation(Vector::new(d.position[0], d.position[1]))
@@ -205,10 +208,20 @@ impl World {
                     .friction(m.friction as f32)
                     .restitution(m.restitution as f32),
             );
-            disc_handles.push(h);
-        }
-        let mut lid_handles = Vec::with_capacity(lids.len());
-        for l in lids {
+            h
+        })
+        .collect()
+}
+
+/// The lids: dynamic blocks of the given mass, free to move vertically only.
+fn insert_lids(
+    physics: &mut PhysicsWorld,
+    scene: &Scene,
+    lids: &[LidSpec],
+) -> Vec<RigidBodyHandle> {
+    let m = &scene.material;
+    lids.iter()
+        .map(|l| {
             let half_w = (l.x_range[1] - l.x_range[0]) / 2.0;
             let (h, _) = physics.insert(
                 RigidBodyBuilder::dynamic()
@@ -223,12 +236,29 @@ impl World {
                     .friction(m.friction as f32)
                     .restitution(m.restitution as f32),
             );
-            lid_handles.push(h);
-        }
+            h
+        })
+        .collect()
+}
+
+impl World {
+    /// Builds the cell, the intruder with its tip at `y = 0`, the given discs and lids. The
+    /// bodies are inserted in this order (the cell, the intruder, the discs, the lids): the
+    /// engine's handles and its solver's order follow it, so a run depends on it.
+    pub fn new(scene: &Scene, discs: &[DiscSpec], lids: &[LidSpec]) -> World {
+        let mut physics = PhysicsWorld {
+            gravity: Vector::new(0.0, -GRAVITY as f32),
+            integration_parameters: integration_parameters(scene),
+            ..PhysicsWorld::default()
+        };
+        insert_cell(&mut physics, scene);
+        let (intruder, half_length, radius) = insert_intruder(&mut physics, scene);
+        let discs_inserted = insert_discs(&mut physics, scene, discs);
+        let lids_inserted = insert_lids(&mut physics, scene, lids);
         let mut world = World {
             physics,
-            discs: disc_handles,
-            lids: lid_handles,
+            discs: discs_inserted,
+            lids: lids_inserted,
             lid_specs: lids.to_vec(),
             intruder,
             intruder_half_length: half_length,
@@ -238,6 +268,17 @@ impl World {
         };
         world.set_sleep_rule(scene.solver.sleep_velocity, scene.solver.sleep_time);
         world
+    }
+
+    /// The colliders of the cell, the intruder and the lids (every collider that is not a
+    /// disc), as the engine holds them, for the tests of [`crate::sim::contacts`].
+    #[cfg(test)]
+    pub(crate) fn boundary_colliders(&self) -> impl Iterator<Item = &Collider> {
+        self.physics
+            .colliders
+            .iter()
+            .map(|(_, c)| c)
+            .filter(|c| c.parent().is_none_or(|b| !self.discs.contains(&b)))
     }
 
     /// The whole world as bytes (engine state included), for checkpoints and cached packings.

@@ -1,11 +1,12 @@
 //! Ensembles: many (scene, seed) runs, `jobs` at a time (rayon), each single-threaded and in
 //! a folder of its own, with one overall progress bar and a line per finished run. A run
-//! that fails is reported with its reason and does not stop the others.
+//! that fails is reported with its reason ([`JobError`]) and does not stop the others.
 
 use crate::analysis::ensemble::AnalysisOptions;
+use crate::figures::FiguresError;
 use crate::input::scene::Scene;
 use crate::output::progress::{self, Progress};
-use crate::sim::withdrawal::{run, RunOptions};
+use crate::sim::withdrawal::{run, RunError, RunOptions};
 use indicatif::MultiProgress;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -39,12 +40,12 @@ pub struct BatchOptions {
 }
 
 /// How one run of an ensemble ended.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct JobResult {
     /// The run.
     pub job: Job,
-    /// `Ok(line describing the run)` or `Err(reason)`.
-    pub outcome: Result<String, String>,
+    /// `Ok(line describing the run)` or why it failed.
+    pub outcome: Result<String, JobError>,
 }
 
 /// The jobs of scenes times seeds under `root`: `<root>/<scene name>/seed-<seed>`.
@@ -61,7 +62,34 @@ pub fn jobs(scenes: &[Scene], seeds: &[u64], root: &std::path::Path) -> Vec<Job>
         .collect()
 }
 
-fn one(job: &Job, options: &BatchOptions) -> Result<String, String> {
+/// Why one run of an ensemble failed.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// The run could not be made.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// More of its steps (or its packing) did not reach rest than allowed.
+    #[error(
+        "{}: {unsettled} unsettled steps (allowed {allowed}){}",
+        dir.display(),
+        if *packing_settled { "" } else { ", packing not at rest" }
+    )]
+    Unsettled {
+        /// The run folder.
+        dir: PathBuf,
+        /// Steps that did not reach rest.
+        unsettled: usize,
+        /// Unsettled steps allowed.
+        allowed: usize,
+        /// Whether the packing reached rest.
+        packing_settled: bool,
+    },
+    /// Its figures could not be made.
+    #[error(transparent)]
+    Figures(#[from] FiguresError),
+}
+
+fn one(job: &Job, options: &BatchOptions) -> Result<String, JobError> {
     let run_options = RunOptions {
         force: options.force,
         resume: options.resume,
@@ -69,23 +97,18 @@ fn one(job: &Job, options: &BatchOptions) -> Result<String, String> {
         progress: Progress::Quiet,
         ..RunOptions::new(&job.dir)
     };
-    let outcome = run(&job.scene, &run_options).map_err(|e| e.to_string())?;
+    let outcome = run(&job.scene, &run_options)?;
     let t = &outcome.info.totals;
     if outcome.already_finished {
         return Ok(format!("{}: already finished, skipped", job.dir.display()));
     }
     if !t.packing_settled || t.unsettled_steps > options.max_unsettled {
-        return Err(format!(
-            "{}: {} unsettled steps (allowed {}){}",
-            job.dir.display(),
-            t.unsettled_steps,
-            options.max_unsettled,
-            if t.packing_settled {
-                ""
-            } else {
-                ", packing not at rest"
-            }
-        ));
+        return Err(JobError::Unsettled {
+            dir: job.dir.clone(),
+            unsettled: t.unsettled_steps,
+            allowed: options.max_unsettled,
+            packing_settled: t.packing_settled,
+        });
     }
     if options.figures {
         crate::figures::figures(
@@ -94,8 +117,7 @@ fn one(job: &Job, options: &BatchOptions) -> Result<String, String> {
             AnalysisOptions::default(),
             crate::plot::map::MapScale::default(),
             false,
-        )
-        .map_err(|e| e.to_string())?;
+        )?;
     }
     Ok(format!(
         "{}: done in {:.0} s ({} steps, median {:.2} s a step{})",
@@ -162,37 +184,9 @@ pub fn run_all(jobs: &[Job], options: &BatchOptions) -> Vec<JobResult> {
     results
 }
 
-/// Parses a seed range `A..B` (inclusive) or a single seed `A`.
-pub fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
-    let bad = || format!("--seeds {text}: expected A..B (inclusive, A <= B) or a single seed");
-    match text.split_once("..") {
-        Some((a, b)) => {
-            let a: u64 = a.trim().parse().map_err(|_| bad())?;
-            let b: u64 = b
-                .trim()
-                .trim_start_matches('=')
-                .parse()
-                .map_err(|_| bad())?;
-            if a > b {
-                return Err(bad());
-            }
-            Ok((a..=b).collect())
-        }
-        None => Ok(vec![text.trim().parse().map_err(|_| bad())?]),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn seed_ranges() {
-        assert_eq!(parse_seeds("3..6").unwrap(), vec![3, 4, 5, 6]);
-        assert_eq!(parse_seeds("7").unwrap(), vec![7]);
-        assert!(parse_seeds("6..3").unwrap_err().contains("A..B"));
-        assert!(parse_seeds("x..3").is_err());
-    }
 
     #[test]
     fn one_folder_per_scene_and_seed() {
@@ -216,5 +210,23 @@ mod tests {
             ]
         );
         assert_eq!(j[1].scene.seed, 2);
+    }
+
+    #[test]
+    fn an_unsettled_run_reads_as_before() {
+        let unsettled = |packing_settled| JobError::Unsettled {
+            dir: "out/tight/seed-1".into(),
+            unsettled: 4,
+            allowed: 1,
+            packing_settled,
+        };
+        assert_eq!(
+            unsettled(true).to_string(),
+            "out/tight/seed-1: 4 unsettled steps (allowed 1)"
+        );
+        assert_eq!(
+            unsettled(false).to_string(),
+            "out/tight/seed-1: 4 unsettled steps (allowed 1), packing not at rest"
+        );
     }
 }

@@ -10,13 +10,26 @@
 
 use crate::input::fields::set_field;
 use crate::input::scene::Scene;
+use crate::input::validate::Invalid;
 use crate::output::sweep_record::{Point, Sweep};
 
 pub use crate::input::fields::parse_set;
 pub use crate::output::sweep_record::Axis;
 
+/// Why the scenes of a sweep could not be derived.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A swept field is not a field of the scene, or a value not one it takes (the message
+    /// of [`set_field`]).
+    #[error("{0}")]
+    Field(String),
+    /// A derived scene is not valid.
+    #[error("{0}")]
+    Invalid(Invalid),
+}
+
 /// Every combination of the axes' values applied to `base`, validated, with its name.
-pub fn derive(base: &Scene, axes: &[Axis]) -> Result<(Sweep, Vec<Scene>), String> {
+pub fn derive(base: &Scene, axes: &[Axis]) -> Result<(Sweep, Vec<Scene>), SweepError> {
     let mut combos: Vec<Vec<String>> = vec![Vec::new()];
     for axis in axes {
         combos = combos
@@ -35,7 +48,7 @@ pub fn derive(base: &Scene, axes: &[Axis]) -> Result<(Sweep, Vec<Scene>), String
     for values in combos {
         let mut scene = base.clone();
         for (axis, v) in axes.iter().zip(&values) {
-            scene = set_field(&scene, &axis.field, v)?;
+            scene = set_field(&scene, &axis.field, v).map_err(SweepError::Field)?;
         }
         scene.name = format!(
             "{}-{}",
@@ -46,7 +59,7 @@ pub fn derive(base: &Scene, axes: &[Axis]) -> Result<(Sweep, Vec<Scene>), String
                 .collect::<Vec<_>>()
                 .join(",")
         );
-        scene.validate().map_err(|e| e.to_string())?;
+        scene.validate().map_err(SweepError::Invalid)?;
         points.push(Point {
             scene: scene.name.clone(),
             values,

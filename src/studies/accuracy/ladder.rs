@@ -1,0 +1,329 @@
+//! The rungs: the built-in ladder, rungs of one's own, the substep bounds scaled with the
+//! time step, and the choice of the rungs to run.
+
+use super::{AccuracyError, AccuracyOptions, RungError};
+use crate::input::scene::{Scene, Solver};
+use crate::plot::style;
+
+/// One setting of the ladder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rung {
+    /// Short name, also the folder name, e.g. `dt-1.5ms`.
+    pub name: String,
+    /// The solver settings.
+    pub solver: Solver,
+}
+
+/// A rung of one's own as given: `field=value[,field=value...]`, parsed once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CustomRung {
+    /// The text as given (the rung's name and the messages are made from it).
+    pub text: String,
+    /// Each `(field, value)`, in order, as [`parse_rung`] splits the text.
+    pub settings: Vec<(String, String)>,
+}
+
+/// The rest rule of the reference: a body is still below `velocity` (`d_g`/s) held for
+/// `time` (s). The tight default is met by the small scenes; a full-size pile never gets
+/// that still (its tall force chains keep a residual creep above 0.1 `d_g`/s), so a
+/// full-size ladder needs a looser one, and its report says which it used.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReferenceRest {
+    /// Sleep velocity, `d_g`/s.
+    pub velocity: f64,
+    /// Sleep time, s.
+    pub time: f64,
+}
+
+impl ReferenceRest {
+    /// 0.1 `d_g`/s for 0.1 s: twenty times stiller, for twenty times longer, than the
+    /// defaults (2 `d_g`/s for 0.005 s).
+    pub const TIGHT: ReferenceRest = ReferenceRest {
+        velocity: 0.1,
+        time: 0.1,
+    };
+}
+
+/// A rung of one's own from its settings, the fields those of the scene's `solver` (with or
+/// without the `solver.` prefix). Its name is the text with `=` written `-` and `,` written
+/// `+` (`sleep_velocity-1+sleep_time-0.005`); its substep bounds are scaled with its time
+/// step like every rung's unless it sets them itself.
+pub fn custom_rung(base: &Scene, rung: &CustomRung) -> Result<Rung, RungError> {
+    let mut scene = base.clone();
+    let mut sets_bounds = false;
+    for (field, value) in &rung.settings {
+        let field = field.strip_prefix("solver.").unwrap_or(field);
+        sets_bounds |= field == "max_substeps" || field == "packing_max_substeps";
+        scene = crate::input::fields::set_field(&scene, &format!("solver.{field}"), value)
+            .map_err(|reason| RungError::Setting {
+                text: rung.text.clone(),
+                reason,
+            })?;
+    }
+    let solver = if sets_bounds {
+        scene.solver
+    } else {
+        with_bounds(&base.solver, scene.solver)
+    };
+    Ok(Rung {
+        name: rung
+            .text
+            .replace('=', "-")
+            .replace(',', "+")
+            .replace(' ', ""),
+        solver,
+    })
+}
+
+/// The settings of a rung of one's own, `field=value[,field=value...]`, split on the
+/// commas outside brackets ([`crate::input::fields::split_values`]), each field and value
+/// trimmed (the field as written, `solver.` prefix and all). Refused when a piece is not
+/// `field=value` with both sides non-empty; the message does not name `--rung`.
+pub fn parse_rung(text: &str) -> Result<Vec<(String, String)>, String> {
+    crate::input::fields::split_values(text)?
+        .into_iter()
+        .map(|assignment| match assignment.split_once('=') {
+            Some((field, value)) if !field.trim().is_empty() && !value.trim().is_empty() => {
+                Ok((field.trim().to_string(), value.trim().to_string()))
+            }
+            _ => Err(format!(
+                "`{assignment}` is not field=value (e.g. sleep_time=0.005)"
+            )),
+        })
+        .collect()
+}
+
+/// The reference: the tightest solver settings of the ladder. Its contacts may push
+/// overlaps out ten times faster than the scene's (`max_corrective_velocity`), because at
+/// its smaller sub-substep the same cap holds less force: with the scene's cap the
+/// full-size pile's strongest force chains would yield (see [`crate::input::contact_load::ContactLoad`]).
+pub fn reference_solver(base: &Solver, rest: ReferenceRest) -> Solver {
+    with_bounds(
+        base,
+        Solver {
+            dt: 0.5e-3,
+            iterations: 8,
+            sleep_velocity: rest.velocity,
+            sleep_time: rest.time,
+            max_corrective_velocity: 10.0 * base.max_corrective_velocity,
+            ..base.clone()
+        },
+    )
+}
+
+/// Scales the substep bounds with the time step so that every rung gets the same bound in
+/// simulated time as the scene (a 0.5 ms rung gets twice the substeps of a 1 ms scene).
+fn with_bounds(base: &Solver, s: Solver) -> Solver {
+    let scale = base.dt / s.dt;
+    Solver {
+        max_substeps: ((base.max_substeps as f64) * scale).ceil() as usize,
+        packing_max_substeps: ((base.packing_max_substeps as f64) * scale).ceil() as usize,
+        ..s
+    }
+}
+
+/// A time step in ms as the names and the table write it (`0.5`, `1.5`).
+pub(super) fn ms(dt: f64) -> String {
+    let v = dt * 1e3;
+    style::tick_label(&v)
+}
+
+/// The ladder: the reference, the scene's own settings (`default`) and one rung for each
+/// value of one setting that differs from the scene's. A rung whose settings equal another's
+/// is dropped. The contact-frequency rungs keep the scene's ratio of the fixed-body contact
+/// frequency to the moving-body one.
+pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
+    let mut rungs = vec![
+        Rung {
+            name: "reference".into(),
+            solver: reference_solver(base, reference_rest),
+        },
+        Rung {
+            name: "default".into(),
+            solver: base.clone(),
+        },
+    ];
+    let mut push = |name: String, s: Solver| {
+        let s = with_bounds(base, s);
+        if !rungs.iter().any(|r| r.solver == s) {
+            rungs.push(Rung { name, solver: s });
+        }
+    };
+    for dt in [0.5e-3, 1.0e-3, 1.5e-3] {
+        push(format!("dt-{}ms", ms(dt)), Solver { dt, ..base.clone() });
+    }
+    for iterations in [3, 4, 6, 8] {
+        push(
+            format!("iter-{iterations}"),
+            Solver {
+                iterations,
+                ..base.clone()
+            },
+        );
+    }
+    for v in [0.1, 0.4, 1.0, 2.0, 4.0] {
+        push(
+            format!("sleepv-{v}"),
+            Solver {
+                sleep_velocity: v,
+                ..base.clone()
+            },
+        );
+    }
+    for t in [0.001, 0.0025, 0.005, 0.01, 0.02, 0.05, 0.1] {
+        push(
+            format!("sleept-{t}"),
+            Solver {
+                sleep_time: t,
+                ..base.clone()
+            },
+        );
+    }
+    push(
+        "mcv-10x".into(),
+        Solver {
+            max_corrective_velocity: 10.0 * base.max_corrective_velocity,
+            ..base.clone()
+        },
+    );
+    let ratio = base.static_contact_frequency / base.contact_frequency;
+    for f in [1000.0, 3000.0] {
+        push(
+            format!("contact-{f}Hz"),
+            Solver {
+                contact_frequency: f,
+                static_contact_frequency: f * ratio,
+                ..base.clone()
+            },
+        );
+    }
+    rungs
+}
+
+/// The rungs to run on `scene`, each checked against `base` (the scene with the steps of
+/// a run): the reference always (every error is measured against it); without `only`,
+/// every rung of the ladder, but rungs of one's own alone mean the reference, the defaults
+/// and those; then the rungs of one's own.
+pub(super) fn chosen(
+    scene: &Scene,
+    base: &Scene,
+    options: &AccuracyOptions,
+) -> Result<Vec<Rung>, AccuracyError> {
+    let all = ladder(&scene.solver, options.reference_rest);
+    if let Some(unknown) = options
+        .only
+        .iter()
+        .find(|name| !all.iter().any(|r| &r.name == *name))
+    {
+        return Err(AccuracyError::UnknownRung {
+            name: unknown.clone(),
+            known: all.into_iter().map(|r| r.name).collect(),
+        });
+    }
+    let mut rungs: Vec<Rung> = all
+        .into_iter()
+        .enumerate()
+        .filter(|(i, r)| {
+            *i == 0
+                || if options.only.is_empty() {
+                    options.custom.is_empty() || *i == 1
+                } else {
+                    options.only.contains(&r.name)
+                }
+        })
+        .map(|(_, r)| r)
+        .collect();
+    for custom in &options.custom {
+        let rung = custom_rung(scene, custom)?;
+        if let Some(same) = rungs.iter().find(|r| r.solver == rung.solver) {
+            return Err(RungError::Repeats {
+                text: custom.text.clone(),
+                same: same.name.clone(),
+            }
+            .into());
+        }
+        rungs.push(rung);
+    }
+    refuse_invalid(&rungs, base)?;
+    Ok(rungs)
+}
+
+/// A rung whose settings the scene's validation refuses (e.g. contacts that cannot hold
+/// this pile's load) would measure a broken pile, not an error: refused before running.
+fn refuse_invalid(rungs: &[Rung], base: &Scene) -> Result<(), RungError> {
+    for rung in rungs {
+        let mut s = base.clone();
+        s.solver = rung.solver.clone();
+        s.validate().map_err(|reason| RungError::Invalid {
+            name: rung.name.clone(),
+            reason,
+        })?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ladder_varies_one_setting_at_a_time() {
+        let base = Solver::default();
+        let l = ladder(&base, ReferenceRest::TIGHT);
+        assert_eq!(l[0].name, "reference");
+        assert_eq!(l[1].solver, base);
+        let names: Vec<&str> = l.iter().map(|r| r.name.as_str()).collect();
+        for n in ["dt-0.5ms", "dt-1.5ms", "iter-8", "sleepv-0.1", "sleept-0.1"] {
+            assert!(names.contains(&n), "{names:?}");
+        }
+        // The defaults' own values are not repeated.
+        assert!(!names.contains(&"dt-1ms") && !names.contains(&"iter-4"));
+        assert_eq!(l[0].solver.sleep_velocity, ReferenceRest::TIGHT.velocity);
+        assert_eq!(l[0].solver.sleep_time, ReferenceRest::TIGHT.time);
+        let loose = ReferenceRest {
+            velocity: 0.2,
+            time: 0.05,
+        };
+        let reference = &ladder(&base, loose)[0].solver;
+        assert_eq!(
+            (reference.sleep_velocity, reference.sleep_time),
+            (0.2, 0.05)
+        );
+        assert_eq!((reference.dt, reference.iterations), (0.5e-3, 8));
+        let dt05 = l.iter().find(|r| r.name == "dt-0.5ms").unwrap();
+        assert_eq!(dt05.solver.max_substeps, 2 * base.max_substeps);
+        assert_eq!(dt05.solver.iterations, base.iterations);
+    }
+
+    /// A rung of one's own as the command line hands it over.
+    fn own(text: &str) -> CustomRung {
+        CustomRung {
+            text: text.into(),
+            settings: parse_rung(text).unwrap(),
+        }
+    }
+
+    #[test]
+    fn a_rung_of_ones_own_changes_the_named_solver_settings() {
+        let scene = Scene::default();
+        let r = custom_rung(&scene, &own("sleep_velocity=1,solver.sleep_time=0.005")).unwrap();
+        assert_eq!(r.name, "sleep_velocity-1+solver.sleep_time-0.005");
+        assert_eq!((r.solver.sleep_velocity, r.solver.sleep_time), (1.0, 0.005));
+        assert_eq!(r.solver.dt, scene.solver.dt);
+        let half = custom_rung(&scene, &own("dt=0.0005")).unwrap();
+        assert_eq!(half.solver.max_substeps, 2 * scene.solver.max_substeps);
+        let own_bounds = custom_rung(&scene, &own("dt=0.0005,max_substeps=10")).unwrap();
+        assert_eq!(own_bounds.solver.max_substeps, 10);
+        let e = custom_rung(&scene, &own("sleep_speed=1"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--rung sleep_speed=1: ")
+                && e.contains("sleep_speed")
+                && e.contains("sleep_velocity"),
+            "{e}"
+        );
+        let e = parse_rung("sleep_time").unwrap_err();
+        assert!(e.contains("not field=value"), "{e}");
+    }
+}
