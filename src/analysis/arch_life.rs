@@ -131,15 +131,21 @@ impl ArchHistory {
     }
 }
 
-/// How far around the intruder's column, `d_g`, every disc must be seen for a state's
-/// arches to be judged: the arch rule's reach (its neighbours lie within four radii of
-/// the column).
-pub const OBSERVED_REACH: f64 = 3.0;
+/// How far beside the intruder's column, `d_g`, every disc must be seen for a new arch to
+/// be looked for: an arch's base discs stand within a disc and a half of the column.
+pub const OBSERVED_REACH: f64 = 1.5;
 
-/// Whether each state's column is fully observed: no disc whose position is unknown
-/// (non-finite) in that state was, where last seen (before, else after), within
-/// [`OBSERVED_REACH`] of the column, between below the cap and the arch rule's
-/// `max_height` above the tip. Always true for a simulation, whose every disc is known.
+/// How high above the tip, `d_g`, every disc must be seen for a new arch to be looked
+/// for: arches form right over the tip, and the free space under one reached 3.4 `d_g` of
+/// tip travel in the full-size runs before it broke.
+pub const OBSERVED_HEIGHT: f64 = 6.0;
+
+/// Whether each state's column is fully observed, so that a new arch can be looked for:
+/// no disc whose position is unknown (non-finite) in that state was, where last seen
+/// (before, else after), within [`OBSERVED_REACH`] of the column, from the cap's centre
+/// up to [`OBSERVED_HEIGHT`] above the tip, unless a disc that is seen now stands within
+/// half a `d_g` of that place (a track broken and relabelled, or a neighbour that moved
+/// in). Always true for a simulation, whose every disc is known.
 pub fn column_observed(
     states: &[Vec<[f32; 2]>],
     width: f64,
@@ -149,6 +155,12 @@ pub fn column_observed(
     let n = states.len().min(tip_heights.len());
     let known = |p: &[f32; 2]| p[0].is_finite() && p[1].is_finite();
     let discs = states.first().map_or(0, |s| s.len());
+    let near_column = |p: [f32; 2], tip: f64| {
+        let (x, y) = (f64::from(p[0]), f64::from(p[1]));
+        x.abs() <= 0.5 * width + OBSERVED_REACH
+            && y >= tip - 0.5 * width - OBSERVED_REACH
+            && y <= tip + OBSERVED_HEIGHT.min(params.max_height)
+    };
     let mut observed = vec![true; n];
     for i in 0..discs {
         let seen: Vec<usize> = (0..n)
@@ -162,14 +174,21 @@ pub fn column_observed(
                 0 => seen.first(),
                 at => seen.get(at - 1),
             };
-            let near_column = nearest.is_none_or(|&j| {
-                let [x, y] = states[j][i];
-                let (x, y, tip) = (f64::from(x), f64::from(y), tip_heights[k]);
-                x.abs() <= 0.5 * width + OBSERVED_REACH
-                    && y >= tip - width - OBSERVED_REACH
-                    && y <= tip + params.max_height + OBSERVED_REACH
-            });
-            if near_column {
+            let Some(&j) = nearest else {
+                continue;
+            };
+            let place = states[j][i];
+            // A disc seen in its place (a broken track under a new id, or another disc
+            // that took the place) leaves nothing unseen there.
+            let taken = || {
+                states[k].iter().any(|q| {
+                    known(q)
+                        && (f64::from(q[0]) - f64::from(place[0])).powi(2)
+                            + (f64::from(q[1]) - f64::from(place[1])).powi(2)
+                            < 0.25
+                })
+            };
+            if near_column(place, tip_heights[k]) && !taken() {
                 observed[k] = false;
             }
         }
@@ -180,9 +199,10 @@ pub fn column_observed(
 /// Follows the arches of a run over its rest states (see the module documentation).
 /// `states[k]` are the positions of state `k`, `tip_heights[k]` its tip height and
 /// `avalanche_sizes[k - 1]` the `N_A` of step `k`; states without a tip height are left
-/// out. Arches are judged only in states whose column is fully observed
-/// ([`column_observed`]); an arch standing into a state that is not is cut there
-/// ([`ArchEnd::Unobserved`]).
+/// out. Where discs were not seen (an experiment): a new arch is looked for only in
+/// states whose column is fully observed ([`column_observed`]); a standing arch is judged
+/// while every one of its members is seen, and is cut ([`ArchEnd::Unobserved`]) at the
+/// first state where one is not.
 pub fn follow_arches(
     states: &[Vec<[f32; 2]>],
     radii: &[f32],
@@ -196,15 +216,23 @@ pub fn follow_arches(
     let mut history = ArchHistory::default();
     // The arch standing at the previous state: (index into `lives`, arch there).
     let mut standing: Option<(usize, Arch)> = None;
+    let seen = |k: usize, i: usize| {
+        states[k]
+            .get(i)
+            .is_some_and(|p| p[0].is_finite() && p[1].is_finite())
+    };
     for k in 0..n {
-        if !observed[k] {
-            if let Some((life, _)) = standing.take() {
-                history.lives[life].end = ArchEnd::Unobserved { step: k };
+        if let Some((life, arch)) = &standing {
+            if !arch.members.iter().all(|&i| seen(k, i)) {
+                history.lives[*life].end = ArchEnd::Unobserved { step: k };
+                standing = None;
             }
-            history.states.push(None);
-            continue;
         }
-        let found = classify_arch(&states[k], radii, width, tip_heights[k], params).ok();
+        let found = if observed[k] {
+            classify_arch(&states[k], radii, width, tip_heights[k], params).ok()
+        } else {
+            None
+        };
         if let Some((life, arch)) = standing.take() {
             let moved_by = |tolerance: f64| {
                 arch.members
@@ -240,7 +268,7 @@ pub fn follow_arches(
             }
         }
         if standing.is_none() {
-            if let Some(arch) = found {
+            if let Some(arch) = found.filter(|_| observed[k]) {
                 history.lives.push(ArchLife {
                     id: history.lives.len() + 1,
                     formed: k,
@@ -446,5 +474,16 @@ mod tests {
         // Found again once the column is seen whole: a new life, not the old one.
         assert_eq!(h.lives.len(), 2);
         assert_eq!(h.lives[1].formed, 4);
+        // A disc unseen beside the column, not a member: the standing arch is still judged
+        // (and stands), though no new arch could have been looked for there.
+        let mut states = vec![p.clone(); 3];
+        states[1][5] = [f32::NAN, f32::NAN];
+        assert_eq!(
+            column_observed(&states, 2.5, &tips[..3], &params),
+            vec![true, false, true]
+        );
+        let h = follow_arches(&states, &r, 2.5, &tips[..3], &[0; 2], &params);
+        assert_eq!(h.lives.len(), 1);
+        assert_eq!((h.lives[0].last, h.lives[0].end), (2, ArchEnd::Standing));
     }
 }

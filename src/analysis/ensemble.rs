@@ -530,7 +530,19 @@ impl Ensemble {
             },
             arches: all_lives.len(),
             broken: lifetimes.len(),
-            standing_at_end: all_lives.len() - lifetimes.len(),
+            standing_at_end: all_lives
+                .iter()
+                .filter(|l| l.end == crate::analysis::arch_life::ArchEnd::Standing)
+                .count(),
+            lost_from_view: all_lives
+                .iter()
+                .filter(|l| {
+                    matches!(
+                        l.end,
+                        crate::analysis::arch_life::ArchEnd::Unobserved { .. }
+                    )
+                })
+                .count(),
             lifetime_median: self.with_run_error(|d| crate::analysis::median(broken_lifetimes(d))),
             lifetime_min: lifetimes
                 .iter()
@@ -675,6 +687,10 @@ pub fn region_samples(
                 .collect()
         }
     }
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// The avalanche sizes of the drawn runs, pooled (a run drawn twice counts twice).
@@ -868,6 +884,9 @@ pub struct ArchResults {
     pub broken: usize,
     /// Of them, still standing at the end of their run (lifetimes cut by the run).
     pub standing_at_end: usize,
+    /// Of them, cut where a member was not seen (experiments only; absent when none).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub lost_from_view: usize,
     /// Median lifetime of the broken arches, in rest states, with its error over runs.
     pub lifetime_median: Estimate,
     /// Shortest lifetime of a broken arch, rest states.

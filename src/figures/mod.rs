@@ -1012,12 +1012,17 @@ pub fn summary(results: &Results) -> String {
             s.push_str("  arches           none\n");
         } else {
             s.push_str(&format!(
-            "  arches           {} states with an arch (share {}); {} arches: {} broken, {} standing at the end; lifetime median {} states (range {}..{}), tip travel median {:.2} d_g; size mode {}, range {}..{}\n",
+            "  arches           {} states with an arch (share {}); {} arches: {} broken, {} standing at the end{}; lifetime median {} states (range {}..{}), tip travel median {:.2} d_g; size mode {}, range {}..{}\n",
             a.states_with_arch,
             with_errors(a.share_of_states.value, a.share_of_states.error, None),
             a.arches,
             a.broken,
             a.standing_at_end,
+            if a.lost_from_view > 0 {
+                format!(", {} lost from view", a.lost_from_view)
+            } else {
+                String::new()
+            },
             with_errors(a.lifetime_median.value, a.lifetime_median.error, None),
             a.lifetime_min,
             a.lifetime_max,

@@ -20,10 +20,10 @@
 //!   `intruder.steps` the rest states less one, and says where the run came from
 //!   ([`Source::Experiment`]: the tracks' file name and SHA-256, the calibration, ...).
 
-pub mod calibration;
 pub mod tracks;
 
-pub use calibration::{Calibration, CalibrationError, RestFrames, Sizes, TipHeights};
+use crate::input::calibration;
+pub use crate::input::calibration::{Calibration, CalibrationError, RestFrames, Sizes, TipHeights};
 
 use crate::analysis::avalanche::avalanche_size;
 use crate::input::scene::Scene;

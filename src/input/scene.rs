@@ -107,6 +107,7 @@ pub struct Lids {
     pub count: usize,
     /// Total weight of all the blocks, as a multiple of the total weight of the discs.
     pub weight: f64,
+    /// Height of each block, `d_g` (only its look and the room it takes depend on it).
     pub thickness: f64,
 }
 

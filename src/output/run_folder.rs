@@ -196,7 +196,7 @@ pub enum Source {
         /// SHA-256 of the tracks file, hex.
         tracks_sha256: String,
         /// The calibration the tracks were imported with, as parsed.
-        calibration: crate::import::Calibration,
+        calibration: crate::input::calibration::Calibration,
         /// The frame of each rest state, in order.
         frames: Vec<u64>,
         /// Gaps of at most this many rest states were filled linearly (`None`: nothing was
