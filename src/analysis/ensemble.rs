@@ -183,6 +183,8 @@ pub struct Ensemble {
     /// The label of the group of runs it belongs to (`figures --group LABEL=PATH`), e.g.
     /// `sim` or `exp`; `None` when the runs were not grouped.
     pub group: Option<String>,
+    /// Whether its runs are an experiment's imported tracks (else simulations).
+    pub experiment: bool,
     /// Discs per run (all runs of an ensemble must agree).
     pub discs: usize,
     /// The long-term displacement field.
@@ -244,6 +246,10 @@ impl Ensemble {
             width: scene.intruder.width,
             scene_name: scene.name.clone(),
             group: None,
+            experiment: matches!(
+                first.info.source,
+                crate::output::run_folder::Source::Experiment { .. }
+            ),
             discs: first.radii.len(),
             grid,
             runs: Vec::new(),

@@ -422,6 +422,12 @@ fn label_of(ensembles: &[Ensemble], e: &Ensemble) -> String {
     }
 }
 
+/// Whether an ensemble's data are drawn as lines: simulations beside an experiment, as
+/// the study draws them (lines for the simulation, markers for the experiment).
+fn as_line(ensembles: &[Ensemble], e: &Ensemble) -> bool {
+    !e.experiment && ensembles.iter().any(|o| o.experiment)
+}
+
 /// File-name tag of an ensemble: its width, its scene name when the width is shared, and
 /// its group first when the runs were grouped.
 fn tag_of(ensembles: &[Ensemble], e: &Ensemble) -> String {
@@ -587,6 +593,7 @@ fn draw_profiles(ensembles: &[Ensemble], fits: &[Option<KinematicFit>], w: &mut 
                 });
             }
             curves.push(ProfileCurve {
+                line: as_line(ensembles, e),
                 label: label_of(ensembles, e),
                 points: profile_points(&points),
                 model,
@@ -713,6 +720,7 @@ fn draw_avalanches(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         let x_max = points.iter().map(|p| p.hi).fold(0.0, f64::max);
         rows.extend(pdf_rows(e.width, &points));
         curves.push(pdf::PdfCurve {
+            line: as_line(ensembles, e),
             label: label_of(ensembles, e),
             points: points.iter().map(|p| (p.x, p.density)).collect(),
             fit: tail_curve(r, n, x_max),
@@ -921,6 +929,7 @@ fn draw_arches(ensembles: &[Ensemble], w: &mut Writer) {
             let points = crate::analysis::avalanche::log_binned_pdf(&broken, 5);
             life_rows.extend(pdf_rows(e.width, &points));
             life_curves.push(pdf::PdfCurve {
+                line: as_line(ensembles, e),
                 label: format!(
                     "{label} ({} arches broken, {standing} standing at the end)",
                     broken.len()

@@ -93,6 +93,9 @@ pub struct PdfCurve {
     /// `(x, density)` at the bin centres (logarithmic bins).
     pub points: Vec<(f64, f64)>,
     pub fit: Option<PowerLawTail>,
+    /// Draw the data as a line through the points instead of markers (a simulation beside
+    /// an experiment's markers, as the study draws them).
+    pub line: bool,
 }
 
 /// One measured waiting-time density with optional fits of both forms.
@@ -181,15 +184,24 @@ pub fn pdf_loglog(
                     ))
                     .map_err(e)?;
             }
-            style::draw_markers(
-                &mut chart,
-                &data[i],
-                i,
-                colour,
-                Some(&label),
-                fits[i].len() >= 2,
-            )
-            .map_err(e)?;
+            if curve.line {
+                let stroke = colour.stroke_width(style::LINE_WIDTH + 1);
+                chart
+                    .draw_series(LineSeries::new(data[i].iter().copied(), stroke))
+                    .map_err(e)?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
+            } else {
+                style::draw_markers(
+                    &mut chart,
+                    &data[i],
+                    i,
+                    colour,
+                    Some(&label),
+                    fits[i].len() >= 2,
+                )
+                .map_err(e)?;
+            }
         }
         chart
             .configure_series_labels()
@@ -362,6 +374,7 @@ mod tests {
                     label: format!("D = {d}"),
                     points,
                     fit: Some(PowerLawTail {
+                        line: false,
                         alpha,
                         alpha_err: 0.1,
                         x_min: 5.0,
@@ -435,6 +448,7 @@ mod tests {
             label: "x".into(),
             points: vec![(0.0, 1.0), (1.0, 0.0)],
             fit: None,
+            line: false,
         };
         assert!(matches!(
             pdf_loglog(&path, "t", "x", &[curve]),

@@ -12,8 +12,12 @@ pub struct ProfileCurve {
     pub label: String,
     /// `(position, mean, uncertainty of the mean)`, in `d_g`.
     pub points: Vec<(f64, f64, f64)>,
-    /// The model curve `(position, value)`, drawn as a line of the data's colour.
+    /// The model curve `(position, value)`, drawn as a line of the data's colour (dashed
+    /// when the data themselves are a line).
     pub model: Option<Vec<(f64, f64)>>,
+    /// Draw the data as a line through the points instead of markers with error bars (a
+    /// simulation beside an experiment's markers, as the study draws them).
+    pub line: bool,
 }
 
 /// Draws several profiles on one plot of [`style::FIGURE_SIZE`] pixels: data as markers
@@ -107,6 +111,26 @@ pub fn profiles(
         }
         for (i, curve) in curves.iter().enumerate() {
             let colour = style::curve_colour(i);
+            let points: Vec<(f64, f64)> = data[i].iter().map(|p| (p.0, p.1)).collect();
+            if curve.line {
+                let stroke = colour.stroke_width(style::LINE_WIDTH + 1);
+                if models[i].len() >= 2 {
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            models[i].iter().copied(),
+                            8,
+                            5,
+                            colour.stroke_width(style::LINE_WIDTH),
+                        ))
+                        .map_err(e)?;
+                }
+                chart
+                    .draw_series(LineSeries::new(points.iter().copied(), stroke))
+                    .map_err(e)?
+                    .label(curve.label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
+                continue;
+            }
             if models[i].len() >= 2 {
                 chart
                     .draw_series(LineSeries::new(
@@ -116,7 +140,6 @@ pub fn profiles(
                     .map_err(e)?;
             }
             style::draw_error_bars(&mut chart, &data[i], colour).map_err(e)?;
-            let points: Vec<(f64, f64)> = data[i].iter().map(|p| (p.0, p.1)).collect();
             style::draw_markers(
                 &mut chart,
                 &points,
@@ -177,6 +200,7 @@ mod tests {
                             .map(|x| (x, model(x)))
                             .collect(),
                     ),
+                    line: d == 5.0,
                 }
             })
             .collect()
@@ -200,6 +224,7 @@ mod tests {
             label: "x".into(),
             points: vec![(f64::NAN, 1.0, 0.1)],
             model: None,
+            line: false,
         };
         assert!(matches!(
             profiles(&path, "t", "x", &[curve]),
