@@ -374,13 +374,13 @@ mod tests {
                     label: format!("D = {d}"),
                     points,
                     fit: Some(PowerLawTail {
-                        line: false,
                         alpha,
                         alpha_err: 0.1,
                         x_min: 5.0,
                         x_max: 200.0,
                         density_at_x_min: 0.5 * 5f64.powf(-alpha),
                     }),
+                    line: d == 5.0,
                 }
             })
             .collect()
