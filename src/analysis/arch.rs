@@ -760,11 +760,9 @@ mod tests {
         );
     }
 
-    #[test]
-    fn full_column_resting_on_the_tip_has_no_arch() {
-        // Triangular lattice of touching unit discs with one disc on the tip (D = 2.5),
-        // discs overlapping the intruder removed.
-        let (d, tip) = (2.5, 0.0);
+    /// A triangular lattice of touching unit discs over a tip of width `d` at `tip`, one disc
+    /// resting on the tip, the discs overlapping the intruder removed.
+    fn lattice_around_the_tip(d: f64, tip: f64) -> Vec<(f64, f64, f64)> {
         let cap_y = tip - d / 2.0;
         let mut discs = Vec::new();
         for row in -6..14 {
@@ -779,6 +777,15 @@ mod tests {
                 }
             }
         }
+        discs
+    }
+
+    #[test]
+    fn full_column_resting_on_the_tip_has_no_arch() {
+        // Triangular lattice of touching unit discs with one disc on the tip (D = 2.5),
+        // discs overlapping the intruder removed.
+        let (d, tip) = (2.5, 0.0);
+        let discs = lattice_around_the_tip(d, tip);
         assert!(discs.contains(&(0.0, 0.51, 0.5)), "a disc rests on the tip");
         let (p, r) = state(&discs);
         assert_eq!(
@@ -861,20 +868,7 @@ mod tests {
     #[test]
     fn free_space_of_a_packed_column_is_small_and_of_an_empty_one_is_the_search_height() {
         let (d, tip) = (2.5, 0.0);
-        let cap_y = tip - d / 2.0;
-        let mut discs = Vec::new();
-        for row in -6..14 {
-            let y = 0.51 + row as f64 * 3f64.sqrt() / 2.0;
-            for i in -6..=6 {
-                let x = i as f64 + if row % 2 == 0 { 0.0 } else { 0.5 };
-                let overlaps_cap =
-                    y >= cap_y && (x * x + (y - cap_y).powi(2)).sqrt() < d / 2.0 + 0.5;
-                let overlaps_bar = y < cap_y && x.abs() < d / 2.0 + 0.5;
-                if !overlaps_cap && !overlaps_bar {
-                    discs.push((x, y, 0.5));
-                }
-            }
-        }
+        let discs = lattice_around_the_tip(d, tip);
         let (p, r) = state(&discs);
         let params = ArchParams::default();
         let packed = free_space_height(&p, &r, d, tip, &params);
