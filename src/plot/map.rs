@@ -97,6 +97,8 @@ pub fn displacement_map(
     scale: MapScale,
     bar_label: &str,
 ) -> Result<(), PlotError> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     let increasing = |e: &[f64]| {
         e.len() >= 2 && e.iter().all(|v| v.is_finite()) && e.windows(2).all(|w| w[1] > w[0])
     };

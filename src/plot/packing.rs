@@ -356,6 +356,8 @@ fn draw_picture<DB: DrawingBackend>(
     lids: &[Rect],
     caption: &str,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     root.fill(&WHITE)?;
     style::draw_title(root, caption)?;
     let view = layout.view();

@@ -121,6 +121,8 @@ pub fn pdf_loglog(
     x_label: &str,
     curves: &[PdfCurve],
 ) -> Result<(), PlotError> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     let data: Vec<Vec<(f64, f64)>> = curves.iter().map(|c| positive(&c.points)).collect();
     let fits: Vec<Vec<(f64, f64)>> = curves
         .iter()
@@ -230,6 +232,8 @@ pub fn pdf_semilog(
     x_label: &str,
     curves: &[WaitingCurve],
 ) -> Result<(), PlotError> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     let data: Vec<Vec<(f64, f64)>> = curves
         .iter()
         .map(|c| {

@@ -33,6 +33,8 @@ pub fn profiles(
     x_label: &str,
     curves: &[ProfileCurve],
 ) -> Result<(), PlotError> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     let finite = |p: &(f64, f64, f64)| p.0.is_finite() && p.1.is_finite();
     let data: Vec<Vec<(f64, f64, f64)>> = curves
         .iter()

@@ -62,6 +62,8 @@ pub fn parameter_vs(
     points: &[(f64, f64, f64)],
     step: Option<&StepChange>,
 ) -> Result<(), PlotError> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     let data: Vec<(f64, f64, f64)> = points
         .iter()
         .copied()
@@ -193,6 +195,8 @@ pub fn regions_vs_width(
     title: &str,
     panels: &[(String, Vec<RegionSeries>)],
 ) -> Result<(), PlotError> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     // Regions in the order they first appear; region j keeps colour and shape j.
     let mut labels: Vec<&str> = Vec::new();
     for (_, regions) in panels {

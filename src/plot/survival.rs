@@ -50,6 +50,8 @@ pub fn survival(
     x_label: &str,
     curves: &[SurvivalCurve],
 ) -> Result<(), PlotError> {
+    // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
+    // one piece so that the layering reads top to bottom.
     let positive = |points: &[(f64, f64)]| -> Vec<(f64, f64)> {
         points
             .iter()

@@ -486,6 +486,7 @@ fn write_vtp(
     k: usize,
     arch: Option<&Arch>,
 ) -> std::io::Result<()> {
+    // One VTK file, written section by section in the order the format lays them out.
     let now = &run.positions[k];
     let first = &run.positions[0];
     let before = &run.positions[k.saturating_sub(1)];
