@@ -130,7 +130,13 @@ pub fn figures_of_groups(
     progress: bool,
 ) -> Result<FiguresReport, FiguresError> {
     let roots: Vec<PathBuf> = groups.iter().flat_map(|g| g.roots.clone()).collect();
-    let roots = &roots[..];
+    let named = || {
+        roots
+            .iter()
+            .map(|r| r.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let runs: Vec<(Option<String>, PathBuf)> = groups
         .iter()
         .flat_map(|g| {
@@ -141,16 +147,48 @@ pub fn figures_of_groups(
         })
         .collect();
     if runs.is_empty() {
-        return Err(FiguresError::NoRuns(
-            roots
-                .iter()
-                .map(|r| r.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
-        ));
+        return Err(FiguresError::NoRuns(named()));
     }
-    // Grouped by width, then by scene name: the four widths of the study, or the points of
-    // a sweep over any other field (same width, one scene per value).
+    let (ensembles, skipped) = read_ensembles(&runs, options, progress);
+    if ensembles.is_empty() {
+        return Err(FiguresError::NoRuns(format!(
+            "{} (every run found was unreadable)",
+            named()
+        )));
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| FiguresError::Write(format!("{}: {e}", out.display())))?;
+    let mut writer = Writer {
+        out: out.to_owned(),
+        written: Vec::new(),
+        problems: Vec::new(),
+    };
+    let results = Results {
+        widths: ensembles.iter().map(|e| e.results()).collect(),
+    };
+    draw_all(&ensembles, &results, map_scale, &mut writer);
+    writer.results(&results);
+    let change_points = sweep_summaries(&roots, &results, &mut writer);
+    if !writer.problems.is_empty() {
+        return Err(FiguresError::Write(writer.problems.join("\n")));
+    }
+    Ok(FiguresReport {
+        results,
+        written: writer.written,
+        skipped,
+        change_points,
+    })
+}
+
+/// Reads every run and folds it into the ensemble of its group, width and scene name (the
+/// four widths of the study, or the points of a sweep over any other field: same width,
+/// one scene per value). Returns the ensembles in that order, and the runs that could not
+/// be read or joined, with the reason.
+fn read_ensembles(
+    runs: &[(Option<String>, PathBuf)],
+    options: AnalysisOptions,
+    progress: bool,
+) -> (Vec<Ensemble>, Vec<String>) {
     let mut ensembles: BTreeMap<(Option<String>, i64, String), Ensemble> = BTreeMap::new();
     let mut skipped = Vec::new();
     let b = bar(
@@ -158,13 +196,13 @@ pub fn figures_of_groups(
         runs.len() as u64,
         "analysing [{bar:40}] {pos}/{len} runs  {msg}  eta {eta}",
     );
-    for (group, dir) in &runs {
+    for (group, dir) in runs {
         b.set_message(dir.display().to_string());
+        b.inc(1);
         let run = match RecordedRun::load(dir) {
             Ok(r) => r,
             Err(e) => {
                 skipped.push(e.to_string());
-                b.inc(1);
                 continue;
             }
         };
@@ -185,64 +223,42 @@ pub fn figures_of_groups(
         if let Err(e) = result {
             skipped.push(e.to_string());
         }
-        b.inc(1);
     }
     b.finish_and_clear();
-    if ensembles.is_empty() {
-        return Err(FiguresError::NoRuns(format!(
-            "{} (every run found was unreadable)",
-            roots
-                .iter()
-                .map(|r| r.display().to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        )));
-    }
-    std::fs::create_dir_all(out)
-        .map_err(|e| FiguresError::Write(format!("{}: {e}", out.display())))?;
-    let ensembles: Vec<Ensemble> = ensembles.into_values().collect();
-    let mut writer = Writer {
-        out: out.to_owned(),
-        written: Vec::new(),
-        problems: Vec::new(),
-    };
-    let results = Results {
-        widths: ensembles.iter().map(|e| e.results()).collect(),
-    };
-    draw_all(&ensembles, &results, map_scale, &mut writer);
-    writer.results(&results);
+    (ensembles.into_values().collect(), skipped)
+}
+
+/// The summary figures of every sweep among `roots` (a folder holding `sweep.ron`), and
+/// where each fitted quantity steps along the swept field.
+fn sweep_summaries(
+    roots: &[PathBuf],
+    results: &Results,
+    writer: &mut Writer,
+) -> Vec<crate::figures::sweep::ChangePoint> {
     let mut change_points = Vec::new();
     for root in roots {
-        if let Ok(text) =
-            std::fs::read_to_string(root.join(crate::output::sweep_record::SWEEP_FILE))
-        {
-            match ron::from_str::<crate::output::sweep_record::Sweep>(&text) {
-                Ok(sweep) => match crate::figures::sweep::summary_figures(&sweep, &results, out) {
-                    Ok(summary) => {
-                        writer.written.extend(summary.written);
-                        if !summary.change_points.is_empty() {
-                            writer.csv("sweep_change_points.csv", &summary.change_points);
-                        }
-                        change_points.extend(summary.change_points);
+        let file = root.join(crate::output::sweep_record::SWEEP_FILE);
+        let Ok(text) = std::fs::read_to_string(&file) else {
+            continue;
+        };
+        match ron::from_str::<crate::output::sweep_record::Sweep>(&text) {
+            Ok(sweep) => match crate::figures::sweep::summary_figures(&sweep, results, &writer.out)
+            {
+                Ok(summary) => {
+                    writer.written.extend(summary.written);
+                    if !summary.change_points.is_empty() {
+                        writer.csv("sweep_change_points.csv", &summary.change_points);
                     }
-                    Err(e) => writer.problems.push(e),
-                },
-                Err(e) => writer.problems.push(format!(
-                    "{}: not a sweep description: {e}",
-                    root.join(crate::output::sweep_record::SWEEP_FILE).display()
-                )),
-            }
+                    change_points.extend(summary.change_points);
+                }
+                Err(e) => writer.problems.push(e),
+            },
+            Err(e) => writer
+                .problems
+                .push(format!("{}: not a sweep description: {e}", file.display())),
         }
     }
-    if !writer.problems.is_empty() {
-        return Err(FiguresError::Write(writer.problems.join("\n")));
-    }
-    Ok(FiguresReport {
-        results,
-        written: writer.written,
-        skipped,
-        change_points,
-    })
+    change_points
 }
 
 /// Writes files into the figures folder and remembers what went wrong.
@@ -835,80 +851,108 @@ fn verdict(r: &crate::analysis::ensemble::WaitingResult) -> String {
 /// Arches: size and free space over N_A against step, the PDFs of sizes and lifetimes,
 /// and the table of every arch's life.
 fn draw_arches(ensembles: &[Ensemble], w: &mut Writer) {
-    let mut size_curves = Vec::new();
-    let mut size_rows = Vec::new();
-    let mut life_curves = Vec::new();
-    let mut life_rows = Vec::new();
-    let mut lives = Vec::new();
     for e in ensembles {
-        let tag = tag_of(ensembles, e);
-        let label = label_of(ensembles, e);
-        // The run with the most arch states shows arches best.
-        let shown = e
-            .runs
-            .iter()
-            .max_by_key(|r| (r.arches.iter().flatten().count(), std::cmp::Reverse(r.seed)));
-        if let Some(r) = shown {
-            let arch_rows = r.arch_rows();
-            let panels = vec![
-                Panel {
-                    label: format!("{label}, seed {}: arch size", r.seed),
-                    y_label: "arch size (discs)".into(),
-                    series: arch_rows
-                        .iter()
-                        .map(|a| (a.state as f64, a.size as f64))
-                        .collect(),
-                    log_y: false,
-                },
-                Panel {
-                    label: "free space above the tip".into(),
-                    y_label: "height (d_g)".into(),
-                    series: arch_rows
-                        .iter()
-                        .map(|a| (a.state as f64, a.free_space))
-                        .collect(),
-                    log_y: false,
-                },
-                avalanche_panel("avalanche size".into(), r),
-            ];
-            if arch_rows.iter().any(|a| a.size > 0) {
-                w.png(&format!("arch_series_{tag}.png"), |p| {
-                    plot::series::time_series(p, &format!("Arches above the tip, {label}"), &panels)
-                });
-            }
-        }
+        draw_arch_series(ensembles, e, w);
+    }
+    draw_arch_sizes(ensembles, w);
+    draw_arch_lifetimes(ensembles, w);
+}
+
+/// Arch size, free space above the tip and N_A against step, for the run of `e` with the
+/// most arch states (it shows arches best).
+fn draw_arch_series(ensembles: &[Ensemble], e: &Ensemble, w: &mut Writer) {
+    let (tag, label) = (tag_of(ensembles, e), label_of(ensembles, e));
+    let Some(r) = e
+        .runs
+        .iter()
+        .max_by_key(|r| (r.arches.iter().flatten().count(), std::cmp::Reverse(r.seed)))
+    else {
+        return;
+    };
+    let arch_rows = r.arch_rows();
+    if !arch_rows.iter().any(|a| a.size > 0) {
+        return;
+    }
+    let panels = vec![
+        Panel {
+            label: format!("{label}, seed {}: arch size", r.seed),
+            y_label: "arch size (discs)".into(),
+            series: arch_rows
+                .iter()
+                .map(|a| (a.state as f64, a.size as f64))
+                .collect(),
+            log_y: false,
+        },
+        Panel {
+            label: "free space above the tip".into(),
+            y_label: "height (d_g)".into(),
+            series: arch_rows
+                .iter()
+                .map(|a| (a.state as f64, a.free_space))
+                .collect(),
+            log_y: false,
+        },
+        avalanche_panel("avalanche size".into(), r),
+    ];
+    w.png(&format!("arch_series_{tag}.png"), |p| {
+        plot::series::time_series(p, &format!("Arches above the tip, {label}"), &panels)
+    });
+}
+
+/// The PDF of arch sizes over the states with an arch, every width on one plot.
+fn draw_arch_sizes(ensembles: &[Ensemble], w: &mut Writer) {
+    let mut curves = Vec::new();
+    let mut rows = Vec::new();
+    for e in ensembles {
         let sizes: Vec<f64> = e
             .runs
             .iter()
             .flat_map(|r| r.arches.iter().flatten().map(|a| a.size as f64))
             .collect();
-        if !sizes.is_empty() {
-            let points = crate::analysis::avalanche::linear_binned_pdf(&sizes, 1.0);
-            size_rows.extend(pdf_rows(e.width, &points));
-            size_curves.push(pdf::WaitingCurve {
-                label: format!("{label} ({} states with an arch)", sizes.len()),
-                points: points.iter().map(|p| (p.x, p.density)).collect(),
-                exponential: None,
-                power_law: None,
-            });
+        if sizes.is_empty() {
+            continue;
         }
+        let points = crate::analysis::avalanche::linear_binned_pdf(&sizes, 1.0);
+        rows.extend(pdf_rows(e.width, &points));
+        curves.push(pdf::WaitingCurve {
+            label: format!(
+                "{} ({} states with an arch)",
+                label_of(ensembles, e),
+                sizes.len()
+            ),
+            points: points.iter().map(|p| (p.x, p.density)).collect(),
+            exponential: None,
+            power_law: None,
+        });
+    }
+    if !curves.is_empty() {
+        w.png("arch_size_pdf.png", |p| {
+            pdf::pdf_semilog(p, "Arch sizes", "arch size (discs)", &curves)
+        });
+        w.csv("arch_size_pdf.csv", &rows);
+    }
+}
+
+/// Every arch's life as a table row, and the PDF of the broken arches' lifetimes.
+fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
+    use crate::analysis::arch_life::ArchEnd;
+    let mut curves = Vec::new();
+    let mut rows = Vec::new();
+    let mut lives = Vec::new();
+    for e in ensembles {
         let mut broken = Vec::new();
-        let mut standing = 0;
         for r in &e.runs {
             for l in &r.history.lives {
                 let (step, size, moved) = match l.end {
-                    crate::analysis::arch_life::ArchEnd::Broken {
+                    ArchEnd::Broken {
                         step,
                         avalanche_size,
                         members_moved,
                     } => (Some(step), Some(avalanche_size), Some(members_moved)),
-                    crate::analysis::arch_life::ArchEnd::Standing
-                    | crate::analysis::arch_life::ArchEnd::Unobserved { .. } => (None, None, None),
+                    ArchEnd::Standing | ArchEnd::Unobserved { .. } => (None, None, None),
                 };
                 if step.is_some() {
                     broken.push(l.lifetime() as f64);
-                } else {
-                    standing += 1;
                 }
                 lives.push(LifeRow {
                     width: e.width,
@@ -925,36 +969,33 @@ fn draw_arches(ensembles: &[Ensemble], w: &mut Writer) {
                 });
             }
         }
-        if !broken.is_empty() {
-            let points = crate::analysis::avalanche::log_binned_pdf(&broken, 5);
-            life_rows.extend(pdf_rows(e.width, &points));
-            life_curves.push(pdf::PdfCurve {
-                line: as_line(ensembles, e),
-                label: format!(
-                    "{label} ({} arches broken, {standing} standing at the end)",
-                    broken.len()
-                ),
-                points: points.iter().map(|p| (p.x, p.density)).collect(),
-                fit: None,
-            });
+        if broken.is_empty() {
+            continue;
         }
-    }
-    if !size_curves.is_empty() {
-        w.png("arch_size_pdf.png", |p| {
-            pdf::pdf_semilog(p, "Arch sizes", "arch size (discs)", &size_curves)
+        let unbroken = e.runs.iter().map(|r| r.history.lives.len()).sum::<usize>() - broken.len();
+        let points = crate::analysis::avalanche::log_binned_pdf(&broken, 5);
+        rows.extend(pdf_rows(e.width, &points));
+        curves.push(pdf::PdfCurve {
+            line: as_line(ensembles, e),
+            label: format!(
+                "{} ({} arches broken, {unbroken} standing at the end)",
+                label_of(ensembles, e),
+                broken.len()
+            ),
+            points: points.iter().map(|p| (p.x, p.density)).collect(),
+            fit: None,
         });
-        w.csv("arch_size_pdf.csv", &size_rows);
     }
-    if !life_curves.is_empty() {
+    if !curves.is_empty() {
         w.png("arch_lifetime_pdf.png", |p| {
             pdf::pdf_loglog(
                 p,
                 "Lifetimes of the broken arches",
                 "lifetime (rest states)",
-                &life_curves,
+                &curves,
             )
         });
-        w.csv("arch_lifetime_pdf.csv", &life_rows);
+        w.csv("arch_lifetime_pdf.csv", &rows);
     }
     if !lives.is_empty() {
         w.csv("arch_lives.csv", &lives);
