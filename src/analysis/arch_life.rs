@@ -214,6 +214,13 @@ pub fn follow_arches(
     let n = states.len().min(tip_heights.len());
     let observed = column_observed(states, width, tip_heights, params);
     let mut history = ArchHistory::default();
+    let run = RunStates {
+        states,
+        radii,
+        width,
+        tip_heights,
+        params,
+    };
     // The arch standing at the previous state: (index into `lives`, arch there).
     let mut standing: Option<(usize, Arch)> = None;
     let seen = |k: usize, i: usize| {
@@ -234,37 +241,18 @@ pub fn follow_arches(
             None
         };
         if let Some((life, arch)) = standing.take() {
-            let moved_by = |tolerance: f64| {
-                arch.members
-                    .iter()
-                    .filter(|&&i| moved_beyond(&states[k - 1], &states[k], i, tolerance))
-                    .count()
-            };
-            let same_members = found
-                .as_ref()
-                .is_some_and(|f| same_set(&f.members, &arch.members));
-            let holds = moved_by(FALL_TOLERANCE) == 0
-                && still_standing(
-                    &arch.members,
-                    &states[k],
-                    radii,
-                    width,
-                    tip_heights[k],
-                    params,
-                );
-            if holds || same_members {
-                let now = Arch {
-                    base_separation: base_separation(&arch.members, &states[k]),
-                    ..arch
-                };
-                history.lives[life].last = k;
-                standing = Some((life, now));
-            } else {
-                history.lives[life].end = ArchEnd::Broken {
-                    step: k,
-                    avalanche_size: avalanche_sizes.get(k - 1).copied().unwrap_or(0),
-                    members_moved: moved_by(DEFAULT_AVALANCHE_THRESHOLD),
-                };
+            match carry(arch, k, found.as_ref(), &run) {
+                Ok(now) => {
+                    history.lives[life].last = k;
+                    standing = Some((life, now));
+                }
+                Err(members_moved) => {
+                    history.lives[life].end = ArchEnd::Broken {
+                        step: k,
+                        avalanche_size: avalanche_sizes.get(k - 1).copied().unwrap_or(0),
+                        members_moved,
+                    };
+                }
             }
         }
         if standing.is_none() {
@@ -294,6 +282,46 @@ pub fn follow_arches(
         l.tip_travel = tip_heights[l.formed] - tip_heights[l.last];
     }
     history
+}
+
+/// What the arch rule needs of a run's states.
+struct RunStates<'a> {
+    states: &'a [Vec<[f32; 2]>],
+    radii: &'a [f32],
+    width: f64,
+    tip_heights: &'a [f64],
+    params: &'a ArchParams,
+}
+
+/// The arch of state `k - 1` judged at state `k` (rule 2 of the module documentation):
+/// still standing, with its base separation there; or broken, with the number of its
+/// members that moved by more than the avalanche threshold over the step. `found` is what
+/// the snapshot rule finds at `k`.
+fn carry(arch: Arch, k: usize, found: Option<&Arch>, run: &RunStates) -> Result<Arch, usize> {
+    let moved_by = |tolerance: f64| {
+        arch.members
+            .iter()
+            .filter(|&&i| moved_beyond(&run.states[k - 1], &run.states[k], i, tolerance))
+            .count()
+    };
+    let same_members = found.is_some_and(|f| same_set(&f.members, &arch.members));
+    let holds = moved_by(FALL_TOLERANCE) == 0
+        && still_standing(
+            &arch.members,
+            &run.states[k],
+            run.radii,
+            run.width,
+            run.tip_heights[k],
+            run.params,
+        );
+    if holds || same_members {
+        Ok(Arch {
+            base_separation: base_separation(&arch.members, &run.states[k]),
+            ..arch
+        })
+    } else {
+        Err(moved_by(DEFAULT_AVALANCHE_THRESHOLD))
+    }
 }
 
 /// Whether disc `i` moved by more than `tolerance` between two states (a disc missing
