@@ -273,21 +273,12 @@ pub fn regions_vs_width(
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
         let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
-        let band = style::legend_band_height(&root, &entries, w - 40).map_err(e)?;
-        let body = root.margin(style::TITLE_HEIGHT, 10, 20, 20);
-        let (bw, bh) = body.dim_in_pixel();
-        let ph = bh.saturating_sub(band);
-        let k = data.len().max(1) as u32;
-        let pw = bw.saturating_sub(PANEL_GAP * (k - 1)) / k;
-        for (i, (y_label, series)) in data.iter().enumerate() {
-            let area = body
-                .clone()
-                .shrink((i as u32 * (pw + PANEL_GAP), 0), (pw, ph));
-            draw_region_panel(&area, y_label, (x0, x1), series).map_err(e)?;
+        let (areas, legend) =
+            style::panels_over_legend(&root, title, &entries, data.len() as u32, PANEL_GAP)
+                .map_err(e)?;
+        for (area, (y_label, series)) in areas.iter().zip(&data) {
+            draw_region_panel(area, y_label, (x0, x1), series).map_err(e)?;
         }
-        let legend = body.clone().shrink((0, ph), (bw, band));
         style::draw_legend_band(&legend, &entries).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())

@@ -696,6 +696,35 @@ fn legend_grid<DB: DrawingBackend>(
     Ok((columns, column, rows))
 }
 
+/// The layout of a figure of `panels` side by side under `title`, with one legend band of
+/// `entries` beneath them: fills the root, draws the title, and returns the panels' areas
+/// (left to right, `gap` pixels apart) and the legend's area.
+#[allow(clippy::type_complexity)]
+pub(crate) fn panels_over_legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    entries: &[LegendEntry],
+    panels: u32,
+    gap: u32,
+) -> Result<
+    (Vec<DrawingArea<DB, Shift>>, DrawingArea<DB, Shift>),
+    DrawingAreaErrorKind<DB::ErrorType>,
+> {
+    let (w, _) = root.dim_in_pixel();
+    root.fill(&WHITE)?;
+    draw_title(root, title)?;
+    let band = legend_band_height(root, entries, w - 40)?;
+    let body = root.margin(TITLE_HEIGHT, 10, 20, 20);
+    let (bw, bh) = body.dim_in_pixel();
+    let ph = bh.saturating_sub(band);
+    let k = panels.max(1);
+    let pw = bw.saturating_sub(gap * (k - 1)) / k;
+    let areas = (0..k)
+        .map(|i| body.clone().shrink((i * (pw + gap), 0), (pw, ph)))
+        .collect();
+    Ok((areas, body.clone().shrink((0, ph), (bw, band))))
+}
+
 /// Height in pixels of a legend band holding `entries` across `width` pixels (0 without
 /// entries); `area` only measures the text.
 pub(crate) fn legend_band_height<DB: DrawingBackend>(

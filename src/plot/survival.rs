@@ -113,23 +113,16 @@ pub fn survival(
         let e = |err| PlotError::draw(path, err);
         let (w, h) = style::TWO_PANEL_SIZE;
         let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
-        let band = style::legend_band_height(&root, &entries, w - 40).map_err(e)?;
-        let body = root.margin(style::TITLE_HEIGHT, 10, 20, 20);
-        let (bw, bh) = body.dim_in_pixel();
-        let ph = bh.saturating_sub(band);
-        let legend = body.clone().shrink((0, ph), (bw, band));
-        let half = bw.saturating_sub(PANEL_GAP) / 2;
-        let left = body.clone().shrink((0, 0), (half, ph));
-        let right = body.clone().shrink((half + PANEL_GAP, 0), (half, ph));
+        let (areas, legend) =
+            style::panels_over_legend(&root, title, &entries, 2, PANEL_GAP).map_err(e)?;
+        let (left, right) = (&areas[0], &areas[1]);
         let series = Series {
             data: &data,
             exps: &exps,
             powers: &powers,
         };
-        draw_log_linear(&left, x_label, (x0, x1), (y0, y1), &series).map_err(e)?;
-        draw_log_log(&right, x_label, (lx0, lx1), (y0, y1), &series).map_err(e)?;
+        draw_log_linear(left, x_label, (x0, x1), (y0, y1), &series).map_err(e)?;
+        draw_log_log(right, x_label, (lx0, lx1), (y0, y1), &series).map_err(e)?;
         style::draw_legend_band(&legend, &entries).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
