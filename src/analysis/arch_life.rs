@@ -112,6 +112,9 @@ pub struct ArchHistory {
     pub states: Vec<Option<StandingArch>>,
     /// Every arch's life, in order of formation.
     pub lives: Vec<ArchLife>,
+    /// Whether each state's column was fully observed ([`column_observed`]), so that a
+    /// new arch could be looked for there.
+    pub observed: Vec<bool>,
 }
 
 impl ArchHistory {
@@ -281,6 +284,7 @@ pub fn follow_arches(
     for l in &mut history.lives {
         l.tip_travel = tip_heights[l.formed] - tip_heights[l.last];
     }
+    history.observed = observed;
     history
 }
 

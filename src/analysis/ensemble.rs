@@ -301,15 +301,7 @@ impl Ensemble {
                     .count()
             })
             .collect();
-        let states_observed = crate::analysis::arch_life::column_observed(
-            &run.positions,
-            self.width,
-            &tips,
-            &self.options.arch,
-        )
-        .iter()
-        .filter(|&&o| o)
-        .count();
+
         let free_space = run
             .positions
             .iter()
@@ -321,10 +313,10 @@ impl Ensemble {
             seed: run.info.scene.seed,
             avalanche_sizes,
             arches: history.arches(),
-            history,
             free_space,
             discs_seen_per_step,
-            states_observed,
+            states_observed: history.observed.iter().filter(|&&o| o).count(),
+            history,
         });
         Ok(())
     }
@@ -375,17 +367,19 @@ impl Ensemble {
         let fit = self.fit(region);
         let (mut g0s, mut dps) = (Vec::new(), Vec::new());
         // One bootstrap pass fits both parameters on the same resamples.
-        let _ = bootstrap_over_runs(self.runs.len(), self.options.bootstrap, |drawn| {
-            let grid = self.grid.resampled(drawn);
-            let f = fit_kinematic_model(
-                &region_samples(&grid, region, self.width, self.options.band_half_width),
-                self.width,
-            )
-            .ok()?;
-            g0s.push(f.gamma_0.value);
-            dps.push(f.d_p.value);
-            Some(f.gamma_0.value)
-        });
+        crate::analysis::resample::for_each_resample(
+            self.runs.len(),
+            self.options.bootstrap,
+            |drawn| {
+                let grid = self.grid.resampled(drawn);
+                let samples =
+                    region_samples(&grid, region, self.width, self.options.band_half_width);
+                if let Ok(f) = fit_kinematic_model(&samples, self.width) {
+                    g0s.push(f.gamma_0.value);
+                    dps.push(f.d_p.value);
+                }
+            },
+        );
         let over_runs =
             |v: &[f64]| crate::analysis::resample::standard_deviation(v).unwrap_or(f64::NAN);
         RegionFit {

@@ -21,21 +21,30 @@ pub fn bootstrap_over_runs(
     resamples: usize,
     mut statistic: impl FnMut(&[usize]) -> Option<f64>,
 ) -> Option<f64> {
+    let mut values = Vec::with_capacity(resamples);
+    for_each_resample(n_runs, resamples, |drawn| {
+        if let Some(v) = statistic(drawn).filter(|v| v.is_finite()) {
+            values.push(v);
+        }
+    });
+    standard_deviation(&values)
+}
+
+/// Calls `visit` with each of `resamples` seeded draws of `n_runs` runs with replacement
+/// (the same draws as [`bootstrap_over_runs`]); nothing with fewer than two runs. For
+/// several statistics computed on the same resamples.
+pub fn for_each_resample(n_runs: usize, resamples: usize, mut visit: impl FnMut(&[usize])) {
     if n_runs < 2 {
-        return None;
+        return;
     }
     let mut rng = StdRng::seed_from_u64(SEED);
     let mut drawn = vec![0usize; n_runs];
-    let mut values = Vec::with_capacity(resamples);
     for _ in 0..resamples {
         for d in drawn.iter_mut() {
             *d = rng.random_range(0..n_runs);
         }
-        if let Some(v) = statistic(&drawn).filter(|v| v.is_finite()) {
-            values.push(v);
-        }
+        visit(&drawn);
     }
-    standard_deviation(&values)
 }
 
 /// Sample standard deviation (`n - 1`); `None` for fewer than two values.
