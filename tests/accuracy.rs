@@ -97,7 +97,11 @@ fn a_second_round_reuses_finished_runs_and_never_overwrites_unasked() {
     // --resume reuses every run: the same recorded wall times, the same errors.
     let resumed = resume(options(dir.path(), false)).unwrap();
     assert_eq!(wall_times(&resumed), wall_times(&first));
-    assert_eq!(resumed.rungs[1].errors, first.rungs[1].errors);
+    // (Compared as printed: an error that cannot be measured on 3 steps is NaN on both.)
+    assert_eq!(
+        format!("{:?}", resumed.rungs[1].errors),
+        format!("{:?}", first.rungs[1].errors)
+    );
 
     // A new rung runs, the finished ones are reused.
     let more = resume(AccuracyOptions {
@@ -138,4 +142,52 @@ fn a_second_round_reuses_finished_runs_and_never_overwrites_unasked() {
     for ((name, t), (_, t0)) in wall_times(&other).iter().zip(wall_times(&first)) {
         assert_ne!(*t, t0, "{name} was reused on another reference's packing");
     }
+}
+
+/// `compare` judges ensembles as ensembles: the reference against itself has no error and
+/// is within its floor; one of its seeds alone is an ensemble that differs; every quantity
+/// has a cell per ensemble; the files are written; a folder without runs is refused by name.
+#[test]
+fn compare_judges_ensembles_against_a_reference() {
+    use intruder::studies::accuracy::{compare, quantity_rows};
+    let seeds = common::small_seeds();
+    let reference = seeds.root.path().to_path_buf();
+    let out = tempfile::tempdir().unwrap();
+    let c = compare(
+        &reference,
+        &[reference.clone(), seeds.runs[0].clone()],
+        out.path(),
+    )
+    .unwrap();
+    assert_eq!(c.ensembles.len(), 3);
+    let itself = &c.report.rungs[1];
+    let e = &itself.errors;
+    assert!(
+        (e.field, e.ks, e.gamma_0, e.arch_share) == (0.0, 0.0, 0.0, 0.0)
+            && itself.within(&c.report.noise_floor),
+        "{e:?}"
+    );
+    let one_seed = &c.report.rungs[2];
+    assert!(one_seed.errors.field > 0.0 && one_seed.errors.ks > 0.0);
+    assert_eq!(c.ensembles[2].results.runs, 1);
+    for (name, cells) in quantity_rows(&c) {
+        assert_eq!(cells.len(), 3, "{name}");
+    }
+    for f in ["compare.csv", "quantities.csv", "speed_vs_error.png"] {
+        assert!(out.path().join(f).is_file(), "{f}");
+    }
+    let empty = tempfile::tempdir().unwrap();
+    let (ok, _, err) = common::intruder_said(&[
+        "compare",
+        "--reference",
+        reference.to_str().unwrap(),
+        empty.path().to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains(&empty.path().display().to_string()) && err.contains("no finished run"),
+        "{err}"
+    );
 }

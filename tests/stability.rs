@@ -420,3 +420,42 @@ fn determinism_under_load() {
     };
     assert_eq!(without_wall_time(&a), without_wall_time(&b));
 }
+
+/// Every rung of the stiffness axis comes to rest on the small scene: at fixed frequency ×
+/// time step the stiffer contacts integrate as stably as the scene's, every step rests
+/// within its (scaled) bound, nothing is pushed through a boundary, and the overlaps shrink
+/// as the springs stiffen: the mean overlap at every doubling (a spring's overlap under a
+/// load goes as 1 / frequency²; measured 1.7e-3, 4.8e-4, 1.7e-4, 1.0e-4 d_g), the largest
+/// (set by the few contacts squeezed against the fixed bodies) by half from 1x to 8x.
+#[test]
+fn every_rung_of_the_stiffness_axis_comes_to_rest() {
+    use intruder::studies::accuracy::{stiffer, STIFFNESS_FACTORS};
+    let mut base = small();
+    base.intruder.steps = 8;
+    let mut largest = Vec::new();
+    for factor in std::iter::once(1.0).chain(STIFFNESS_FACTORS) {
+        let mut scene = base.clone();
+        scene.solver = stiffer(&base.solver, factor);
+        scene.validate().unwrap();
+        let (radii, states) = withdraw(&scene);
+        let (mut max, mut mean) = (0.0f32, 0.0f32);
+        for (k, s) in states.iter().enumerate() {
+            let label = format!("contacts {factor} x stiffer, state {k}");
+            assert!(s.settled, "{label}: no rest");
+            assert_contained(&radii, s, &label);
+            let o = overlaps(&s.positions, &radii, &s.bounds);
+            max = max.max(o.max);
+            mean += o.mean / states.len() as f32;
+        }
+        largest.push((factor, max, mean));
+    }
+    for pair in largest.windows(2) {
+        let ((f0, _, m0), (f1, _, m1)) = (pair[0], pair[1]);
+        assert!(
+            m1 < m0 / 1.3,
+            "mean overlap {m1} d_g at {f1} x against {m0} d_g at {f0} x: {largest:?}"
+        );
+    }
+    let ((_, first, _), (_, last, _)) = (largest[0], largest[largest.len() - 1]);
+    assert!(last < 0.5 * first, "largest overlaps {largest:?}");
+}

@@ -449,6 +449,29 @@ impl Ensemble {
         }
     }
 
+    /// The maximum-likelihood exponent of the pooled avalanche-size tail, without errors
+    /// (`None` if no tail could be fitted): the cheap form of [`WidthResults::avalanche_tail`]
+    /// for comparing many ensembles.
+    pub fn tail_exponent(&self) -> Option<f64> {
+        let options = PowerLawOptions {
+            bootstrap: 0,
+            x_min: self.options.tail_x_min,
+            ..PowerLawOptions::default()
+        };
+        fit_discrete_power_law(&self.pooled_avalanche_sizes(), &options).map(|f| f.alpha)
+    }
+
+    /// Share of the avalanches with `N_A > 100` that end an arch standing before them,
+    /// over every run, without errors (`None` without such avalanches): the cheap form of
+    /// [`ArchResults::above_100`]'s `ending_an_arch`.
+    pub fn share_of_large_avalanches_ending_an_arch(&self) -> Option<f64> {
+        let (n, k) = self.runs.iter().fold((0, 0), |(n, k), r| {
+            let c = avalanches_ending_arches(&r.history, &r.avalanche_sizes, LARGE_AVALANCHE);
+            (n + c.0, k + c.1)
+        });
+        (n > 0).then(|| k as f64 / n as f64)
+    }
+
     /// The avalanche-size tail: maximum likelihood, its error over runs, and the
     /// least-squares slope of the log-binned density over the same tail.
     fn tail(&self) -> TailResult {

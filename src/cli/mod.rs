@@ -5,6 +5,7 @@
 mod accuracy;
 mod animate;
 mod check;
+mod compare;
 pub mod error;
 mod export;
 mod figures;
@@ -47,11 +48,16 @@ pub enum Command {
     Snapshot(snapshot::SnapshotArgs),
     /// Draw the withdrawal of a run as an animated GIF, one frame per rest state.
     Animate(animate::AnimateArgs),
-    /// Export a run for ParaView: one VTK PolyData file per rest state and a .pvd collection.
+    /// Export a run for ParaView (`--vtk`: one VTK PolyData file per rest state and a .pvd
+    /// collection), or a scene as the LAMMPS input of the DEM yardstick (`--lammps`).
     Export(export::ExportArgs),
     /// Measure speed against error: run the scene under a ladder of solver settings and
     /// compare each with the tightest (table, accuracy.csv, speed_vs_error.png).
     Accuracy(accuracy::AccuracyArgs),
+    /// Compare ensembles of runs with a reference ensemble made elsewhere (another engine,
+    /// stiffer contacts): every quantity with its error over runs, and the errors against
+    /// the reference's noise floor (table, compare.csv, quantities.csv, speed_vs_error.png).
+    Compare(compare::CompareArgs),
     /// Write a commented scene template that `check` accepts.
     New(new::NewArgs),
     /// Import an experiment's particle tracks (trackpy's linked table) as a run folder.
@@ -81,6 +87,7 @@ fn execute(command: Command) -> Result<(), CliError> {
         Command::Animate(args) => animate::execute(args),
         Command::Export(args) => export::execute(args),
         Command::Accuracy(args) => accuracy::execute(args),
+        Command::Compare(args) => compare::execute(args),
         Command::New(args) => new::execute(args),
         Command::Import(args) => import::execute(args),
     }

@@ -64,6 +64,30 @@ pub enum AccuracyError {
     /// A rung has no run to analyse.
     #[error("no run")]
     NoRun,
+    /// An ensemble's folder holds no finished run.
+    #[error("{}: no finished run (a folder with run.ron) in it or below it", .0.display())]
+    NoRunIn(PathBuf),
+    /// An ensemble of another intruder than the reference's.
+    #[error(
+        "{}: its runs have an intruder of width {width} d_g, the reference's {reference_width} d_g",
+        dir.display()
+    )]
+    OtherGeometry {
+        /// The ensemble's folder.
+        dir: PathBuf,
+        /// Its intruder's width, `d_g`.
+        width: f64,
+        /// The reference's, `d_g`.
+        reference_width: f64,
+    },
+    /// The output folder could not be made.
+    #[error("{}: cannot create the folder: {reason}", dir.display())]
+    Folder {
+        /// The folder.
+        dir: PathBuf,
+        /// What the system said.
+        reason: String,
+    },
     /// A rung's runs do not make an ensemble.
     #[error(transparent)]
     Ensemble(#[from] crate::analysis::ensemble::EnsembleError),

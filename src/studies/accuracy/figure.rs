@@ -40,13 +40,13 @@ fn log_range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((start, (hi / unit(hi)).ceil() * unit(hi)))
 }
 
-/// Draws wall time per step against each error, six panels, log axes, points numbered by
+/// Draws wall time per step against each error, eight panels, log axes, points numbered by
 /// rung with the key of numbers and names beside the panels (a full ladder puts a dozen
 /// points within a factor of two in wall time, where names would overprint one another),
 /// the noise floor as a dashed line. An error of 0 (the reference against itself) or
 /// NaN (a fit that failed) is not drawn.
 pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotError> {
-    let size = (1900u32 + KEY_WIDTH, 1100u32);
+    let size = (2400u32 + KEY_WIDTH, 1100u32);
     let xs = || report.rungs.iter().map(|r| r.median_step_wall_time * 1e3);
     // Room on the right for the number of the slowest point.
     let Some(x_range) = log_range(xs().chain(xs().map(|x| 1.5 * x))) else {
@@ -67,7 +67,7 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
         let area = root.margin(style::TITLE_HEIGHT, 5, 5, 5);
         let (area, key) = area.split_horizontally(size.0 - KEY_WIDTH - 10);
         draw_key(&key, report).map_err(e)?;
-        for (q, panel) in area.split_evenly((2, 3)).iter().enumerate() {
+        for (q, panel) in area.split_evenly((2, 4)).iter().enumerate() {
             draw_panel(panel, report, q, x_range).map_err(e)?;
         }
         root.present().map_err(e)?;
@@ -192,7 +192,7 @@ mod tests {
             median_rest_speed: 0.3,
             unsettled_steps: 0,
             steps: 10,
-            errors: Errors::from_values([e; 6]),
+            errors: Errors::from_values([e; crate::studies::accuracy::ERRORS]),
         };
         let report = AccuracyReport {
             rungs: vec![
@@ -201,7 +201,7 @@ mod tests {
                 rung("fast", 280.0, 0.05),
                 rung("slow", 700.0, 0.01),
             ],
-            noise_floor: Errors::from_values([0.2, 0.15, 0.05, 0.1, 0.08, 0.3]),
+            noise_floor: Errors::from_values([0.2, 0.15, 0.05, 0.1, 0.08, 0.3, 0.05, 0.1]),
             seeds: 2,
             steps: 10,
             wall_time: 1.0,

@@ -122,6 +122,30 @@ fn with_bounds(base: &Solver, s: Solver) -> Solver {
     }
 }
 
+/// The factors of the stiffness axis: the rungs whose contacts are 2, 4 and 8 times the
+/// scene's natural frequency, toward the rigid discs of the study.
+pub const STIFFNESS_FACTORS: [f64; 3] = [2.0, 4.0, 8.0];
+
+/// The scene's solver with contacts `factor` times stiffer in natural frequency (both the
+/// moving-body and the fixed-body contacts) and the time step `factor` times shorter, so
+/// that frequency × time step, and with it every coefficient the solver computes per
+/// sub-substep, is the scene's (docs/decisions.md, "The stiffness axis"): the spring is
+/// integrated exactly as stably, only its time scale shrinks. The substep bounds grow
+/// with `factor` (the same simulated time); the rest rule, the iterations and the
+/// corrective-velocity cap stay (the cap then holds `factor` times the force: contacts
+/// yield less, as rigid discs never do).
+pub fn stiffer(base: &Solver, factor: f64) -> Solver {
+    with_bounds(
+        base,
+        Solver {
+            dt: base.dt / factor,
+            contact_frequency: base.contact_frequency * factor,
+            static_contact_frequency: base.static_contact_frequency * factor,
+            ..base.clone()
+        },
+    )
+}
+
 /// A time step in ms as the names and the table write it (`0.5`, `1.5`).
 pub(super) fn ms(dt: f64) -> String {
     let v = dt * 1e3;
@@ -186,6 +210,10 @@ pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
             ..base.clone()
         },
     );
+    for factor in STIFFNESS_FACTORS {
+        let s = stiffer(base, factor);
+        push(format!("stiff-{}Hz", s.contact_frequency), s);
+    }
     let ratio = base.static_contact_frequency / base.contact_frequency;
     for f in [1000.0, 3000.0] {
         push(
@@ -290,6 +318,23 @@ mod tests {
             (0.2, 0.05)
         );
         assert_eq!((reference.dt, reference.iterations), (0.5e-3, 8));
+        for (name, factor) in [("stiff-2000Hz", 2.0), ("stiff-8000Hz", 8.0)] {
+            let r = &l.iter().find(|r| r.name == name).expect(name).solver;
+            assert_eq!(r.contact_frequency * r.dt, base.contact_frequency * base.dt);
+            assert_eq!(
+                r.static_contact_frequency,
+                factor * base.static_contact_frequency
+            );
+            assert_eq!(r.max_substeps, (factor as usize) * base.max_substeps);
+            assert_eq!(
+                (r.iterations, r.max_corrective_velocity, r.sleep_velocity),
+                (
+                    base.iterations,
+                    base.max_corrective_velocity,
+                    base.sleep_velocity
+                )
+            );
+        }
         let dt05 = l.iter().find(|r| r.name == "dt-0.5ms").unwrap();
         assert_eq!(dt05.solver.max_substeps, 2 * base.max_substeps);
         assert_eq!(dt05.solver.iterations, base.iterations);

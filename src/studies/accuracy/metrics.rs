@@ -26,11 +26,18 @@ pub struct Errors {
     /// Kolmogorov-Smirnov distance between the sizes of the arches found (0 where neither
     /// has an arch, 1 where only one has).
     pub arch_ks: f64,
+    /// `|alpha(a) - alpha(b)| / alpha(b)`, the maximum-likelihood exponent of the pooled
+    /// avalanche-size tail (NaN if a fit failed).
+    pub tail: f64,
+    /// `|s(a) - s(b)|`, where `s` is the share of the avalanches with `N_A > 100` that end
+    /// an arch: whether the large avalanches come from the same breaking arches. 0 where
+    /// neither has such an avalanche, NaN where only one has.
+    pub arch_ends: f64,
 }
 
 impl Errors {
-    /// The six errors in the order of [`ERROR_NAMES`].
-    pub(super) fn values(&self) -> [f64; 6] {
+    /// The errors in the order of [`ERROR_NAMES`].
+    pub(crate) fn values(&self) -> [f64; ERRORS] {
         [
             self.field,
             self.ks,
@@ -38,11 +45,13 @@ impl Errors {
             self.d_p,
             self.arch_share,
             self.arch_ks,
+            self.tail,
+            self.arch_ends,
         ]
     }
 
-    /// The errors from six values in the order of [`ERROR_NAMES`].
-    pub(super) fn from_values(v: [f64; 6]) -> Errors {
+    /// The errors from values in the order of [`ERROR_NAMES`].
+    pub(crate) fn from_values(v: [f64; ERRORS]) -> Errors {
         Errors {
             field: v[0],
             ks: v[1],
@@ -50,18 +59,25 @@ impl Errors {
             d_p: v[3],
             arch_share: v[4],
             arch_ks: v[5],
+            tail: v[6],
+            arch_ends: v[7],
         }
     }
 }
 
-/// Names of the six errors, for the table and the figure.
-pub const ERROR_NAMES: [&str; 6] = [
+/// Number of errors an ensemble is judged by.
+pub const ERRORS: usize = 8;
+
+/// Names of the errors, for the table and the figure.
+pub const ERROR_NAMES: [&str; ERRORS] = [
     "field error (rel. L2)",
     "KS distance of N_A",
     "|Δγ₀| / γ₀",
     "|ΔD_p| / D_p",
     "change of the share of states with an arch",
     "KS distance of arch sizes",
+    "|Δα| / α of the N_A tail",
+    "change of the share of N_A > 100 ending an arch",
 ];
 
 /// The report of every rung (its errors against the reference, the first rung) and the
@@ -143,6 +159,18 @@ pub fn errors(a: &Ensemble, b: &Ensemble) -> Errors {
         _ => (f64::NAN, f64::NAN),
     };
     let (arch_share, arch_ks) = arch_errors(&arch_states(a), &arch_states(b));
+    let tail = match (a.tail_exponent(), b.tail_exponent()) {
+        (Some(x), Some(y)) => relative(x, y),
+        _ => f64::NAN,
+    };
+    let arch_ends = match (
+        a.share_of_large_avalanches_ending_an_arch(),
+        b.share_of_large_avalanches_ending_an_arch(),
+    ) {
+        (Some(x), Some(y)) => (x - y).abs(),
+        (None, None) => 0.0,
+        _ => f64::NAN,
+    };
     Errors {
         field: field_error(a, b),
         ks,
@@ -150,6 +178,8 @@ pub fn errors(a: &Ensemble, b: &Ensemble) -> Errors {
         d_p,
         arch_share,
         arch_ks,
+        tail,
+        arch_ends,
     }
 }
 
@@ -195,11 +225,11 @@ fn ensemble(runs: &[&RecordedRun]) -> Result<Ensemble, AccuracyError> {
 pub fn noise_floor(reference: &[RecordedRun]) -> Result<Errors, AccuracyError> {
     let n = reference.len();
     if n < 2 {
-        return Ok(Errors::from_values([f64::NAN; 6]));
+        return Ok(Errors::from_values([f64::NAN; ERRORS]));
     }
     let k = n / 2;
-    let mut sums = [0.0; 6];
-    let mut counts = [0usize; 6];
+    let mut sums = [0.0; ERRORS];
+    let mut counts = [0usize; ERRORS];
     // Subsets of size k as bit masks (n is small: a handful of seeds); at most 64 splits.
     let mut splits = 0;
     for mask in 0u64..(1u64 << n.min(20)) {
@@ -232,7 +262,7 @@ pub fn noise_floor(reference: &[RecordedRun]) -> Result<Errors, AccuracyError> {
 
 /// A rung's cost and rest from the step rows of its runs (state 0, the packing, left
 /// out), with its errors.
-fn summarise(rung: &Rung, runs: &[RecordedRun], errors: Errors) -> RungReport {
+pub(super) fn summarise(rung: &Rung, runs: &[RecordedRun], errors: Errors) -> RungReport {
     let rows: Vec<&StepRow> = runs.iter().flat_map(|r| r.steps.iter().skip(1)).collect();
     let settled: Vec<&&StepRow> = rows.iter().filter(|r| r.settled).collect();
     RungReport {

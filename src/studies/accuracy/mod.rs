@@ -15,6 +15,7 @@
 //! the table and `accuracy.csv` in `table.rs`, `speed_vs_error.png` in `figure.rs`, and
 //! why a ladder could not be measured in `error.rs`.
 
+mod compare;
 mod error;
 mod figure;
 mod ladder;
@@ -22,12 +23,14 @@ mod metrics;
 mod runs;
 mod table;
 
+pub use compare::{compare, comparison_text, quantity_rows, Compared, Comparison};
 pub use error::{AccuracyError, RungError};
 pub use figure::speed_vs_error;
 pub use ladder::{
-    custom_rung, ladder, parse_rung, reference_solver, CustomRung, ReferenceRest, Rung,
+    custom_rung, ladder, parse_rung, reference_solver, stiffer, CustomRung, ReferenceRest, Rung,
+    STIFFNESS_FACTORS,
 };
-pub use metrics::{errors, ks_distance, noise_floor, Errors, ERROR_NAMES};
+pub use metrics::{errors, ks_distance, noise_floor, Errors, ERRORS, ERROR_NAMES};
 pub use runs::Packings;
 pub use table::{table_csv, table_text};
 

@@ -28,14 +28,15 @@ pub fn table_csv(report: &AccuracyReport) -> String {
         "rung,dt,iterations,contact_frequency,sleep_velocity,sleep_time,seeds,steps,\
          median_step_wall_time,total_wall_time,median_substeps,max_overlap,mean_overlap,\
          max_rest_speed,median_rest_speed,unsettled_steps,field_error,ks_na,gamma_0_change,\
-         d_p_change,arch_share_change,ks_arch_size,within_noise_floor\n",
+         d_p_change,arch_share_change,ks_arch_size,tail_alpha_change,arch_ends_change,\
+         within_noise_floor\n",
     );
     for r in &report.rungs {
         let v = &r.rung.solver;
         let e = &r.errors;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.rung.name,
             v.dt,
             v.iterations,
@@ -58,13 +59,15 @@ pub fn table_csv(report: &AccuracyReport) -> String {
             num(e.d_p),
             num(e.arch_share),
             num(e.arch_ks),
+            num(e.tail),
+            num(e.arch_ends),
             r.within(&report.noise_floor)
         );
     }
     let f = &report.noise_floor;
     let _ = writeln!(
         s,
-        "noise-floor,,,,,,{},{},,,,,,,,,{},{},{},{},{},{},",
+        "noise-floor,,,,,,{},{},,,,,,,,,{},{},{},{},{},{},{},{},",
         report.seeds,
         report.steps,
         num(f.field),
@@ -72,7 +75,9 @@ pub fn table_csv(report: &AccuracyReport) -> String {
         num(f.gamma_0),
         num(f.d_p),
         num(f.arch_share),
-        num(f.arch_ks)
+        num(f.arch_ks),
+        num(f.tail),
+        num(f.arch_ends)
     );
     s
 }
@@ -98,22 +103,24 @@ fn short(v: f64) -> String {
     }
 }
 
-/// The six errors, each in its column of the text table.
+/// The errors, each in its column of the text table.
 fn error_columns(e: &Errors) -> String {
     format!(
-        "{:>7} {:>6} {:>7} {:>7} {:>7} {:>6}",
+        "{:>7} {:>6} {:>7} {:>7} {:>7} {:>6} {:>7} {:>6}",
         short(e.field),
         short(e.ks),
         short(e.gamma_0),
         short(e.d_p),
         short(e.arch_share),
-        short(e.arch_ks)
+        short(e.arch_ks),
+        short(e.tail),
+        short(e.arch_ends)
     )
 }
 
 fn header() -> String {
     format!(
-        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7} {:>7} {:>6}  within\n",
+        "{:<14} {:>9} {:>8} {:>8} {:>7} {:>7} {:>8} {:>5} {:>7} {:>6} {:>7} {:>7} {:>7} {:>6} {:>7} {:>6}  within\n",
         "rung",
         "step(ms)",
         "total(s)",
@@ -127,7 +134,9 @@ fn header() -> String {
         "dgamma0",
         "dD_p",
         "darches",
-        "KSarch"
+        "KSarch",
+        "dalpha",
+        "dends"
     )
 }
 
@@ -219,11 +228,11 @@ mod tests {
             median_rest_speed: 0.3,
             unsettled_steps: 0,
             steps: 6,
-            errors: Errors::from_values([e, e, e, f64::NAN, 0.0, 0.0]),
+            errors: Errors::from_values([e, e, e, f64::NAN, 0.0, 0.0, e, 0.0]),
         };
         let report = AccuracyReport {
             rungs: vec![rung("reference", 0.0), rung("default", 0.343)],
-            noise_floor: Errors::from_values([0.841, 1.0, 0.108, 0.217, 0.0, 0.0]),
+            noise_floor: Errors::from_values([0.841, 1.0, 0.108, 0.217, 0.0, 0.0, 0.05, 0.1]),
             seeds: 2,
             steps: 3,
             wall_time: 1.0,
@@ -234,17 +243,17 @@ mod tests {
         assert_eq!(
             lines[0],
             "rung            step(ms) total(s) substeps  maxovl meanovl  restspd unset   field     \
-             KS dgamma0    dD_p darches KSarch  within"
+             KS dgamma0    dD_p darches KSarch  dalpha  dends  within"
         );
         assert_eq!(
             lines[2],
             "default             10.7      0.1     49.5  0.0098  0.0017    0.471     0   0.343  \
-             0.343   0.343       -   0.000  0.000  no"
+             0.343   0.343       -   0.000  0.000   0.343  0.000  no"
         );
         assert_eq!(
             lines[3],
             "noise floor                                                                 0.841  \
-             1.000   0.108   0.217   0.000  0.000"
+             1.000   0.108   0.217   0.000  0.000   0.050  0.100"
         );
         assert!(lines[4].starts_with("2 seeds x 3 steps per rung"));
         assert_eq!(lines.len(), 7);

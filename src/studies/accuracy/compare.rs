@@ -1,0 +1,313 @@
+//! Ensembles against a reference ensemble made elsewhere: another engine (the DEM
+//! yardstick), stiffer contacts, other defaults. Unlike the ladder's rungs, which share
+//! packings and are paired seed by seed, these ensembles are judged as ensembles: each
+//! error is set against the reference's noise floor (the same errors between halves of its
+//! seeds), and every quantity is reported with its error over runs.
+
+use super::metrics;
+use super::{AccuracyError, AccuracyReport, Rung, RungReport};
+use crate::analysis::ensemble::{AnalysisOptions, Ensemble, WidthResults};
+use crate::output::atomic::write_atomic;
+use crate::output::run_folder::RecordedRun;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One ensemble of a comparison: its runs' quantities, cost and rest.
+#[derive(Debug, Clone)]
+pub struct Compared {
+    /// The ensemble's folder as given.
+    pub dir: PathBuf,
+    /// What made the runs: `rapier2d <version>` or the source a run folder names.
+    pub engine: String,
+    /// Every quantity of the ensemble with its error over runs.
+    pub results: WidthResults,
+    /// Median wall time of a whole run (packing and withdrawal), s.
+    pub median_run_wall_time: f64,
+    /// The ensemble as a rung: cost, rest and its errors against the reference.
+    pub report: RungReport,
+}
+
+/// A comparison: the reference first, then each candidate.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    /// The reference, then the candidates, in the order given.
+    pub ensembles: Vec<Compared>,
+    /// The same as an accuracy report (for the table and `speed_vs_error.png`).
+    pub report: AccuracyReport,
+}
+
+/// Every finished run under `dir`, read back (refused when there is none).
+fn load_runs(dir: &Path) -> Result<Vec<RecordedRun>, AccuracyError> {
+    let found = crate::figures::find_runs(&[dir.to_path_buf()]);
+    if found.is_empty() {
+        return Err(AccuracyError::NoRunIn(dir.to_path_buf()));
+    }
+    found
+        .iter()
+        .map(|d| RecordedRun::load(d).map_err(AccuracyError::from))
+        .collect()
+}
+
+/// What made a run, for the table.
+fn engine(run: &RecordedRun) -> String {
+    if run.info.source.is_simulation() {
+        format!("rapier2d {}", run.info.rapier2d_version)
+    } else {
+        let text = ron::to_string(&run.info.source).unwrap_or_default();
+        text.split('(').next().unwrap_or("other").to_string()
+    }
+}
+
+/// The name of an ensemble in the table: its folder's last two components.
+fn short_name(dir: &Path) -> String {
+    let parts: Vec<String> = dir
+        .components()
+        .rev()
+        .take(2)
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    parts.into_iter().rev().collect::<Vec<_>>().join("/")
+}
+
+/// Compares every ensemble of `candidates` with the ensemble `reference` (each a folder of
+/// finished runs of one geometry, read recursively), and writes `compare.csv`,
+/// `quantities.csv` and `speed_vs_error.png` into `out`.
+pub fn compare(
+    reference: &Path,
+    candidates: &[PathBuf],
+    out: &Path,
+) -> Result<Comparison, AccuracyError> {
+    let started = Instant::now();
+    let reference_runs = load_runs(reference)?;
+    let floor = metrics::noise_floor(&reference_runs)?;
+    let reference_ensemble = ensemble(&reference_runs)?;
+    let mut ensembles = Vec::new();
+    for dir in std::iter::once(reference).chain(candidates.iter().map(PathBuf::as_path)) {
+        let runs = if dir == reference {
+            reference_runs.clone()
+        } else {
+            load_runs(dir)?
+        };
+        let e = ensemble(&runs)?;
+        if e.width != reference_ensemble.width {
+            return Err(AccuracyError::OtherGeometry {
+                dir: dir.to_path_buf(),
+                width: e.width,
+                reference_width: reference_ensemble.width,
+            });
+        }
+        let errors = metrics::errors(&e, &reference_ensemble);
+        let rung = Rung {
+            name: short_name(dir),
+            solver: runs[0].info.scene.solver.clone(),
+        };
+        let walls: Vec<f64> = runs
+            .iter()
+            .map(|r| r.info.totals.packing_wall_time + r.info.totals.withdrawal_wall_time)
+            .collect();
+        ensembles.push(Compared {
+            dir: dir.to_path_buf(),
+            engine: engine(&runs[0]),
+            results: e.results(),
+            median_run_wall_time: crate::analysis::median(walls).unwrap_or(f64::NAN),
+            report: metrics::summarise(&rung, &runs, errors),
+        });
+    }
+    let report = AccuracyReport {
+        rungs: ensembles.iter().map(|c| c.report.clone()).collect(),
+        noise_floor: floor,
+        seeds: reference_runs.len(),
+        steps: reference_runs[0].info.states.saturating_sub(1),
+        wall_time: started.elapsed().as_secs_f64(),
+        own_packings: true,
+    };
+    std::fs::create_dir_all(out).map_err(|e| AccuracyError::Folder {
+        dir: out.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let comparison = Comparison { ensembles, report };
+    write_atomic(&out.join("compare.csv"), |w| {
+        std::io::Write::write_all(w, super::table_csv(&comparison.report).as_bytes())
+    })?;
+    write_atomic(&out.join("quantities.csv"), |w| {
+        std::io::Write::write_all(w, quantities_csv(&comparison).as_bytes())
+    })?;
+    super::speed_vs_error(&out.join("speed_vs_error.png"), &comparison.report)?;
+    Ok(comparison)
+}
+
+fn ensemble(runs: &[RecordedRun]) -> Result<Ensemble, AccuracyError> {
+    let mut e = Ensemble::new(&runs[0], AnalysisOptions::default())?;
+    for r in runs {
+        e.add_run(r)?;
+    }
+    Ok(e)
+}
+
+/// A value with its error over runs, as the table writes it.
+fn pm(value: f64, error: f64, decimals: usize) -> String {
+    if value.is_nan() {
+        "-".into()
+    } else if error.is_nan() {
+        format!("{value:.decimals$}")
+    } else {
+        format!("{value:.decimals$} ± {error:.decimals$}")
+    }
+}
+
+/// The difference of a quantity between ensemble `e` and the reference in units of their
+/// errors over runs combined, `(a - b) / sqrt(sa^2 + sb^2)`: beyond about 2 the two differ
+/// by more than their packings explain. `-` for the reference itself.
+fn z(e: &Compared, c: &Comparison, q: impl Fn(&WidthResults) -> (f64, f64)) -> String {
+    let reference = &c.ensembles[0];
+    if std::ptr::eq(e, reference) {
+        return "-".into();
+    }
+    let ((a, sa), (b, sb)) = (q(&e.results), q(&reference.results));
+    let v = (a - b) / (sa * sa + sb * sb).sqrt();
+    if v.is_finite() {
+        format!("{v:+.1}")
+    } else {
+        "-".into()
+    }
+}
+
+/// The quantities of each ensemble, one row per quantity and one column per ensemble:
+/// `(name, one cell per ensemble)`.
+pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
+    let cell = |f: &dyn Fn(&Compared) -> String| c.ensembles.iter().map(f).collect::<Vec<_>>();
+    vec![
+        ("engine", cell(&|e| e.engine.clone())),
+        ("runs", cell(&|e| e.results.runs.to_string())),
+        (
+            "gamma_0 (d_g)",
+            cell(&|e| pm(e.results.gamma_0.value, e.results.gamma_0.error, 2)),
+        ),
+        (
+            "D_p (d_g)",
+            cell(&|e| pm(e.results.d_p.value, e.results.d_p.error, 2)),
+        ),
+        (
+            "tail exponent",
+            cell(&|e| {
+                pm(
+                    e.results.avalanche_tail.alpha,
+                    e.results.avalanche_tail.error,
+                    2,
+                )
+            }),
+        ),
+        (
+            "waits above <N_A>: verdict (p)",
+            cell(&|e| {
+                let w = &e.results.waiting_above_mean;
+                format!("{} ({:.3})", w.preferred, w.p_value)
+            }),
+        ),
+        (
+            "waits above 50: verdict (p)",
+            cell(&|e| {
+                let w = &e.results.waiting_above_50;
+                format!("{} ({:.3})", w.preferred, w.p_value)
+            }),
+        ),
+        (
+            "share of states with an arch",
+            cell(&|e| {
+                let s = &e.results.arches.share_of_states;
+                pm(s.value, s.error, 3)
+            }),
+        ),
+        (
+            "N_A > 100 ending an arch",
+            cell(&|e| {
+                let a = &e.results.arches.above_100;
+                format!(
+                    "{} of {}",
+                    pm(a.ending_an_arch.value, a.ending_an_arch.error, 2),
+                    a.avalanches
+                )
+            }),
+        ),
+        (
+            "gamma_0: difference / sigma",
+            cell(&|e| z(e, c, |r| (r.gamma_0.value, r.gamma_0.error))),
+        ),
+        (
+            "D_p: difference / sigma",
+            cell(&|e| z(e, c, |r| (r.d_p.value, r.d_p.error))),
+        ),
+        (
+            "tail exponent: difference / sigma",
+            cell(&|e| z(e, c, |r| (r.avalanche_tail.alpha, r.avalanche_tail.error))),
+        ),
+        (
+            "largest overlap (d_g)",
+            cell(&|e| format!("{:.4}", e.report.max_overlap)),
+        ),
+        (
+            "mean overlap (d_g)",
+            cell(&|e| format!("{:.5}", e.report.mean_overlap)),
+        ),
+        (
+            "unsettled steps",
+            cell(&|e| format!("{} of {}", e.report.unsettled_steps, e.report.steps)),
+        ),
+        (
+            "substeps a step (median)",
+            cell(&|e| format!("{}", e.report.median_substeps)),
+        ),
+        (
+            "wall time a step (median, s)",
+            cell(&|e| format!("{:.3}", e.report.median_step_wall_time)),
+        ),
+        (
+            "wall time a run (median, s)",
+            cell(&|e| format!("{:.1}", e.median_run_wall_time)),
+        ),
+    ]
+}
+
+/// [`quantity_rows`] as CSV, the ensembles' folders as the header.
+fn quantities_csv(c: &Comparison) -> String {
+    let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
+    let mut s = String::from("quantity");
+    for e in &c.ensembles {
+        s += ",";
+        s += &quote(&e.dir.display().to_string());
+    }
+    s += "\n";
+    for (name, cells) in quantity_rows(c) {
+        s += &quote(name);
+        for v in cells {
+            s += ",";
+            s += &quote(&v);
+        }
+        s += "\n";
+    }
+    s
+}
+
+/// The comparison as text: the quantities, one column per ensemble, then each ensemble's
+/// errors against the reference beside the reference's noise floor.
+pub fn comparison_text(c: &Comparison) -> String {
+    let mut s = String::new();
+    let width = 24;
+    let _ = write!(s, "{:<32}", "");
+    for (k, e) in c.ensembles.iter().enumerate() {
+        let label = if k == 0 { "reference: " } else { "" };
+        let _ = write!(s, " {:>width$}", format!("{label}{}", short_name(&e.dir)));
+    }
+    s += "\n";
+    for (name, cells) in quantity_rows(c) {
+        let _ = write!(s, "{name:<32}");
+        for v in cells {
+            let _ = write!(s, " {v:>width$}");
+        }
+        s += "\n";
+    }
+    s += "\nerrors against the reference (noise floor: the same errors between halves of its seeds)\n";
+    s += &super::table_text(&c.report);
+    s
+}
