@@ -6,10 +6,12 @@
 //! [`sim`] builds state 0 and withdraws the intruder step by step in the one room that names
 //! rapier2d ([`sim::world`]); [`output`] writes the run folder; [`analysis`], [`figures`]
 //! and [`render`] read run folders only; [`studies`] drive ensembles, sweeps and the
-//! accuracy ladder; [`cli`] wires the commands.
+//! accuracy ladder; [`dem`] writes the LAMMPS input of the independent DEM yardstick;
+//! [`cli`] wires the commands.
 
 pub mod analysis;
 pub mod cli;
+pub mod dem;
 pub mod figures;
 pub mod import;
 pub mod input;

@@ -180,8 +180,8 @@ pub struct RunInfo {
     pub source: Source,
 }
 
-/// Where a run folder's states came from: the engine, or an experiment's tracks imported by
-/// `intruder import` ([`crate::import`]). One per run: the size of its variants does not
+/// Where a run folder's states came from: the engine, an experiment's tracks imported by
+/// `intruder import` ([`crate::import`]), or the DEM yardstick ([`crate::dem`]). One per run: the size of its variants does not
 /// matter, and a boxed variant would nest one more pair of brackets in `run.ron`.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -209,6 +209,71 @@ pub enum Source {
         /// Discs detected in each rest state (before any interpolation).
         discs_seen_per_state: Vec<usize>,
     },
+    /// Computed by an independent discrete-element code, the DEM yardstick
+    /// ([`crate::dem`]): `intruder export --lammps` wrote its deck from a state 0 of this
+    /// program, `dem/driver.py` ran it and wrote this folder.
+    Dem {
+        /// The code, `LAMMPS`.
+        engine: String,
+        /// Its version as it reports itself (LAMMPS: the date of the release, `20250722`).
+        version: String,
+        /// Its contact model and every setting of the run.
+        settings: DemSettings,
+    },
+}
+
+/// The contact model and settings of a DEM run ([`Source::Dem`]), in the run's units:
+/// lengths in `d_g`, times in s, masses in the unit in which a disc of radius `r` weighs
+/// `pi r^2 density/1000` (the unit of rapier's world).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DemSettings {
+    /// The contact law as the code names it: `pair gran/hooke/history` (Cundall-Strack: a
+    /// linear spring-dashpot normal force, a tangential spring capped by Coulomb).
+    pub contact_model: String,
+    /// Normal stiffness `k_n`, mass unit / s^2 (force per `d_g` of overlap).
+    pub kn: f64,
+    /// Tangential stiffness `k_t`, mass unit / s^2.
+    pub kt: f64,
+    /// Normal damping `gamma_n`, 1/s (the dashpot force is `m_eff gamma_n v_n`).
+    pub gamma_n: f64,
+    /// Tangential damping `gamma_t`, 1/s.
+    pub gamma_t: f64,
+    /// Damping ratio of the normal contact between two small discs, the lightest pair
+    /// (heavier pairs and contacts with walls are damped more).
+    pub damping_ratio: f64,
+    /// Coefficient of restitution that the normal contact law gives (0: none).
+    pub restitution: f64,
+    /// Contact time `pi sqrt(m_eff/k_n)` of two small discs without damping, s: the
+    /// shortest time scale of the model.
+    pub contact_time: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Coulomb coefficient between discs, and between discs and lids.
+    pub friction: f64,
+    /// Coulomb coefficient between discs and the walls, the floor and the intruder.
+    pub wall_friction: f64,
+    /// How the intruder is modelled.
+    pub intruder: String,
+    /// Time over which the tip moves down by one step at constant speed, s.
+    pub move_time: f64,
+    /// How the lids are modelled.
+    pub lids: String,
+    /// Radius of the particles whose row makes a lid's bottom, `d_g`.
+    pub lid_particle_radius: f64,
+    /// Distance between the centres of neighbouring lid particles, `d_g`.
+    pub lid_particle_spacing: f64,
+    /// The rule of rest, in words.
+    pub rest_rule: String,
+    /// Speed below which every point of every disc and lid must stay, `d_g`/s.
+    pub sleep_velocity: f64,
+    /// Time for which it must stay below, s.
+    pub sleep_time: f64,
+    /// Longest simulated time of one step before it is recorded as unsettled, s.
+    pub max_step_time: f64,
+    /// Longest simulated time of the settling of state 0, s.
+    pub max_state0_time: f64,
+    /// Where state 0 came from (this program's packing of the seed, or a run folder).
+    pub state0: String,
 }
 
 impl Source {
