@@ -362,6 +362,11 @@ def main():
         help="least wall-clock time between checkpoints, s (0: after every step)",
     )
     parser.add_argument("--quiet", action="store_true", help="no line per step")
+    parser.add_argument(
+        "--stop-after", type=int, metavar="K",
+        help="(for tests) write a checkpoint at state K and stop with exit status 3, "
+        "leaving what a run killed there leaves",
+    )
     args = parser.parse_args()
     ensure_mpi_library_path()
     try:
@@ -439,10 +444,14 @@ def main():
         lid_states.append(lids)
         say(f"step {k}/{steps}: N_A {n_a}, {n} time steps, {rows[-1]['wall_time']:.1f} s"
             f"{'' if settled else ', UNSETTLED'}")
-        if k < steps and time.time() - last_checkpoint >= args.checkpoint_interval:
+        stop = args.stop_after == k
+        if k < steps and (stop or time.time() - last_checkpoint >= args.checkpoint_interval):
             write_checkpoint(out, dem, fingerprint, steps, rows, states, lid_states,
                              withdrawal_wall + time.time() - started)
             last_checkpoint = time.time()
+        if stop:
+            say(f"stopped after state {k}, as asked")
+            sys.exit(3)
     withdrawal_wall += time.time() - started
     pos_all = np.stack(states).astype(np.float32)
     write_atomic(os.path.join(out, "positions.npy"), lambda f: np.save(f, pos_all))

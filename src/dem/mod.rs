@@ -31,9 +31,9 @@ use std::path::{Path, PathBuf};
 
 /// Normal stiffness in weights of a small disc per `d_g` of overlap: a contact that carries
 /// the weight of `n` small discs overlaps by `n / STIFFNESS_IN_WEIGHTS` `d_g`. Chosen so that
-/// the largest overlap of the settled full-size pile, whose strongest contacts carry about
-/// 200 weights, stays below 0.005 `d_g` (measured: docs/dem.md).
-pub const STIFFNESS_IN_WEIGHTS: f64 = 5.0e4;
+/// the largest overlap of the full-size pile at rest, at its floor contacts (about 270
+/// weights), stays below 0.005 `d_g`: 5e4 gave 0.0054 (measured: docs/dem.md).
+pub const STIFFNESS_IN_WEIGHTS: f64 = 6.0e4;
 /// Time steps per contact time: the explicit integration resolves the fastest contact
 /// oscillation with 50 steps (velocity Verlet is stable below about 3).
 pub const STEPS_PER_CONTACT_TIME: f64 = 50.0;
@@ -57,8 +57,10 @@ pub const MOVE_TIME: f64 = 1.0e-3;
 /// Windows into which the sleep time is cut: the rule of rest is judged on whole windows,
 /// so a still spell counts from the start of the first window without motion.
 pub const WINDOWS_PER_SLEEP_TIME: usize = 10;
-/// The speeds of the rule of rest are sampled every this many time steps.
-pub const SAMPLE_EVERY: usize = 5;
+/// The speeds of the rule of rest are sampled every this many time steps (1e-4 s at the
+/// full-size scene's step: ten times as often as rapier's substeps; every 5 steps cost 12%
+/// of the run, every 25 steps 3%).
+pub const SAMPLE_EVERY: usize = 25;
 /// Margin of the bands of discs that are tested against the floor and the intruder, `d_g`:
 /// only discs within it of their reach are, and the driver renews the bands every window,
 /// refusing to go on if any disc was fast enough to cross the margin in one window.
@@ -347,7 +349,10 @@ mod tests {
         assert_eq!(m.restitution, 0.0);
         // The overlap under one small disc's weight.
         let overlap = m.small_mass * GRAVITY / m.kn;
-        assert!((overlap - 2e-5).abs() < 1e-12, "{overlap}");
+        assert!(
+            (overlap - 1.0 / STIFFNESS_IN_WEIGHTS).abs() < 1e-12,
+            "{overlap}"
+        );
         assert!((restitution(0.5) - 0.163).abs() < 1e-3);
     }
 }
