@@ -523,4 +523,11 @@ def remove_checkpoint(out):
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except KeyboardInterrupt:
+        fail("interrupted; run the same command again to continue from the last checkpoint")
+    except Exception as e:  # LAMMPS reports its errors as plain exceptions
+        if type(e).__module__.startswith("lammps") or type(e) in (Exception, RuntimeError):
+            fail(f"{e}".strip())
+        raise

@@ -569,3 +569,46 @@ fn settings(scene: &Scene, model: &Model, lp: &Loop, state0: &State0) -> DemSett
         state0: state0.origin.clone(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rest_rule_covers_the_sleep_time_in_whole_windows() {
+        let scene = Scene::default();
+        let model = Model::of(&scene);
+        let lp = Loop::of(&scene, &model);
+        assert_eq!(lp.window % SAMPLE_EVERY, 0);
+        let still = (lp.windows_needed * lp.window) as f64 * model.dt;
+        assert!(still >= scene.solver.sleep_time, "{still}");
+        assert!(still < scene.solver.sleep_time + lp.window as f64 * model.dt);
+        let bound = scene.solver.max_substeps as f64 * scene.solver.dt;
+        assert!(lp.max_step_steps as f64 * model.dt >= bound);
+        assert_eq!(lp.max_step_steps % lp.window, 0);
+        assert!((lp.move_steps as f64 * model.dt - MOVE_TIME).abs() <= model.dt);
+    }
+
+    #[test]
+    fn a_lid_is_a_row_of_particles_from_end_to_end_on_its_bottom() {
+        let scene = Scene::default();
+        let bottoms = [40.0f32, 40.5, 41.0, 40.25, 39.75];
+        let lids = lid_bodies(&scene, &bottoms, 5500);
+        let specs = crate::sim::packing::lids(&scene, 0.0);
+        let mut next_id = 5501;
+        for ((lid, spec), &bottom) in lids.iter().zip(&specs).zip(&bottoms) {
+            assert_eq!(lid.first_id, next_id);
+            next_id += lid.count;
+            let c: Vec<[f64; 2]> = lid.centres().collect();
+            assert_eq!(c.len(), lid.count);
+            let r = LID_PARTICLE_RADIUS;
+            assert!((c[0][0] - r - spec.x_range[0] as f64).abs() < 1e-9);
+            assert!((c[c.len() - 1][0] + r - spec.x_range[1] as f64).abs() < 1e-5);
+            assert!(c.iter().all(|p| (p[1] - r - bottom as f64).abs() < 1e-9));
+            assert!(
+                lid.spacing <= LID_PARTICLE_SPACING && lid.spacing > 0.9 * LID_PARTICLE_SPACING
+            );
+            assert_eq!(lid.mass, spec.mass as f64);
+        }
+    }
+}
