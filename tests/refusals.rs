@@ -29,7 +29,7 @@ fn accuracy_refuses_an_unknown_rung_naming_the_known_ones() {
     let stderr = accuracy_refused(&["--only", "sleept-0.02,nope"]);
     assert!(stderr.contains("--only nope: no such rung"), "{stderr}");
     assert!(
-        stderr.contains("sleept-0.02") && stderr.contains("dt-0.5ms"),
+        stderr.contains("sleept-0.02") && stderr.contains("dt-0.125ms"),
         "{stderr}"
     );
 }

@@ -194,20 +194,21 @@ fn narrow_intruder_arches_form_and_every_step_rests() {
     assert!(collapsed, "arches never broke: {arches:?}");
 }
 
-/// A time step at the stability limit (1.5 ms, the largest `check` accepts; at 2 ms no
-/// step of the small scene ever comes to rest): the run stays physical — every step rests,
+/// A time step at the stability limit (`Solver::max_dt`, the largest `check` accepts: 0.375
+/// ms at the default 4000 / 8000 Hz; at 1.33 times it, as at 2 ms with 1000 / 2000 Hz, no step
+/// of the small scene ever comes to rest): the run stays physical — every step rests,
 /// positions stay finite and inside the cell, the energy stays bounded, overlaps small.
 /// (Above the limit `check` refuses the time step: `tests/bad_scenes/dt_above_limit.ron`.)
 #[test]
 fn time_step_near_the_limit_stays_physical() {
     let mut scene = small();
-    scene.solver.dt = intruder::input::scene::MAX_DT;
+    scene.solver.dt = scene.solver.max_dt();
     scene.intruder.steps = 12;
     scene.validate().unwrap();
     let (radii, states) = withdraw(&scene);
     let ke0 = states[0].kinetic_energy;
     for (k, s) in states.iter().enumerate() {
-        let label = format!("dt 1.5 ms, state {k}");
+        let label = format!("dt at the stability limit, state {k}");
         assert!(s.settled, "{label}: no rest");
         assert_contained(&radii, s, &label);
         assert!(s.kinetic_energy.is_finite() && s.kinetic_energy <= ke0.max(1e-9));
@@ -423,10 +424,12 @@ fn determinism_under_load() {
 
 /// Every rung of the stiffness axis comes to rest on the small scene: at fixed frequency ×
 /// time step the stiffer contacts integrate as stably as the scene's, every step rests
-/// within its (scaled) bound, nothing is pushed through a boundary, and the overlaps shrink
-/// as the springs stiffen: the mean overlap at every doubling (a spring's overlap under a
-/// load goes as 1 / frequency²; measured 1.7e-3, 4.8e-4, 1.7e-4, 1.0e-4 d_g), the largest
-/// (set by the few contacts squeezed against the fixed bodies) by half from 1x to 8x.
+/// within its (scaled) bound, and nothing is pushed through a boundary. The mean overlap
+/// shrinks with every doubling (a spring's overlap under a load goes as 1 / frequency²)
+/// until the engine's floor of about 1e-4 `d_g`, which it does not go below: measured
+/// 1.7e-4, 1.0e-4, 0.9e-4, 1.0e-4 `d_g` from the default 4000 Hz to 32000 Hz (from 1000 Hz:
+/// 1.7e-3, 4.8e-4, 1.7e-4, 1.0e-4). The largest overlap, set by a few contacts, stays
+/// below a hundredth of a grain.
 #[test]
 fn every_rung_of_the_stiffness_axis_comes_to_rest() {
     use intruder::studies::accuracy::{stiffer, STIFFNESS_FACTORS};
@@ -449,13 +452,16 @@ fn every_rung_of_the_stiffness_axis_comes_to_rest() {
         }
         largest.push((factor, max, mean));
     }
+    const ENGINE_FLOOR: f32 = 2e-4;
     for pair in largest.windows(2) {
         let ((f0, _, m0), (f1, _, m1)) = (pair[0], pair[1]);
         assert!(
-            m1 < m0 / 1.3,
+            m1 < m0 / 1.3 || m1.max(m0) < ENGINE_FLOOR,
             "mean overlap {m1} d_g at {f1} x against {m0} d_g at {f0} x: {largest:?}"
         );
     }
-    let ((_, first, _), (_, last, _)) = (largest[0], largest[largest.len() - 1]);
-    assert!(last < 0.5 * first, "largest overlaps {largest:?}");
+    assert!(
+        largest.iter().all(|&(_, max, _)| max < 0.01),
+        "largest overlaps {largest:?}"
+    );
 }

@@ -25,12 +25,25 @@ pub const EXPECTED_PACKING_FRACTION: f64 = 0.82;
 /// Standard gravity in the scene's units, `d_g`/s² (9.81 m/s² over `d_g` = 4 mm).
 pub const GRAVITY: f64 = 9.81 / 0.004;
 
-/// Largest time step `check` accepts, s. Measured (`tests/stability.rs` and `intruder
-/// accuracy`): with the default contacts (1 kHz, damping ratio 1) a step of 1.5 ms still comes
-/// to rest on the small and the full-size scene, while at 2 ms (and 2.5, 3 ms) the contacts
-/// jitter, neither the packing nor any step ever reaches rest, and overlaps grow with the
-/// step (0.17 `d_g` at 3 ms). The stability limit lies between 1.5 and 2 ms.
-pub const MAX_DT: f64 = 1.5e-3;
+/// Largest product of the stiffest contact's natural frequency (Hz) and the solver's
+/// sub-substep `dt / iterations` (s) that `check` accepts: the stability limit of the
+/// contact springs. Rapier integrates a spring with coefficients that depend on this product
+/// alone, so the limit holds at every stiffness. Measured (`tests/stability.rs` and
+/// `intruder accuracy`) with contacts of 1 and 2 kHz (damping ratio 1) over 4 iterations:
+/// dt 1.5 ms (0.75) still comes to rest on the small and the full-size scene, while at 2 ms
+/// (1.0; and 2.5, 3 ms) the contacts jitter, neither the packing nor any step ever reaches
+/// rest, and overlaps grow with the step (0.17 `d_g` at 3 ms); 3 kHz at 1 ms (1.5) never
+/// rests either.
+pub const MAX_FREQUENCY_STEP: f64 = 0.75;
+
+impl Solver {
+    /// The largest time step the stability limit allows these contacts and iterations, s:
+    /// [`MAX_FREQUENCY_STEP`] `* iterations / ` the stiffest contact's frequency.
+    pub fn max_dt(&self) -> f64 {
+        MAX_FREQUENCY_STEP * self.iterations as f64
+            / self.contact_frequency.max(self.static_contact_frequency)
+    }
+}
 
 /// A complete, validated description of one simulated experiment.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -128,7 +141,8 @@ pub struct Material {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Solver {
-    /// Time step of one engine substep, s.
+    /// Time step of one engine substep, s; at most `0.75 * iterations /` the stiffer of the
+    /// two contact frequencies, the stability limit of the contact springs.
     pub dt: f64,
     /// Solver iterations per substep.
     pub iterations: usize,
@@ -227,16 +241,16 @@ impl Default for Material {
 impl Default for Solver {
     fn default() -> Self {
         Solver {
-            dt: 1.0e-3,
+            dt: 0.25e-3,
             iterations: 4,
-            contact_frequency: 1000.0,
+            contact_frequency: 4000.0,
             contact_damping: 1.0,
-            static_contact_frequency: 2000.0,
+            static_contact_frequency: 8000.0,
             max_corrective_velocity: 50.0,
             sleep_velocity: 2.0,
             sleep_time: 0.005,
-            max_substeps: 4000,
-            packing_max_substeps: 20000,
+            max_substeps: 16000,
+            packing_max_substeps: 80000,
         }
     }
 }

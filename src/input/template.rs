@@ -235,8 +235,8 @@ mod tests {
     #[test]
     fn doc_text_becomes_comment_lines() {
         assert_eq!(
-            plain("caps it ([`crate::input::contact_load::ContactLoad`]): so [`MAX_DT`]."),
-            "caps it (`ContactLoad`): so `MAX_DT`."
+            plain("caps it ([`crate::input::contact_load::ContactLoad`]): so [`GRAVITY`]."),
+            "caps it (`ContactLoad`): so `GRAVITY`."
         );
         assert_eq!(wrap("aa bb cc dddddd e", 5), ["aa bb", "cc", "dddddd", "e"]);
     }

@@ -3,7 +3,7 @@
 //! field and what is allowed.
 
 use super::contact_load::{ContactLoad, STRONG_CHAIN_FACTOR};
-use super::scene::{Scene, MAX_DT};
+use super::scene::{Scene, MAX_FREQUENCY_STEP};
 use std::fmt;
 
 /// A field outside its allowed range, before the file name is attached.
@@ -198,13 +198,6 @@ impl Scene {
     /// The solver settings.
     fn validate_solver(&self) -> Result<(), Invalid> {
         let s = &self.solver;
-        within("solver.dt", s.dt, 1e-6, MAX_DT).map_err(|e| Invalid {
-            allowed: format!(
-                "must lie in [1e-6, {MAX_DT}] s: beyond the stability limit of the stiff \
-                 grain contacts (measured between 1.5 and 2 ms) the pile never comes to rest"
-            ),
-            ..e
-        })?;
         if s.iterations == 0 || s.iterations > 1000 {
             return Err(invalid(
                 "solver.iterations",
@@ -218,6 +211,18 @@ impl Scene {
             "solver.static_contact_frequency",
             s.static_contact_frequency,
         )?;
+        let max_dt = s.max_dt();
+        within("solver.dt", s.dt, 1e-7, max_dt * (1.0 + 1e-9)).map_err(|e| Invalid {
+            allowed: format!(
+                "must lie in [1e-7, {max_dt:.3e}] s: with contacts of {} Hz over {} iterations \
+                 that is the stability limit of the contact springs (frequency x dt / \
+                 iterations at most {MAX_FREQUENCY_STEP}); beyond it the pile never comes to \
+                 rest. Lower solver.dt, or soften the contacts",
+                s.contact_frequency.max(s.static_contact_frequency),
+                s.iterations
+            ),
+            ..e
+        })?;
         positive("solver.max_corrective_velocity", s.max_corrective_velocity)?;
         positive("solver.sleep_velocity", s.sleep_velocity)?;
         within("solver.sleep_time", s.sleep_time, 0.0, 100.0)?;

@@ -100,7 +100,7 @@ mod tests {
             0.0
         );
         // A value that the contacts could not hold is refused, naming the solver field.
-        let heavy = set_field(&base, "lids.weight", "1").unwrap_err();
+        let heavy = set_field(&base, "lids.weight", "25").unwrap_err();
         assert!(heavy.contains("solver.max_corrective_velocity"), "{heavy}");
     }
 

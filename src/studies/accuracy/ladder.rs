@@ -8,7 +8,7 @@ use crate::plot::style;
 /// One setting of the ladder.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rung {
-    /// Short name, also the folder name, e.g. `dt-1.5ms`.
+    /// Short name, also the folder name, e.g. `dt-0.375ms`.
     pub name: String,
     /// The solver settings.
     pub solver: Solver,
@@ -93,23 +93,24 @@ pub fn parse_rung(text: &str) -> Result<Vec<(String, String)>, String> {
         .collect()
 }
 
-/// The reference: the tightest solver settings of the ladder. Its contacts may push
-/// overlaps out ten times faster than the scene's (`max_corrective_velocity`), because at
-/// its smaller sub-substep the same cap holds less force: with the scene's cap the
-/// full-size pile's strongest force chains would yield (see [`crate::input::contact_load::ContactLoad`]).
+/// The reference: the scene's contacts made [`REFERENCE_STIFFNESS`] times stiffer along the
+/// stiffness axis ([`stiffer`]), under the tight rest rule `rest`. At the defaults (4000 Hz)
+/// that is 8000 Hz at dt 0.125 ms, the stiffest setting measured at full size, against
+/// which 4000 Hz is within the noise floor and 1000 Hz is not (docs/decisions.md).
 pub fn reference_solver(base: &Solver, rest: ReferenceRest) -> Solver {
-    with_bounds(
-        base,
-        Solver {
-            dt: 0.5e-3,
-            iterations: 8,
-            sleep_velocity: rest.velocity,
-            sleep_time: rest.time,
-            max_corrective_velocity: 10.0 * base.max_corrective_velocity,
-            ..base.clone()
-        },
-    )
+    let s = stiffer(base, REFERENCE_STIFFNESS);
+    Solver {
+        sleep_velocity: rest.velocity,
+        sleep_time: rest.time,
+        // The tight rule asks twenty times the scene's stillness for twenty times as long:
+        // four times the scene's time to get there.
+        max_substeps: 4 * s.max_substeps,
+        ..s
+    }
 }
+
+/// How many times stiffer than the scene's the reference's contacts are.
+pub const REFERENCE_STIFFNESS: f64 = 2.0;
 
 /// Scales the substep bounds with the time step so that every rung gets the same bound in
 /// simulated time as the scene (a 0.5 ms rung gets twice the substeps of a 1 ms scene).
@@ -123,7 +124,8 @@ fn with_bounds(base: &Solver, s: Solver) -> Solver {
 }
 
 /// The factors of the stiffness axis: the rungs whose contacts are 2, 4 and 8 times the
-/// scene's natural frequency, toward the rigid discs of the study.
+/// scene's natural frequency, toward the rigid discs of the study (at the defaults, 8000,
+/// 16000 and 32000 Hz; measured at full size from 1000 Hz: docs/decisions.md).
 pub const STIFFNESS_FACTORS: [f64; 3] = [2.0, 4.0, 8.0];
 
 /// The scene's solver with contacts `factor` times stiffer in natural frequency (both the
@@ -154,8 +156,8 @@ pub(super) fn ms(dt: f64) -> String {
 
 /// The ladder: the reference, the scene's own settings (`default`) and one rung for each
 /// value of one setting that differs from the scene's. A rung whose settings equal another's
-/// is dropped. The contact-frequency rungs keep the scene's ratio of the fixed-body contact
-/// frequency to the moving-body one.
+/// is dropped. The stiffness rungs keep the scene's ratio of the fixed-body contact
+/// frequency to the moving-body one and its frequency × time step.
 pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
     let mut rungs = vec![
         Rung {
@@ -173,7 +175,10 @@ pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
             rungs.push(Rung { name, solver: s });
         }
     };
-    for dt in [0.5e-3, 1.0e-3, 1.5e-3] {
+    // The time step's rungs are relative to the scene's: 1.5 times it is the stability
+    // limit at the default contacts (`Solver::max_dt`).
+    for factor in [0.5, 1.5] {
+        let dt = factor * base.dt;
         push(format!("dt-{}ms", ms(dt)), Solver { dt, ..base.clone() });
     }
     for iterations in [3, 4, 6, 8] {
@@ -213,17 +218,6 @@ pub fn ladder(base: &Solver, reference_rest: ReferenceRest) -> Vec<Rung> {
     for factor in STIFFNESS_FACTORS {
         let s = stiffer(base, factor);
         push(format!("stiff-{}Hz", s.contact_frequency), s);
-    }
-    let ratio = base.static_contact_frequency / base.contact_frequency;
-    for f in [1000.0, 3000.0] {
-        push(
-            format!("contact-{f}Hz"),
-            Solver {
-                contact_frequency: f,
-                static_contact_frequency: f * ratio,
-                ..base.clone()
-            },
-        );
     }
     rungs
 }
@@ -301,11 +295,18 @@ mod tests {
         assert_eq!(l[0].name, "reference");
         assert_eq!(l[1].solver, base);
         let names: Vec<&str> = l.iter().map(|r| r.name.as_str()).collect();
-        for n in ["dt-0.5ms", "dt-1.5ms", "iter-8", "sleepv-0.1", "sleept-0.1"] {
+        for n in [
+            "dt-0.125ms",
+            "dt-0.375ms",
+            "iter-8",
+            "sleepv-0.1",
+            "sleept-0.1",
+            "stiff-8000Hz",
+        ] {
             assert!(names.contains(&n), "{names:?}");
         }
         // The defaults' own values are not repeated.
-        assert!(!names.contains(&"dt-1ms") && !names.contains(&"iter-4"));
+        assert!(!names.contains(&"dt-0.25ms") && !names.contains(&"iter-4"));
         assert_eq!(l[0].solver.sleep_velocity, ReferenceRest::TIGHT.velocity);
         assert_eq!(l[0].solver.sleep_time, ReferenceRest::TIGHT.time);
         let loose = ReferenceRest {
@@ -317,8 +318,15 @@ mod tests {
             (reference.sleep_velocity, reference.sleep_time),
             (0.2, 0.05)
         );
-        assert_eq!((reference.dt, reference.iterations), (0.5e-3, 8));
-        for (name, factor) in [("stiff-2000Hz", 2.0), ("stiff-8000Hz", 8.0)] {
+        assert_eq!(
+            (
+                reference.dt,
+                reference.iterations,
+                reference.contact_frequency
+            ),
+            (base.dt / 2.0, base.iterations, 2.0 * base.contact_frequency)
+        );
+        for (name, factor) in [("stiff-8000Hz", 2.0), ("stiff-32000Hz", 8.0)] {
             let r = &l.iter().find(|r| r.name == name).expect(name).solver;
             assert_eq!(r.contact_frequency * r.dt, base.contact_frequency * base.dt);
             assert_eq!(
@@ -335,9 +343,9 @@ mod tests {
                 )
             );
         }
-        let dt05 = l.iter().find(|r| r.name == "dt-0.5ms").unwrap();
-        assert_eq!(dt05.solver.max_substeps, 2 * base.max_substeps);
-        assert_eq!(dt05.solver.iterations, base.iterations);
+        let half = l.iter().find(|r| r.name == "dt-0.125ms").unwrap();
+        assert_eq!(half.solver.max_substeps, 2 * base.max_substeps);
+        assert_eq!(half.solver.iterations, base.iterations);
     }
 
     /// A rung of one's own as the command line hands it over.
@@ -355,9 +363,9 @@ mod tests {
         assert_eq!(r.name, "sleep_velocity-1+solver.sleep_time-0.005");
         assert_eq!((r.solver.sleep_velocity, r.solver.sleep_time), (1.0, 0.005));
         assert_eq!(r.solver.dt, scene.solver.dt);
-        let half = custom_rung(&scene, &own("dt=0.0005")).unwrap();
+        let half = custom_rung(&scene, &own("dt=0.000125")).unwrap();
         assert_eq!(half.solver.max_substeps, 2 * scene.solver.max_substeps);
-        let own_bounds = custom_rung(&scene, &own("dt=0.0005,max_substeps=10")).unwrap();
+        let own_bounds = custom_rung(&scene, &own("dt=0.000125,max_substeps=10")).unwrap();
         assert_eq!(own_bounds.solver.max_substeps, 10);
         let e = custom_rung(&scene, &own("sleep_speed=1"))
             .unwrap_err()
