@@ -95,8 +95,9 @@ pub fn parse_rung(text: &str) -> Result<Vec<(String, String)>, String> {
 
 /// The reference: the scene's contacts made [`REFERENCE_STIFFNESS`] times stiffer along the
 /// stiffness axis ([`stiffer`]), under the tight rest rule `rest`. At the defaults (4000 Hz)
-/// that is 8000 Hz at dt 0.125 ms, the stiffest setting measured at full size, against
-/// which 4000 Hz is within the noise floor and 1000 Hz is not (docs/decisions.md).
+/// that is 8000 Hz at dt 0.125 ms, the stiffest setting measured at full size (against it
+/// 4000 Hz is within the noise floor at `D = 10` but for the tail exponent, and not at
+/// `D = 2.5`; docs/decisions.md).
 pub fn reference_solver(base: &Solver, rest: ReferenceRest) -> Solver {
     let s = stiffer(base, REFERENCE_STIFFNESS);
     Solver {
