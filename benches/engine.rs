@@ -18,7 +18,7 @@
 //!   from state 0 instead would time step 1 again and again: the cost of one step, not of
 //!   a step.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use intruder::input::scene::Scene;
 use intruder::sim::packing;
 use intruder::sim::world::World;
@@ -75,5 +75,37 @@ fn engine(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, engine);
+/// The cost of a substep of the awake pile against its size: the d10 scene with its height
+/// kept and its cell narrowed or widened with the disc count (1375 discs in 31.25 `d_g`,
+/// 5500 in 125, 22000 in 500), so that the pile's depth, and with it the load on each
+/// contact, is that of the study. Reported per disc (`Throughput::Elements`): a cost that
+/// grows only with the number of discs gives the same time per disc at every size. The
+/// packings of the larger piles take minutes to build.
+fn scaling(c: &mut Criterion) {
+    let mut group = c.benchmark_group("d10 scaling");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
+    for factor in [0.25, 1.0, 4.0] {
+        let mut scene = d10();
+        scene.discs.count = (5500.0 * factor) as usize;
+        scene.cell.width *= factor;
+        scene.lids.count = ((scene.lids.count as f64 * factor).round() as usize).max(1);
+        let mut world = packing::build(&scene, |_, _| {}).world;
+        group.throughput(Throughput::Elements(scene.discs.count as u64));
+        group.bench_with_input(
+            BenchmarkId::new("substep (pile awake)", scene.discs.count),
+            &scene.discs.count,
+            |b, _| {
+                b.iter(|| {
+                    world.wake_all();
+                    world.substep();
+                })
+            },
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, engine, scaling);
 criterion_main!(benches);

@@ -6,7 +6,7 @@
 
 use super::metrics;
 use super::{AccuracyError, AccuracyReport, Rung, RungReport};
-use crate::analysis::ensemble::{AnalysisOptions, Ensemble, WidthResults};
+use crate::analysis::ensemble::WidthResults;
 use crate::output::atomic::write_atomic;
 use crate::output::run_folder::RecordedRun;
 use std::fmt::Write as _;
@@ -81,7 +81,7 @@ pub fn compare(
     let started = Instant::now();
     let reference_runs = load_runs(reference)?;
     let floor = metrics::noise_floor(&reference_runs)?;
-    let reference_ensemble = ensemble(&reference_runs)?;
+    let reference_ensemble = metrics::ensemble(&reference_runs.iter().collect::<Vec<_>>())?;
     let mut ensembles = Vec::new();
     for dir in std::iter::once(reference).chain(candidates.iter().map(PathBuf::as_path)) {
         let runs = if dir == reference {
@@ -89,7 +89,7 @@ pub fn compare(
         } else {
             load_runs(dir)?
         };
-        let e = ensemble(&runs)?;
+        let e = metrics::ensemble(&runs.iter().collect::<Vec<_>>())?;
         if e.width != reference_ensemble.width {
             return Err(AccuracyError::OtherGeometry {
                 dir: dir.to_path_buf(),
@@ -135,14 +135,6 @@ pub fn compare(
     })?;
     super::speed_vs_error(&out.join("speed_vs_error.png"), &comparison.report)?;
     Ok(comparison)
-}
-
-fn ensemble(runs: &[RecordedRun]) -> Result<Ensemble, AccuracyError> {
-    let mut e = Ensemble::new(&runs[0], AnalysisOptions::default())?;
-    for r in runs {
-        e.add_run(r)?;
-    }
-    Ok(e)
 }
 
 /// A value with its error over runs, as the table writes it.

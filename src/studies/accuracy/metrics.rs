@@ -210,7 +210,8 @@ fn arch_errors(a: &[&Option<Arch>], b: &[&Option<Arch>]) -> (f64, f64) {
     ((share_a - share_b).abs(), ks_distance(&sizes_a, &sizes_b))
 }
 
-fn ensemble(runs: &[&RecordedRun]) -> Result<Ensemble, AccuracyError> {
+/// The ensemble of `runs`, analysed with the default options.
+pub fn ensemble(runs: &[&RecordedRun]) -> Result<Ensemble, AccuracyError> {
     let first = runs.first().ok_or(AccuracyError::NoRun)?;
     let mut e = Ensemble::new(first, AnalysisOptions::default())?;
     for r in runs {
