@@ -59,15 +59,35 @@ fn engine(run: &RecordedRun) -> String {
     }
 }
 
-/// The name of an ensemble in the table: its folder's last two components.
-fn short_name(dir: &Path) -> String {
-    let parts: Vec<String> = dir
-        .components()
-        .rev()
-        .take(2)
-        .map(|c| c.as_os_str().to_string_lossy().into_owned())
-        .collect();
-    parts.into_iter().rev().collect::<Vec<_>>().join("/")
+/// The names of the ensembles in the table: the last two components of each folder, or as
+/// many more as it takes to tell every folder from the others.
+fn short_names(dirs: &[&Path]) -> Vec<String> {
+    let tail = |dir: &Path, n: usize| {
+        let parts: Vec<String> = dir
+            .components()
+            .rev()
+            .take(n)
+            .map(|c| c.as_os_str().to_string_lossy().into_owned())
+            .collect();
+        parts.into_iter().rev().collect::<Vec<_>>().join("/")
+    };
+    let deepest = dirs
+        .iter()
+        .map(|d| d.components().count())
+        .max()
+        .unwrap_or(0);
+    let mut n = 2;
+    loop {
+        let names: Vec<String> = dirs.iter().map(|d| tail(d, n)).collect();
+        let unique = names
+            .iter()
+            .enumerate()
+            .all(|(i, a)| names[..i].iter().all(|b| b != a));
+        if unique || n >= deepest {
+            return names;
+        }
+        n += 1;
+    }
 }
 
 /// Compares every ensemble of `candidates` with the ensemble `reference` (each a folder of
@@ -82,8 +102,12 @@ pub fn compare(
     let reference_runs = load_runs(reference)?;
     let floor = metrics::noise_floor(&reference_runs)?;
     let reference_ensemble = metrics::ensemble(&reference_runs.iter().collect::<Vec<_>>())?;
+    let dirs: Vec<&Path> = std::iter::once(reference)
+        .chain(candidates.iter().map(PathBuf::as_path))
+        .collect();
+    let names = short_names(&dirs);
     let mut ensembles = Vec::new();
-    for dir in std::iter::once(reference).chain(candidates.iter().map(PathBuf::as_path)) {
+    for (dir, name) in dirs.into_iter().zip(names) {
         let runs = if dir == reference {
             reference_runs.clone()
         } else {
@@ -99,7 +123,7 @@ pub fn compare(
         }
         let errors = metrics::errors(&e, &reference_ensemble);
         let rung = Rung {
-            name: short_name(dir),
+            name,
             solver: runs[0].info.scene.solver.clone(),
         };
         let walls: Vec<f64> = runs
@@ -289,7 +313,7 @@ pub fn comparison_text(c: &Comparison) -> String {
     let _ = write!(s, "{:<32}", "");
     for (k, e) in c.ensembles.iter().enumerate() {
         let label = if k == 0 { "reference: " } else { "" };
-        let _ = write!(s, " {:>width$}", format!("{label}{}", short_name(&e.dir)));
+        let _ = write!(s, " {:>width$}", format!("{label}{}", e.report.rung.name));
     }
     s += "\n";
     for (name, cells) in quantity_rows(c) {
@@ -302,4 +326,30 @@ pub fn comparison_text(c: &Comparison) -> String {
     s += "\nerrors against the reference (noise floor: the same errors between halves of its seeds)\n";
     s += &super::table_text(&c.report);
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short_names;
+    use std::path::Path;
+
+    /// Two ensembles whose folders end alike (the DEM's and rapier's `ens/d2.5`) are named
+    /// apart by one more component, and every ensemble is named to the same depth.
+    #[test]
+    fn ensembles_are_named_apart() {
+        let dirs = [
+            Path::new("/work/dem/ens/d2.5"),
+            Path::new("/work/ens/d2.5"),
+            Path::new("/work/stiff/E/d2.5-f4000"),
+        ];
+        assert_eq!(
+            short_names(&dirs),
+            ["dem/ens/d2.5", "work/ens/d2.5", "stiff/E/d2.5-f4000"].map(String::from)
+        );
+        let apart = [Path::new("a/ens/d10"), Path::new("b/stiff/d10-f8000")];
+        assert_eq!(
+            short_names(&apart),
+            ["ens/d10", "stiff/d10-f8000"].map(String::from)
+        );
+    }
 }
