@@ -107,13 +107,17 @@ pub fn compare(
         .collect();
     let names = short_names(&dirs);
     let mut ensembles = Vec::new();
-    for (dir, name) in dirs.into_iter().zip(names) {
-        let runs = if dir == reference {
-            reference_runs.clone()
+    for (k, (dir, name)) in dirs.into_iter().zip(names).enumerate() {
+        // The reference's runs and ensemble are the ones already made; a candidate's are
+        // loaded and dropped in turn.
+        let (loaded, built);
+        let (runs, e) = if k == 0 {
+            (&reference_runs, &reference_ensemble)
         } else {
-            load_runs(dir)?
+            loaded = load_runs(dir)?;
+            built = metrics::ensemble(&loaded.iter().collect::<Vec<_>>())?;
+            (&loaded, &built)
         };
-        let e = metrics::ensemble(&runs.iter().collect::<Vec<_>>())?;
         if e.width != reference_ensemble.width {
             return Err(AccuracyError::OtherGeometry {
                 dir: dir.to_path_buf(),
@@ -121,7 +125,7 @@ pub fn compare(
                 reference_width: reference_ensemble.width,
             });
         }
-        let errors = metrics::errors(&e, &reference_ensemble);
+        let errors = metrics::errors(e, &reference_ensemble);
         let rung = Rung {
             name,
             solver: runs[0].info.scene.solver.clone(),
@@ -135,7 +139,7 @@ pub fn compare(
             engine: engine(&runs[0]),
             results: e.results(),
             median_run_wall_time: crate::analysis::median(walls).unwrap_or(f64::NAN),
-            report: metrics::summarise(&rung, &runs, errors),
+            report: metrics::summarise(&rung, runs, errors),
         });
     }
     let report = AccuracyReport {
