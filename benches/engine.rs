@@ -80,7 +80,7 @@ fn engine(c: &mut Criterion) {
 /// 5500 in 125, 22000 in 500), so that the pile's depth, and with it the load on each
 /// contact, is that of the study. Reported per disc (`Throughput::Elements`): a cost that
 /// grows only with the number of discs gives the same time per disc at every size. The
-/// packings of the larger piles take minutes to build.
+/// packing of the 22000-disc pile takes about 40 s to build.
 fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("d10 scaling");
     group
