@@ -59,6 +59,29 @@ fn engine(run: &RecordedRun) -> String {
     }
 }
 
+/// The settings of the reference, for the notes under the table: a rapier run's solver,
+/// or another code's contact model, time step and rule of rest.
+fn describe_reference(run: &RecordedRun) -> String {
+    use crate::output::run_folder::Source;
+    match &run.info.source {
+        Source::Dem {
+            engine,
+            version,
+            settings: s,
+        } => format!(
+            "{engine} {version}, {}, dt {:.3} µs against a contact time of {:.3} ms, rest below \
+             {} d_g/s for {} s",
+            s.contact_model,
+            s.dt * 1e6,
+            s.contact_time * 1e3,
+            s.sleep_velocity,
+            s.sleep_time
+        ),
+        Source::Experiment { tracks, .. } => format!("an experiment's tracks ({tracks})"),
+        Source::Simulation => super::table::describe_solver(&run.info.scene.solver),
+    }
+}
+
 /// The names of the ensembles in the table: the last two components of each folder, or as
 /// many more as it takes to tell every folder from the others.
 fn short_names(dirs: &[&Path]) -> Vec<String> {
@@ -149,6 +172,7 @@ pub fn compare(
         steps: reference_runs[0].info.states.saturating_sub(1),
         wall_time: started.elapsed().as_secs_f64(),
         own_packings: true,
+        reference: describe_reference(&reference_runs[0]),
     };
     std::fs::create_dir_all(out).map_err(|e| AccuracyError::Folder {
         dir: out.to_path_buf(),

@@ -59,8 +59,9 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
         style::draw_title(
             &root,
             &format!(
-                "Speed against error: {} seeds × {} steps per setting; dashed: noise floor",
-                report.seeds, report.steps
+                "Speed against error: {} × {} steps per setting; dashed: noise floor",
+                report.runs_per_setting(),
+                report.steps
             ),
         )
         .map_err(e)?;
@@ -192,6 +193,7 @@ mod tests {
             median_rest_speed: 0.3,
             unsettled_steps: 0,
             steps: 10,
+            runs: 2,
             errors: Errors::from_values([e; crate::studies::accuracy::ERRORS]),
         };
         let report = AccuracyReport {
@@ -206,6 +208,7 @@ mod tests {
             steps: 10,
             wall_time: 1.0,
             own_packings: false,
+            reference: String::new(),
         };
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("speed_vs_error.png");

@@ -281,6 +281,7 @@ pub(super) fn summarise(rung: &Rung, runs: &[RecordedRun], errors: Errors) -> Ru
         median_rest_speed: median(settled.iter().map(|r| r.rest_speed).collect()),
         unsettled_steps: rows.iter().filter(|r| !r.settled).count(),
         steps: rows.len(),
+        runs: runs.len(),
         errors,
     }
 }

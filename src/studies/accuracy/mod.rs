@@ -94,6 +94,8 @@ pub struct RungReport {
     pub unsettled_steps: usize,
     /// Steps in all.
     pub steps: usize,
+    /// Runs behind the rung (one per seed).
+    pub runs: usize,
     /// Errors against the reference.
     pub errors: Errors,
 }
@@ -119,7 +121,7 @@ pub struct AccuracyReport {
     pub rungs: Vec<RungReport>,
     /// The errors between halves of the reference's seeds.
     pub noise_floor: Errors,
-    /// Seeds per rung.
+    /// Seeds of the reference (the noise floor is made from them).
     pub seeds: usize,
     /// Steps per run.
     pub steps: usize,
@@ -127,9 +129,22 @@ pub struct AccuracyReport {
     pub wall_time: f64,
     /// Whether each rung deposited its own packing (else all shared the reference's).
     pub own_packings: bool,
+    /// The reference's settings, as one line of the table's notes.
+    pub reference: String,
 }
 
 impl AccuracyReport {
+    /// How many runs each setting has: `8 seeds` when every rung has the reference's
+    /// number, `4 to 8 runs` when ensembles of other sizes are compared.
+    pub fn runs_per_setting(&self) -> String {
+        let runs = self.rungs.iter().map(|r| r.runs);
+        let (least, most) = (runs.clone().min(), runs.max());
+        match (least, most) {
+            (Some(a), Some(b)) if a != b => format!("{a} to {b} runs"),
+            _ => format!("{} seeds", self.seeds),
+        }
+    }
+
     /// The fastest rung (by median wall time per step) whose errors are within the noise
     /// floor and whose steps all came to rest; the reference is always a candidate.
     pub fn fastest_within_floor(&self) -> Option<&RungReport> {
@@ -161,6 +176,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         steps,
         wall_time: started.elapsed().as_secs_f64(),
         own_packings: options.own_packings,
+        reference: table::describe_solver(&rungs[0].solver),
     };
     table::write_csv(&options.out.join("accuracy.csv"), &report)?;
     speed_vs_error(&options.out.join("speed_vs_error.png"), &report)?;

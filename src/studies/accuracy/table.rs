@@ -2,6 +2,7 @@
 
 use super::ladder::ms;
 use super::{AccuracyReport, Errors, RungReport};
+use crate::input::scene::Solver;
 use crate::output::atomic::{write_atomic, WriteError};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -171,28 +172,19 @@ fn floor_row(f: &Errors) -> String {
     )
 }
 
-/// The lines under the table: seeds and steps, the reference's settings, the packings.
+/// The lines under the table: runs and steps, the reference's settings, the packings.
 fn notes(report: &AccuracyReport) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{} seeds x {} steps per rung; noise floor: the errors between halves of the \
-         reference's seeds; measured in {:.0} s",
-        report.seeds, report.steps, report.wall_time
+        "{} x {} steps per rung; noise floor: the errors between halves of the \
+         reference's {} seeds; measured in {:.0} s",
+        report.runs_per_setting(),
+        report.steps,
+        report.seeds,
+        report.wall_time
     );
-    if let Some(r) = report.rungs.first() {
-        let v = &r.rung.solver;
-        let _ = writeln!(
-            s,
-            "reference: dt {} ms, {} iterations, overlaps pushed out at {} d_g/s, rest below \
-             {} d_g/s for {} s",
-            ms(v.dt),
-            v.iterations,
-            v.max_corrective_velocity,
-            v.sleep_velocity,
-            v.sleep_time
-        );
-    }
+    let _ = writeln!(s, "reference: {}", report.reference);
     let _ = writeln!(
         s,
         "{}",
@@ -206,10 +198,21 @@ fn notes(report: &AccuracyReport) -> String {
     s
 }
 
+/// The settings of a rapier reference, as the notes under the table give them.
+pub(super) fn describe_solver(v: &Solver) -> String {
+    format!(
+        "dt {} ms, {} iterations, overlaps pushed out at {} d_g/s, rest below {} d_g/s for {} s",
+        ms(v.dt),
+        v.iterations,
+        v.max_corrective_velocity,
+        v.sleep_velocity,
+        v.sleep_time
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::input::scene::Solver;
     use crate::studies::accuracy::Rung;
 
     #[test]
@@ -228,6 +231,7 @@ mod tests {
             median_rest_speed: 0.3,
             unsettled_steps: 0,
             steps: 6,
+            runs: 2,
             errors: Errors::from_values([e, e, e, f64::NAN, 0.0, 0.0, e, 0.0]),
         };
         let report = AccuracyReport {
@@ -237,6 +241,7 @@ mod tests {
             steps: 3,
             wall_time: 1.0,
             own_packings: false,
+            reference: describe_solver(&Solver::default()),
         };
         let text = table_text(&report);
         let lines: Vec<&str> = text.lines().collect();
@@ -256,6 +261,45 @@ mod tests {
              1.000   0.108   0.217   0.000  0.000   0.050  0.100"
         );
         assert!(lines[4].starts_with("2 seeds x 3 steps per rung"));
+        assert!(lines[5].starts_with("reference: dt "));
         assert_eq!(lines.len(), 7);
+    }
+
+    #[test]
+    fn ensembles_of_other_sizes_are_counted_as_runs() {
+        let mut report = AccuracyReport {
+            rungs: Vec::new(),
+            noise_floor: Errors::from_values([0.0; crate::studies::accuracy::ERRORS]),
+            seeds: 4,
+            steps: 160,
+            wall_time: 1.0,
+            own_packings: true,
+            reference: "LAMMPS".into(),
+        };
+        assert!(notes(&report).starts_with("4 seeds x 160 steps per rung"));
+        let rung = |runs: usize| RungReport {
+            rung: Rung {
+                name: "r".into(),
+                solver: Solver::default(),
+            },
+            median_step_wall_time: 1.0,
+            total_wall_time: 1.0,
+            median_substeps: 1.0,
+            max_overlap: 0.0,
+            mean_overlap: 0.0,
+            max_rest_speed: 0.0,
+            median_rest_speed: 0.0,
+            unsettled_steps: 0,
+            steps: 160 * runs,
+            runs,
+            errors: Errors::from_values([0.0; crate::studies::accuracy::ERRORS]),
+        };
+        report.rungs = vec![rung(4), rung(8), rung(8)];
+        let text = notes(&report);
+        assert!(text.starts_with(
+            "4 to 8 runs x 160 steps per rung; noise floor: the errors between halves of the \
+             reference's 4 seeds"
+        ));
+        assert!(text.contains("\nreference: LAMMPS\n"));
     }
 }
