@@ -423,20 +423,22 @@ fn determinism_under_load() {
 }
 
 /// Every rung of the stiffness axis comes to rest on the small scene: at fixed frequency ×
-/// time step the stiffer contacts integrate as stably as the scene's, every step rests
+/// time step every rung integrates its contacts as stably as the scene's, every step rests
 /// within its (scaled) bound, and nothing is pushed through a boundary. The mean overlap
 /// shrinks with every doubling (a spring's overlap under a load goes as 1 / frequency²)
 /// until the engine's floor of about 1e-4 `d_g`, which it does not go below: measured
-/// 1.7e-4, 1.0e-4, 0.9e-4, 1.0e-4 `d_g` from the default 4000 Hz to 32000 Hz (from 1000 Hz:
-/// 1.7e-3, 4.8e-4, 1.7e-4, 1.0e-4). The largest overlap, set by a few contacts, stays
-/// below a hundredth of a grain.
+/// 1.7e-3, 4.8e-4, 1.7e-4, 1.0e-4 `d_g` at 1000, 2000, 4000 (the default) and 8000 Hz, and
+/// 0.9e-4 and 1.0e-4 at 16000 and 32000 Hz. The largest overlap, set by a few contacts,
+/// stays below a hundredth of a grain.
 #[test]
 fn every_rung_of_the_stiffness_axis_comes_to_rest() {
     use intruder::studies::accuracy::{stiffer, STIFFNESS_FACTORS};
     let mut base = small();
     base.intruder.steps = 8;
     let mut largest = Vec::new();
-    for factor in std::iter::once(1.0).chain(STIFFNESS_FACTORS) {
+    let mut factors: Vec<f64> = std::iter::once(1.0).chain(STIFFNESS_FACTORS).collect();
+    factors.sort_by(f64::total_cmp);
+    for factor in factors {
         let mut scene = base.clone();
         scene.solver = stiffer(&base.solver, factor);
         scene.validate().unwrap();

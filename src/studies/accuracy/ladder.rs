@@ -124,10 +124,12 @@ fn with_bounds(base: &Solver, s: Solver) -> Solver {
     }
 }
 
-/// The factors of the stiffness axis: the rungs whose contacts are 2, 4 and 8 times the
-/// scene's natural frequency, toward the rigid discs of the study (at the defaults, 8000,
-/// 16000 and 32000 Hz; measured at full size from 1000 Hz: docs/decisions.md).
-pub const STIFFNESS_FACTORS: [f64; 3] = [2.0, 4.0, 8.0];
+/// The factors of the stiffness axis: the rungs whose contacts are a quarter, half and twice
+/// the scene's natural frequency (at the defaults 1000, 2000 and 8000 Hz, the axis measured
+/// at full size: docs/decisions.md). It stops at twice: there the mean overlap has reached
+/// the floor that the 4-iteration solve leaves (about 1e-4 `d_g`), and four times the
+/// defaults' contacts (16000 Hz) no longer let the full-size pile come to rest.
+pub const STIFFNESS_FACTORS: [f64; 3] = [0.25, 0.5, 2.0];
 
 /// The scene's solver with contacts `factor` times stiffer in natural frequency (both the
 /// moving-body and the fixed-body contacts) and the time step `factor` times shorter, so
@@ -327,14 +329,17 @@ mod tests {
             ),
             (base.dt / 2.0, base.iterations, 2.0 * base.contact_frequency)
         );
-        for (name, factor) in [("stiff-8000Hz", 2.0), ("stiff-32000Hz", 8.0)] {
+        for (name, factor) in [("stiff-8000Hz", 2.0), ("stiff-1000Hz", 0.25)] {
             let r = &l.iter().find(|r| r.name == name).expect(name).solver;
             assert_eq!(r.contact_frequency * r.dt, base.contact_frequency * base.dt);
             assert_eq!(
                 r.static_contact_frequency,
                 factor * base.static_contact_frequency
             );
-            assert_eq!(r.max_substeps, (factor as usize) * base.max_substeps);
+            assert_eq!(
+                r.max_substeps,
+                (factor * base.max_substeps as f64).ceil() as usize
+            );
             assert_eq!(
                 (r.iterations, r.max_corrective_velocity, r.sleep_velocity),
                 (
