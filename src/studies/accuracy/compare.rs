@@ -70,12 +70,12 @@ fn describe_reference(run: &RecordedRun) -> String {
             settings: s,
         } => format!(
             "{engine} {version}, {}, dt {:.3} µs against a contact time of {:.3} ms, rest below \
-             {} d_g/s for {} s",
+             {} d_g/s for {:.2} ms",
             s.contact_model,
             s.dt * 1e6,
             s.contact_time * 1e3,
             s.sleep_velocity,
-            s.sleep_time
+            s.sleep_time * 1e3
         ),
         Source::Experiment { tracks, .. } => format!("an experiment's tracks ({tracks})"),
         Source::Simulation => super::table::describe_solver(&run.info.scene.solver),
