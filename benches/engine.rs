@@ -80,7 +80,8 @@ fn engine(c: &mut Criterion) {
 /// 5500 in 125, 22000 in 500), so that the pile's depth, and with it the load on each
 /// contact, is that of the study. Reported per disc (`Throughput::Elements`): a cost that
 /// grows only with the number of discs gives the same time per disc at every size. The
-/// packing of the 22000-disc pile takes about 40 s to build.
+/// packing of the 22000-disc pile takes about 40 s to build, so each pile is built on the
+/// first call of its measurement: one that the filter leaves out builds nothing.
 fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("d10 scaling");
     group
@@ -91,12 +92,13 @@ fn scaling(c: &mut Criterion) {
         scene.discs.count = (5500.0 * factor) as usize;
         scene.cell.width *= factor;
         scene.lids.count = ((scene.lids.count as f64 * factor).round() as usize).max(1);
-        let mut world = packing::build(&scene, |_, _| {}).world;
+        let mut pile: Option<World> = None;
         group.throughput(Throughput::Elements(scene.discs.count as u64));
         group.bench_with_input(
             BenchmarkId::new("substep (pile awake)", scene.discs.count),
-            &scene.discs.count,
-            |b, _| {
+            &scene,
+            |b, scene| {
+                let world = pile.get_or_insert_with(|| packing::build(scene, |_, _| {}).world);
                 b.iter(|| {
                     world.wake_all();
                     world.substep();
