@@ -215,9 +215,9 @@ mod tests {
     use super::*;
     use crate::studies::accuracy::Rung;
 
-    #[test]
-    fn the_text_table_keeps_its_columns() {
-        let rung = |name: &str, e: f64| RungReport {
+    /// A rung of `runs` runs of 3 steps whose errors are `e` (one not computed).
+    fn rung(name: &str, e: f64, runs: usize) -> RungReport {
+        RungReport {
             rung: Rung {
                 name: name.into(),
                 solver: Solver::default(),
@@ -230,12 +230,16 @@ mod tests {
             max_rest_speed: 0.471,
             median_rest_speed: 0.3,
             unsettled_steps: 0,
-            steps: 6,
-            runs: 2,
+            steps: 3 * runs,
+            runs,
             errors: Errors::from_values([e, e, e, f64::NAN, 0.0, 0.0, e, 0.0]),
-        };
+        }
+    }
+
+    #[test]
+    fn the_text_table_keeps_its_columns() {
         let report = AccuracyReport {
-            rungs: vec![rung("reference", 0.0), rung("default", 0.343)],
+            rungs: vec![rung("reference", 0.0, 2), rung("default", 0.343, 2)],
             noise_floor: Errors::from_values([0.841, 1.0, 0.108, 0.217, 0.0, 0.0, 0.05, 0.1]),
             seeds: 2,
             steps: 3,
@@ -277,24 +281,7 @@ mod tests {
             reference: "LAMMPS".into(),
         };
         assert!(notes(&report).starts_with("4 seeds x 160 steps per rung"));
-        let rung = |runs: usize| RungReport {
-            rung: Rung {
-                name: "r".into(),
-                solver: Solver::default(),
-            },
-            median_step_wall_time: 1.0,
-            total_wall_time: 1.0,
-            median_substeps: 1.0,
-            max_overlap: 0.0,
-            mean_overlap: 0.0,
-            max_rest_speed: 0.0,
-            median_rest_speed: 0.0,
-            unsettled_steps: 0,
-            steps: 160 * runs,
-            runs,
-            errors: Errors::from_values([0.0; crate::studies::accuracy::ERRORS]),
-        };
-        report.rungs = vec![rung(4), rung(8), rung(8)];
+        report.rungs = vec![rung("dem", 0.0, 4), rung("a", 0.1, 8), rung("b", 0.2, 8)];
         let text = notes(&report);
         assert!(text.starts_with(
             "4 to 8 runs x 160 steps per rung; noise floor: the errors between halves of the \
