@@ -1,9 +1,10 @@
 //! Speed of the engine on the full-size d10 scene: one engine substep of the dense pile
 //! (bare, and as the run takes it with its rest check), and one quasistatic step to rest.
 //!
-//! The settled packing (state 0) is built once (it takes seconds) and saved; each of the
-//! three measurements starts from its own restored copy of it, so none depends on which of
-//! the others ran before it. Within a measurement the world is not reset between samples:
+//! The settled packing (state 0) is built once (it takes seconds), on the first call of a
+//! measurement that needs it, and saved; each of the three measurements, and the 5500-disc
+//! point of the scaling, starts from its own restored copy of it, so none depends on which
+//! of the others ran before it. Within a measurement the world is not reset between samples:
 //!
 //! - the two substep measurements keep the pile of state 0 awake (every body woken before
 //!   each substep, the tip held still), and each sample continues from where the warm-up
@@ -23,29 +24,37 @@ use intruder::input::scene::Scene;
 use intruder::sim::packing;
 use intruder::sim::world::World;
 use std::path::Path;
+use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 fn d10() -> Scene {
     Scene::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/d10.ron")).unwrap()
 }
 
+/// A fresh copy of the d10 scene's state 0, built on the first call.
+fn d10_state0() -> World {
+    static STATE0: OnceLock<Vec<u8>> = OnceLock::new();
+    let saved = STATE0.get_or_init(|| packing::build(&d10(), |_, _| {}).world.save());
+    World::restore(saved).expect("a world just saved restores")
+}
+
 fn engine(c: &mut Criterion) {
     let scene = d10();
-    let state0 = packing::build(&scene, |_, _| {}).world.save();
-    let restore = || World::restore(&state0).expect("a world just saved restores");
     let mut group = c.benchmark_group("d10");
     group
         .sample_size(20)
         .measurement_time(Duration::from_secs(20));
-    let mut world = restore();
+    let mut pile: Option<World> = None;
     group.bench_function("engine substep (pile awake)", |b| {
+        let world = pile.get_or_insert_with(d10_state0);
         b.iter(|| {
             world.wake_all();
             world.substep();
         })
     });
-    let mut world = restore();
+    let mut pile: Option<World> = None;
     group.bench_function("substep + rest check (as in a run)", |b| {
+        let world = pile.get_or_insert_with(d10_state0);
         b.iter(|| {
             world.wake_all();
             world.substep();
@@ -53,14 +62,15 @@ fn engine(c: &mut Criterion) {
         })
     });
     group.sample_size(10);
-    let mut world = restore();
+    let mut pile: Option<World> = None;
     let mut step = 0;
     group.bench_function("quasistatic step to rest", |b| {
+        let world = pile.get_or_insert_with(d10_state0);
         b.iter_custom(|iterations| {
             let mut timed = Duration::ZERO;
             for _ in 0..iterations {
                 if step == scene.intruder.steps {
-                    world = restore();
+                    *world = d10_state0();
                     step = 0;
                 }
                 step += 1;
@@ -81,7 +91,8 @@ fn engine(c: &mut Criterion) {
 /// contact, is that of the study. Reported per disc (`Throughput::Elements`): a cost that
 /// grows only with the number of discs gives the same time per disc at every size. The
 /// packing of the 22000-disc pile takes about 40 s to build, so each pile is built on the
-/// first call of its measurement: one that the filter leaves out builds nothing.
+/// first call of its measurement: one that the filter leaves out builds nothing. The
+/// 5500-disc pile is the d10 scene's own state 0.
 fn scaling(c: &mut Criterion) {
     let mut group = c.benchmark_group("d10 scaling");
     group
@@ -98,7 +109,13 @@ fn scaling(c: &mut Criterion) {
             BenchmarkId::new("substep (pile awake)", scene.discs.count),
             &scene,
             |b, scene| {
-                let world = pile.get_or_insert_with(|| packing::build(scene, |_, _| {}).world);
+                let world = pile.get_or_insert_with(|| {
+                    if *scene == d10() {
+                        d10_state0()
+                    } else {
+                        packing::build(scene, |_, _| {}).world
+                    }
+                });
                 b.iter(|| {
                     world.wake_all();
                     world.substep();

@@ -82,6 +82,17 @@ fn driver(export: &Path, run: &Path, args: &[&str]) -> (Option<i32>, String) {
     )
 }
 
+/// Copies the files of run folder `from` (one level deep, as a run folder holds them) to `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_file() {
+            std::fs::copy(&path, to.join(path.file_name().unwrap())).unwrap();
+        }
+    }
+}
+
 /// The atoms of a LAMMPS data file of `atom_style sphere`: (id, type, diameter, x, y).
 fn atoms(data: &Path) -> Vec<(usize, usize, f64, f64, f64)> {
     let text = std::fs::read_to_string(data).unwrap();
@@ -446,6 +457,36 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
         "--quiet",
     ]);
     assert!(ok && vtk.join("run.pvd").is_file(), "{out}{err}");
+    // As a reference for `compare`, the DEM run is described by its own contact model, time
+    // step and rule of rest, not by the rapier solver of the scene it was exported from.
+    let ensemble = dir.path().join("dem-ensemble");
+    for seed in ["seed-1", "seed-2"] {
+        copy_dir(&run_dir, &ensemble.join(seed));
+    }
+    let (ok, out, err) = intruder_said(&[
+        "compare",
+        "--reference",
+        ensemble.to_str().unwrap(),
+        ensemble.to_str().unwrap(),
+        "--out",
+        dir.path().join("compare").to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}{err}");
+    let reference = out
+        .lines()
+        .find(|l| l.starts_with("reference: "))
+        .unwrap_or_else(|| panic!("no reference line in {out}"));
+    assert!(
+        reference.starts_with(&format!(
+            "reference: LAMMPS {version}, pair gran/hooke/history, dt "
+        )) && reference.contains(" µs against a contact time of ")
+            && reference.contains(&format!(
+                "rest below {} d_g/s for {:.2} ms",
+                settings.sleep_velocity,
+                settings.sleep_time * 1e3
+            )),
+        "{reference}"
+    );
     // A finished run is not overwritten unasked.
     let (code, said) = driver(&deck, &run_dir, &["--steps", "3"]);
     assert_eq!(code, Some(1), "{said}");
