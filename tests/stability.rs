@@ -467,3 +467,70 @@ fn every_rung_of_the_stiffness_axis_comes_to_rest() {
         "largest overlaps {largest:?}"
     );
 }
+
+/// Mean overlap of the small scene's packing with the floor and with the intruder, `d_g`,
+/// under a given static contact frequency: (floor, intruder).
+fn boundary_overlaps(static_contact_frequency: f64) -> (f32, f32) {
+    let mut scene = small();
+    scene.solver.static_contact_frequency = static_contact_frequency;
+    let packing = packing::build(&scene, |_, _| {});
+    assert!(
+        packing.settling.settled,
+        "{static_contact_frequency} Hz: no rest"
+    );
+    let cell = CellGeometry::of(&scene);
+    let bounds = Boundaries {
+        half_width: cell.half_width as f32,
+        floor_y: cell.floor_y as f32,
+        intruder_width: cell.intruder_width as f32,
+        tip_y: packing.world.tip_y() as f32,
+        lids: packing.world.lid_boxes(),
+    };
+    let mean = |o: Vec<f32>| {
+        assert!(
+            o.len() >= 5,
+            "{static_contact_frequency} Hz: {} contacts",
+            o.len()
+        );
+        o.iter().sum::<f32>() / o.len() as f32
+    };
+    let discs: Vec<([f32; 2], f32)> = packing
+        .world
+        .disc_positions()
+        .into_iter()
+        .zip(packing.radii.iter().copied())
+        .collect();
+    let floor = discs
+        .iter()
+        .filter(|(p, _)| p[0].abs() > bounds.intruder_width / 2.0)
+        .map(|(p, r)| r - (p[1] - bounds.floor_y))
+        .filter(|&o| o > 0.0)
+        .collect();
+    let intruder = discs
+        .iter()
+        .map(|(p, r)| r - bounds.intruder_distance(*p))
+        .filter(|&o| o > 0.0)
+        .collect();
+    (mean(floor), mean(intruder))
+}
+
+/// Which contacts `solver.static_contact_frequency` sets: those with the walls and the floor,
+/// the fixed bodies. The engine solves the kinematic intruder as a body of its own, so its
+/// contacts take `solver.contact_frequency`, like those between discs. A static frequency
+/// four times lower deepens the floor's overlaps some sixteen times (the stiffness goes as
+/// the frequency squared) and leaves the intruder's where they were.
+#[test]
+fn the_static_frequency_sets_the_floor_and_not_the_intruder() {
+    let (floor_stiff, intruder_stiff) = boundary_overlaps(8000.0);
+    let (floor_soft, intruder_soft) = boundary_overlaps(2000.0);
+    let floor_ratio = floor_soft / floor_stiff;
+    let intruder_ratio = intruder_soft / intruder_stiff;
+    assert!(
+        floor_ratio > 6.0,
+        "floor overlaps {floor_stiff} at 8000 Hz, {floor_soft} at 2000 Hz"
+    );
+    assert!(
+        (0.67..1.5).contains(&intruder_ratio),
+        "intruder overlaps {intruder_stiff} at 8000 Hz, {intruder_soft} at 2000 Hz"
+    );
+}

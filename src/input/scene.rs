@@ -146,13 +146,15 @@ pub struct Solver {
     pub dt: f64,
     /// Solver iterations per substep.
     pub iterations: usize,
-    /// Natural frequency of the contact constraint between two moving bodies, Hz: the
-    /// contact stiffness. The grain time scale is sqrt(d_g/g) = 20 ms, so this must be far
+    /// Natural frequency of the contact constraint between a disc and a body the engine
+    /// moves (another disc, a lid, the intruder), Hz: the contact stiffness. The grain time scale is sqrt(d_g/g) = 20 ms, so this must be far
     /// above 50 Hz or the pile sinks into itself.
     pub contact_frequency: f64,
     /// Damping ratio of the contact constraints (1: critical).
     pub contact_damping: f64,
-    /// Natural frequency of contacts with a fixed or kinematic body (walls, floor, intruder), Hz.
+    /// Natural frequency of contacts with a fixed body (the walls and the floor), Hz. The
+    /// intruder's contacts take `contact_frequency`: the engine solves it as a body with a
+    /// velocity of its own, though its motion is imposed.
     pub static_contact_frequency: f64,
     /// Largest speed at which an overlap is pushed out, `d_g`/s. It also caps the force a
     /// contact can hold at rest ([`crate::input::contact_load::ContactLoad`]): too low for the pile's load and the pile
