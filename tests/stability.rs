@@ -38,20 +38,13 @@ struct State {
 fn withdraw(scene: &Scene) -> (Vec<f32>, Vec<State>) {
     let packing = packing::build(scene, |_, _| {});
     let mut world = packing.world;
-    let cell = CellGeometry::of(scene);
     let state = |w: &World, settled: bool| {
-        let lids = w.lid_boxes();
+        let bounds = w.boundaries(scene);
         State {
             positions: w.disc_positions(),
             tip_y: w.tip_y(),
-            lid_bottoms: lids.iter().map(|b| b[2]).collect(),
-            bounds: Boundaries {
-                half_width: cell.half_width as f32,
-                floor_y: cell.floor_y as f32,
-                intruder_width: cell.intruder_width as f32,
-                tip_y: w.tip_y() as f32,
-                lids,
-            },
+            lid_bottoms: bounds.lids.iter().map(|b| b[2]).collect(),
+            bounds,
             settled,
             kinetic_energy: w.kinetic_energy(),
             max_speed: w.max_speed(),
@@ -478,14 +471,7 @@ fn boundary_overlaps(static_contact_frequency: f64) -> (f32, f32) {
         packing.settling.settled,
         "{static_contact_frequency} Hz: no rest"
     );
-    let cell = CellGeometry::of(&scene);
-    let bounds = Boundaries {
-        half_width: cell.half_width as f32,
-        floor_y: cell.floor_y as f32,
-        intruder_width: cell.intruder_width as f32,
-        tip_y: packing.world.tip_y() as f32,
-        lids: packing.world.lid_boxes(),
-    };
+    let bounds = packing.world.boundaries(&scene);
     let mean = |o: Vec<f32>| {
         assert!(
             o.len() >= 5,

@@ -147,8 +147,9 @@ pub struct Solver {
     /// Solver iterations per substep.
     pub iterations: usize,
     /// Natural frequency of the contact constraint between a disc and a body the engine
-    /// moves (another disc, a lid, the intruder), Hz: the contact stiffness. The grain time scale is sqrt(d_g/g) = 20 ms, so this must be far
-    /// above 50 Hz or the pile sinks into itself.
+    /// moves (another disc, a lid, the intruder), Hz: the contact stiffness. The grain time
+    /// scale is sqrt(d_g/g) = 20 ms, so this must be far above 50 Hz or the pile sinks into
+    /// itself.
     pub contact_frequency: f64,
     /// Damping ratio of the contact constraints (1: critical).
     pub contact_damping: f64,

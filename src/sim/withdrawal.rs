@@ -8,9 +8,9 @@ use crate::analysis::median;
 use crate::input::scene::Scene;
 use crate::output::progress::bar;
 use crate::output::run_folder::{RecordError, RunFolder, RunInfo, StepRow, Totals};
-use crate::sim::contacts::{overlaps, Boundaries};
+use crate::sim::contacts::overlaps;
 use crate::sim::packing;
-use crate::sim::world::{CellGeometry, World};
+use crate::sim::world::World;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -81,18 +81,6 @@ pub struct RunOutcome {
     pub resumed_from: Option<usize>,
     /// The run was already finished (with `resume`): nothing was done.
     pub already_finished: bool,
-}
-
-/// The boundaries a disc can press into, at the world's present state.
-fn boundaries(scene: &Scene, world: &World) -> Boundaries {
-    let cell = CellGeometry::of(scene);
-    Boundaries {
-        half_width: cell.half_width as f32,
-        floor_y: cell.floor_y as f32,
-        intruder_width: cell.intruder_width as f32,
-        tip_y: world.tip_y() as f32,
-        lids: world.lid_boxes(),
-    }
 }
 
 /// Name of the checkpoint file in a run folder while the run is in progress.
@@ -394,7 +382,7 @@ fn from_packing(
     // solver settings hold from here on.
     world.apply_solver(scene);
     let state0 = world.disc_positions();
-    let o = overlaps(&state0, &radii, &boundaries(scene, &world));
+    let o = overlaps(&state0, &radii, &world.boundaries(scene));
     let rows = vec![StepRow {
         step: 0,
         tip_y: world.tip_y(),
@@ -507,7 +495,7 @@ fn take_step(
     let positions = world.disc_positions();
     // SPEC: N_A counts the discs that moved farther than the intruder's step.
     let n_a = avalanche_size(&run.states[step - 1], &positions, scene.intruder.step);
-    let o = overlaps(&positions, &run.radii, &boundaries(scene, world));
+    let o = overlaps(&positions, &run.radii, &world.boundaries(scene));
     run.rows.push(StepRow {
         step,
         tip_y: world.tip_y(),

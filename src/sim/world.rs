@@ -12,6 +12,7 @@
 //! 1 kHz against the default 30 Hz) and the sleep rule is set from the scene.
 
 use crate::input::scene::{Scene, GRAVITY};
+use crate::sim::contacts::Boundaries;
 use rapier2d::prelude::*;
 
 /// Thickness of the fixed walls and floor, `d_g`: thick enough that no disc can cross one in
@@ -483,6 +484,19 @@ impl World {
             .chain(self.lids.iter())
             .map(|&h| self.physics.bodies[h].kinetic_energy() as f64)
             .sum()
+    }
+
+    /// The boundaries a disc can press into now: the cell of `scene` (the scene this world
+    /// was built from), the intruder where its tip stands and the lids where they are.
+    pub fn boundaries(&self, scene: &Scene) -> Boundaries {
+        let cell = CellGeometry::of(scene);
+        Boundaries {
+            half_width: cell.half_width as f32,
+            floor_y: cell.floor_y as f32,
+            intruder_width: cell.intruder_width as f32,
+            tip_y: self.tip_y() as f32,
+            lids: self.lid_boxes(),
+        }
     }
 
     /// Current lids as boxes `[x_min, x_max, y_min, y_max]`, `d_g`.
