@@ -16,7 +16,7 @@ the step as unsettled; the rest state is then recorded. State 0 is the exported 
 settled by the same rule before the first step.
 
 The run folder is the one `intruder run` writes (positions.npy, radii.npy, lids.npy,
-steps.csv, run.ron last), lengths in d_g, so `intruder figures`, `snapshot`, `export --vtk`
+steps.csv, run.json, then run.ron last), lengths in d_g, so `intruder figures`, `snapshot`, `export --vtk`
 and `RecordedRun::load` read it unchanged; steps.csv's `substeps` are DEM time steps.
 Every file is written under a temporary name and renamed into place. A checkpoint
 (LAMMPS's write_restart, with the states so far) is kept while the run goes, so that the
@@ -311,41 +311,78 @@ def median(values):
     return float(v[n // 2]) if n % 2 else (v[n // 2 - 1] + v[n // 2]) / 2.0
 
 
-def run_ron(export, p, rows, discs, version, withdrawal_wall_time):
+def run_totals(rows, withdrawal_wall_time):
+    """The `totals` of run.ron and run.json (RunInfo's Totals in src/output/run_folder.rs)."""
+    steps = rows[1:]
+    substeps = sum(r["substeps"] for r in steps)
+    wall = sum(r["wall_time"] for r in steps)
+    return {
+        "packing_wall_time": float(rows[0]["wall_time"]),
+        "packing_substeps": int(rows[0]["substeps"]),
+        "packing_settled": bool(rows[0]["settled"]),
+        "withdrawal_wall_time": float(withdrawal_wall_time),
+        "withdrawal_substeps": int(substeps),
+        "unsettled_steps": sum(1 for r in steps if not r["settled"]),
+        "median_step_wall_time": float(median(r["wall_time"] for r in steps)),
+        "max_step_wall_time": float(max([r["wall_time"] for r in steps], default=0.0)),
+        "median_step_substeps": float(median(r["substeps"] for r in steps)),
+        "wall_time_per_substep": float(wall / substeps if substeps else 0.0),
+        "max_overlap": float(max(r["max_overlap"] for r in rows)),
+    }
+
+
+def ron_value(v):
+    """A number or flag of the totals as RON writes it."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return ron_float(v)
+    return str(v)
+
+
+def json_value(v):
+    """JSON has no NaN or infinity: serde_json writes them as null, and so does this."""
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
+def run_ron(export, p, totals, states, discs, version):
+    """run.ron: the scene and the model's settings as `intruder export` wrote them."""
     with open(os.path.join(export, p["scene"])) as f:
         scene = f.read().strip()
     with open(os.path.join(export, p["settings"])) as f:
         settings = f.read().strip()
-    steps = rows[1:]
-    substeps = sum(r["substeps"] for r in steps)
-    wall = sum(r["wall_time"] for r in steps)
-    totals = {
-        "packing_wall_time": ron_float(rows[0]["wall_time"]),
-        "packing_substeps": str(rows[0]["substeps"]),
-        "packing_settled": "true" if rows[0]["settled"] else "false",
-        "withdrawal_wall_time": ron_float(withdrawal_wall_time),
-        "withdrawal_substeps": str(substeps),
-        "unsettled_steps": str(sum(1 for r in steps if not r["settled"])),
-        "median_step_wall_time": ron_float(median(r["wall_time"] for r in steps)),
-        "max_step_wall_time": ron_float(max([r["wall_time"] for r in steps], default=0.0)),
-        "median_step_substeps": ron_float(median(r["substeps"] for r in steps)),
-        "wall_time_per_substep": ron_float(wall / substeps if substeps else 0.0),
-        "max_overlap": ron_float(max(r["max_overlap"] for r in rows)),
-    }
     indent = lambda text: text.replace("\n", "\n    ")
-    body = ",\n        ".join(f"{k}: {v}" for k, v in totals.items())
+    body = ",\n        ".join(f"{k}: {ron_value(v)}" for k, v in totals.items())
     return (
         "(\n"
         f"    scene: {indent(scene)},\n"
         f"    intruder_version: {json.dumps(p['intruder_version'])},\n"
         f"    rapier2d_version: \"none (DEM: LAMMPS)\",\n"
-        f"    states: {len(rows)},\n"
+        f"    states: {states},\n"
         f"    discs: {discs},\n"
         f"    totals: (\n        {body},\n    ),\n"
         f"    source: Dem(\n        engine: \"LAMMPS\",\n        version: {json.dumps(version)},\n"
         f"        settings: {indent(indent(settings))},\n    ),\n"
         ")\n"
     )
+
+
+def run_json(export, p, totals, states, discs, version):
+    """run.json: the same record as run.ron, as serde_json writes a RunInfo."""
+    with open(os.path.join(export, p["scene_json"])) as f:
+        scene = json.load(f)
+    with open(os.path.join(export, p["settings_json"])) as f:
+        settings = json.load(f)
+    record = {
+        "scene": scene,
+        "intruder_version": p["intruder_version"],
+        "rapier2d_version": "none (DEM: LAMMPS)",
+        "states": states,
+        "discs": discs,
+        "totals": {k: json_value(v) for k, v in totals.items()},
+        "source": {"Dem": {"engine": "LAMMPS", "version": version, "settings": settings}},
+    }
+    return json.dumps(record, indent=2) + "\n"
 
 
 def main():
@@ -392,6 +429,8 @@ def main():
             fail(f"{out}: a finished run is already there; pass --force to overwrite it, or --out to write elsewhere")
         # The old record goes first, so a crash now cannot leave a mix that looks finished.
         os.remove(run_file)
+        if os.path.exists(os.path.join(out, "run.json")):
+            os.remove(os.path.join(out, "run.json"))
     if args.force:
         remove_checkpoint(out)
     fingerprint = export_fingerprint(export, p)
@@ -459,7 +498,10 @@ def main():
     lids_all = np.stack(lid_states).astype(np.float32).reshape(len(states), len(p["lid_ids"]))
     write_atomic(os.path.join(out, "lids.npy"), lambda f: np.save(f, lids_all))
     write_text(os.path.join(out, "steps.csv"), steps_csv(rows))
-    write_text(run_file, run_ron(export, p, rows, len(radii), version, withdrawal_wall))
+    totals = run_totals(rows, withdrawal_wall)
+    record = (export, p, totals, len(rows), len(radii), version)
+    write_text(os.path.join(out, "run.json"), run_json(*record))
+    write_text(run_file, run_ron(*record))
     remove_checkpoint(out)
     unsettled = sum(1 for r in rows[1:] if not r["settled"])
     print(f"{out}: {len(rows) - 1} steps, {sum(r['substeps'] for r in rows[1:])} time steps, "

@@ -3,9 +3,10 @@
 //! through `dem/driver.py` into a run folder that the project reads unchanged, and a killed
 //! run resumes.
 //!
-//! These tests need the pinned Python environment of `dem/requirements.txt`, found at
-//! `$INTRUDER_DEM_PYTHON` or `<repo>/.venv-dem/bin/python`. Without it they fail, saying how
-//! to make it; they never skip.
+//! These tests need the pinned Python environment of `dem/requirements.txt`, which they
+//! make in `<repo>/.venv-dem` on first use (`tests/common/python.rs`), or the one that
+//! `$INTRUDER_DEM_PYTHON` names. Without python3 they fail, saying what to install; they
+//! never skip.
 
 mod common;
 
@@ -15,22 +16,9 @@ use intruder::output::run_folder::{RecordedRun, Source};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The command that makes the environment, as the README and docs/dem.md give it.
-const SETUP: &str =
-    "python3 -m venv .venv-dem && .venv-dem/bin/pip install -r dem/requirements.txt";
-
-/// The Python of the pinned environment.
+/// The Python of the pinned environment, made on first use.
 fn dem_python() -> PathBuf {
-    let path = std::env::var_os("INTRUDER_DEM_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(ROOT).join(".venv-dem/bin/python"));
-    assert!(
-        path.is_file(),
-        "the DEM tests need the pinned Python environment, not found at {}: make it in the \
-         repository's folder with\n    {SETUP}\n(or point INTRUDER_DEM_PYTHON at its python)",
-        path.display()
-    );
-    path
+    common::python::pinned_python()
 }
 
 /// The small scene with distinct friction against discs and against walls, so the deck's
@@ -372,6 +360,9 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
     let run = RecordedRun::load(&run_dir).unwrap();
     assert_eq!(run.positions.len(), 4);
     assert_eq!(run.info.discs, scene.discs.count);
+    let json = std::fs::read_to_string(run_dir.join("run.json")).unwrap();
+    let json: intruder::output::run_folder::RunInfo = serde_json::from_str(&json).unwrap();
+    assert_eq!(json, run.info, "run.json holds run.ron's record");
     let Source::Dem {
         engine,
         version,

@@ -190,3 +190,75 @@ fn the_packing_cache_is_reused_only_for_the_same_packing() {
     cached_run(&cache, &other_seed, tmp.path().join("e"));
     assert_eq!(cache_entries(&cache), 3);
 }
+
+#[test]
+fn a_damaged_checkpoint_is_refused_as_corrupt_and_the_run_starts_afresh() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    kill_run_at(&dir, |l| l.starts_with("step 20/"), |_| true);
+    let checkpoint = dir.join(CHECKPOINT);
+    let mut bytes = std::fs::read(&checkpoint).unwrap();
+    // One bit deep inside the saved engine state: the structure would still decode.
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x10;
+    std::fs::write(&checkpoint, &bytes).unwrap();
+    let o = run_small(&["--resume", "--quiet"], &dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains(&checkpoint.display().to_string()), "{err}");
+    assert!(err.contains("corrupt"), "{err}");
+    assert!(err.contains("without --resume"), "{err}");
+    // Cut short: said so, with the lengths.
+    std::fs::write(&checkpoint, &bytes[..middle]).unwrap();
+    let o = run_small(&["--resume", "--quiet"], &dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains(&format!("truncated: {middle} bytes")), "{err}");
+    // As the message says: without --resume the run starts afresh, to the same end.
+    let o = run_small(&["--quiet"], &dir).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(positions(&dir), reference(1));
+}
+
+#[test]
+fn a_truncated_packing_cache_entry_is_named_and_rebuilt() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cache = tmp.path().join("packings");
+    let run_cached = |dir: &Path| {
+        intruder()
+            .args([
+                "run",
+                "scenes/small.ron",
+                "--no-figures",
+                "--quiet",
+                "--packings",
+            ])
+            .arg(&cache)
+            .arg("--out")
+            .arg(dir)
+            .output()
+            .unwrap()
+    };
+    assert!(run_cached(&tmp.path().join("a")).status.success());
+    let entry = std::fs::read_dir(&cache)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let bytes = std::fs::read(&entry).unwrap();
+    std::fs::write(&entry, &bytes[..bytes.len() / 3]).unwrap();
+    let o = run_cached(&tmp.path().join("b"));
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains("unreadable")).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].contains(&entry.display().to_string()), "{err}");
+    assert!(
+        lines[0].contains("truncated") && lines[0].contains("building"),
+        "{err}"
+    );
+    assert_eq!(positions(&tmp.path().join("b")), reference(1));
+    // Rebuilt whole: the next run reads it without a word.
+    let o = run_cached(&tmp.path().join("c"));
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("unreadable"));
+}

@@ -31,6 +31,7 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
         "fit_residual_map_D5.png",
         "series.csv",
         "results.ron",
+        "results.json",
     ] {
         let p = out.path().join(f);
         assert!(p.is_file(), "{f} missing");
@@ -59,6 +60,41 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
     assert_eq!(w.fits.len(), 3);
     assert_eq!(w.fit_region, intruder::analysis::ensemble::FitRegion::Whole);
     assert_eq!(w.fits[0].gamma_0, w.gamma_0);
+    // results.json holds the same structs under the same field names.
+    let json = std::fs::read_to_string(out.path().join("results.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(json, serde_json::to_value(&report.results).unwrap());
+    let jw = &json["widths"][0];
+    assert_eq!(jw["D"], 5.0);
+    assert_eq!(jw["runs"], 2);
+    assert_eq!(jw["gamma_0"]["value"], w.gamma_0.value);
+    assert_eq!(jw["D_p"]["error"], w.d_p.error);
+    assert_eq!(jw["fit_region"], "whole");
+    // index.html: self-contained, every figure embedded with its caption, the provenance.
+    let html = std::fs::read_to_string(out.path().join("index.html")).unwrap();
+    assert!(!html.contains("(no caption)"), "a file without a caption");
+    assert!(
+        !html.contains("http") && !html.contains("<script"),
+        "not self-contained"
+    );
+    let pngs = report
+        .written
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "png"));
+    for png in pngs {
+        let name = png.file_name().unwrap().to_str().unwrap();
+        assert!(
+            html.contains(&format!(
+                "<figure id=\"{name}\"><img src=\"data:image/png;base64,"
+            )),
+            "{name}"
+        );
+    }
+    assert!(html.contains(&format!("{:.3} ± {:.3}", w.gamma_0.value, w.gamma_0.error)));
+    assert!(
+        html.contains("simulation (rapier2d)") && html.contains("<td>1..2</td>"),
+        "provenance"
+    );
     // series.csv holds every state of both runs, with the recorded N_A.
     let series = std::fs::read_to_string(out.path().join("series.csv")).unwrap();
     assert_eq!(series.lines().count(), 1 + 2 * 49);

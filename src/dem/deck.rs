@@ -9,6 +9,8 @@
 //! DIR/dem.json        the numbers of the quasistatic loop and of the geometry, for the driver
 //! DIR/scene.ron       the fully resolved scene (its seed is state 0's), for run.ron
 //! DIR/settings.ron    the model's settings as run.ron's `source: Dem(..)` records them
+//! DIR/scene.json      the same two, as run.json records them
+//! DIR/settings.json
 //! ```
 //!
 //! The geometry is the one [`crate::sim::world`] builds for rapier, in the run's frame (`x`
@@ -45,6 +47,10 @@ pub mod files {
     pub const SCENE: &str = "scene.ron";
     /// The settings as `run.ron` records them.
     pub const SETTINGS: &str = "settings.ron";
+    /// The resolved scene as `run.json` records it.
+    pub const SCENE_JSON: &str = "scene.json";
+    /// The settings as `run.json` records them.
+    pub const SETTINGS_JSON: &str = "settings.json";
 }
 
 /// LAMMPS atom type of the discs.
@@ -202,10 +208,18 @@ pub fn write(scene: &Scene, state0: &State0, dir: &Path) -> Result<Export, DemEr
         parameters(&scene, &model, &lp, &lids, state0),
     )?;
     put(files::SCENE, scene.to_ron())?;
+    put(
+        files::SCENE_JSON,
+        serde_json::to_string_pretty(&scene).expect("a scene always serialises"),
+    )?;
     let settings = settings(&scene, &model, &lp, state0);
     let text = ron::ser::to_string_pretty(&settings, ron::ser::PrettyConfig::default())
         .expect("the settings always serialise");
     put(files::SETTINGS, text)?;
+    put(
+        files::SETTINGS_JSON,
+        serde_json::to_string_pretty(&settings).expect("the settings always serialise"),
+    )?;
     Ok(Export {
         dir: dir.to_owned(),
         discs,
@@ -527,6 +541,8 @@ fn parameters(
         ("model", format!("{:?}", files::MODEL)),
         ("scene", format!("{:?}", files::SCENE)),
         ("settings", format!("{:?}", files::SETTINGS)),
+        ("scene_json", format!("{:?}", files::SCENE_JSON)),
+        ("settings_json", format!("{:?}", files::SETTINGS_JSON)),
         (
             "intruder_version",
             format!("{:?}", crate::output::run_folder::INTRUDER_VERSION),

@@ -1,8 +1,9 @@
 //! `intruder figures`: from recorded runs to the study's figures, the numbers behind them
-//! (CSV), `results.ron` and a text summary. Finds the finished runs under the given folders,
+//! (CSV), `results.ron` and `results.json`, a text summary and the `index.html` report. Finds the finished runs under the given folders,
 //! groups them by intruder width, analyses each group ([`crate::analysis::ensemble`]) and
 //! draws ([`crate::plot`]). Reads run folders only, never the engine.
 
+pub mod report;
 pub mod sweep;
 
 use crate::analysis::avalanche::PdfPoint;
@@ -169,6 +170,12 @@ pub fn figures_of_groups(
     draw_all(&ensembles, &results, map_scale, &mut writer);
     writer.results(&results);
     let change_points = sweep_summaries(&roots, &results, &mut writer);
+    match report::write(out, &results, &ensembles, &writer.written, &skipped) {
+        Ok(path) => writer.written.push(path),
+        Err(e) => writer
+            .problems
+            .push(format!("{}: {e}", out.join("index.html").display())),
+    }
     if !writer.problems.is_empty() {
         return Err(FiguresError::Write(writer.problems.join("\n")));
     }
@@ -299,22 +306,28 @@ impl Writer {
     }
 
     /// `results.ron`, every struct under the name its type has in the file (`Results(widths:
-    /// [Width(D: .., gamma_0: Measured(value: .., error: .., fit_error: ..), ..)])`).
+    /// [Width(D: .., gamma_0: Measured(value: .., error: .., fit_error: ..), ..)])`), and
+    /// `results.json`, the same structs with the same field names for readers outside Rust
+    /// (a value that is not a number, such as an error of one run, is `null` there).
     fn results(&mut self, results: &Results) {
-        let path = self.path("results.ron");
-        let text = match ron::ser::to_string_pretty(
+        let ron = ron::ser::to_string_pretty(
             results,
             ron::ser::PrettyConfig::default().struct_names(true),
-        ) {
-            Ok(t) => t,
-            Err(e) => {
-                self.problems.push(format!("{}: {e}", path.display()));
-                return;
+        )
+        .map_err(|e| e.to_string());
+        let json = serde_json::to_string_pretty(results).map_err(|e| e.to_string());
+        for (name, text) in [("results.ron", ron), ("results.json", json)] {
+            let path = self.path(name);
+            let written = text
+                .map_err(|e| format!("{}: {e}", path.display()))
+                .and_then(|t| {
+                    write_atomic(&path, |w| std::io::Write::write_all(w, t.as_bytes()))
+                        .map_err(|e| e.to_string())
+                });
+            match written {
+                Ok(()) => self.written.push(path),
+                Err(e) => self.problems.push(e),
             }
-        };
-        match write_atomic(&path, |w| std::io::Write::write_all(w, text.as_bytes())) {
-            Ok(()) => self.written.push(path),
-            Err(e) => self.problems.push(e.to_string()),
         }
     }
 }

@@ -40,8 +40,11 @@ pub mod files {
     pub const STEPS: &str = "steps.csv";
     /// Provenance and totals; its presence marks a finished run.
     pub const RUN: &str = "run.ron";
+    /// The same record as JSON, for readers outside Rust (written just before `run.ron`;
+    /// run folders recorded before it existed lack it).
+    pub const RUN_JSON: &str = "run.json";
     /// Every file of a finished run.
-    pub const ALL: [&str; 5] = [POSITIONS, RADII, LIDS, STEPS, RUN];
+    pub const ALL: [&str; 6] = [POSITIONS, RADII, LIDS, STEPS, RUN_JSON, RUN];
 }
 
 /// The lock file of a run folder (see [`RunFolder::lock`]).
@@ -409,8 +412,14 @@ impl RunFolder {
         Ok(())
     }
 
-    /// Writes `run.ron`, which marks the run as finished: write it last.
+    /// Writes `run.json`, then `run.ron`, which marks the run as finished: write it last.
+    /// Both are the one [`RunInfo`] through serde.
     pub fn write_info(&self, info: &RunInfo) -> Result<(), RecordError> {
+        let json = serde_json::to_string_pretty(info)
+            .map_err(|e| invalid(&self.file(files::RUN_JSON), e.to_string()))?;
+        write_atomic(&self.file(files::RUN_JSON), |w| {
+            w.write_all(json.as_bytes())
+        })?;
         let text = ron::ser::to_string_pretty(info, ron::ser::PrettyConfig::default())
             .map_err(|e| invalid(&self.file(files::RUN), e.to_string()))?;
         write_atomic(&self.file(files::RUN), |w| w.write_all(text.as_bytes()))?;

@@ -8,10 +8,11 @@ use crate::analysis::median;
 use crate::input::scene::Scene;
 use crate::output::progress::bar;
 use crate::output::run_folder::{RecordError, RunFolder, RunInfo, StepRow, Totals};
+use crate::output::sealed;
 use crate::sim::contacts::overlaps;
 use crate::sim::packing;
 use crate::sim::world::World;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Why a run could not be made.
@@ -173,14 +174,18 @@ fn packing(
         .map(|d| packing_cache_file(scene, d));
     if let Some(file) = &cache_file {
         if let Ok(bytes) = std::fs::read(file) {
-            // An unreadable cache entry is rebuilt, never trusted.
-            if let Ok(c) = postcard::from_bytes::<CachedPacking>(&bytes) {
-                if let Ok(world) = World::restore(&c.world) {
+            // An unreadable cache entry is rebuilt, never trusted, and said so.
+            match cached_packing(&bytes) {
+                Ok((world, c)) => {
                     if options.progress == Progress::Lines {
                         eprintln!("packing: from the cache {}", file.display());
                     }
                     return Ok((world, c.radii, c.packing));
                 }
+                Err(why) => eprintln!(
+                    "packing: the cache entry {} is unreadable ({why}); building the packing again",
+                    file.display()
+                ),
             }
         }
     }
@@ -215,7 +220,10 @@ fn packing(
             radii: built.radii.clone(),
             packing: record,
         };
-        let bytes = postcard::to_stdvec(&cached).expect("a packing always serialises");
+        let bytes = sealed::seal(
+            sealed::PACKING,
+            &postcard::to_stdvec(&cached).expect("a packing always serialises"),
+        );
         if let Some(dir) = file.parent() {
             std::fs::create_dir_all(dir).map_err(|source| RecordError::Io {
                 path: dir.to_owned(),
@@ -227,16 +235,38 @@ fn packing(
     Ok((built.world, built.radii, record))
 }
 
+/// A packing-cache entry and its world, or why it cannot be used.
+fn cached_packing(bytes: &[u8]) -> Result<(World, CachedPacking), String> {
+    let payload = sealed::open(sealed::PACKING, bytes).map_err(|e| e.to_string())?;
+    let c: CachedPacking = postcard::from_bytes(payload)
+        .map_err(|e| format!("not a packing of this version of intruder: {e}"))?;
+    let world = World::restore(&c.world).map_err(|e| e.to_string())?;
+    Ok((world, c))
+}
+
+/// How to go on when a checkpoint cannot be used.
+const START_AFRESH: &str =
+    "to start the run afresh, run the same command without --resume (or remove the file)";
+
+/// The refusal of an unusable checkpoint at `path`.
+fn bad_checkpoint(path: &Path, why: impl std::fmt::Display) -> RunError {
+    RunError::Record(RecordError::Invalid {
+        path: path.to_owned(),
+        reason: format!("{why}; {START_AFRESH}"),
+    })
+}
+
 fn read_checkpoint(folder: &RunFolder, scene: &Scene) -> Result<Option<Checkpoint>, RunError> {
     let path = folder.file(CHECKPOINT);
     let Ok(bytes) = std::fs::read(&path) else {
         return Ok(None);
     };
-    let c: Checkpoint = postcard::from_bytes(&bytes).map_err(|e| {
-        RunError::Record(RecordError::Invalid {
-            path: path.clone(),
-            reason: format!("unreadable checkpoint ({e}); remove it to start the run afresh"),
-        })
+    let payload = sealed::open(sealed::CHECKPOINT, &bytes).map_err(|e| bad_checkpoint(&path, e))?;
+    let c: Checkpoint = postcard::from_bytes(payload).map_err(|e| {
+        bad_checkpoint(
+            &path,
+            format!("a checkpoint of another version of intruder ({e})"),
+        )
     })?;
     if &c.scene != scene {
         return Err(RunError::OtherScene(path));
@@ -298,6 +328,7 @@ fn run_inner(
         // The old record goes first, so a crash now cannot leave a mix of old and new files
         // that looks finished; an old checkpoint would resume another run.
         let _ = std::fs::remove_file(folder.file(crate::output::run_folder::files::RUN));
+        let _ = std::fs::remove_file(folder.file(crate::output::run_folder::files::RUN_JSON));
         let _ = std::fs::remove_file(folder.file(CHECKPOINT));
     }
     let checkpoint = if options.resume {
@@ -351,12 +382,8 @@ fn finished_before(
 
 /// The run as its checkpoint left it.
 fn from_checkpoint(c: Checkpoint, folder: &RunFolder) -> Result<InProgress, RunError> {
-    let world = World::restore(&c.world).map_err(|e| {
-        RunError::Record(RecordError::Invalid {
-            path: folder.file(CHECKPOINT),
-            reason: e.to_string(),
-        })
-    })?;
+    let world =
+        World::restore(&c.world).map_err(|e| bad_checkpoint(&folder.file(CHECKPOINT), e))?;
     Ok(InProgress {
         world,
         radii: c.radii,
@@ -473,7 +500,10 @@ fn write_checkpoint(
         packing: run.packing,
         withdrawal_wall_time,
     };
-    let bytes = postcard::to_stdvec(&c).expect("a checkpoint always serialises");
+    let bytes = sealed::seal(
+        sealed::CHECKPOINT,
+        &postcard::to_stdvec(&c).expect("a checkpoint always serialises"),
+    );
     crate::output::atomic::write_atomic(&folder.file(CHECKPOINT), |w| {
         std::io::Write::write_all(w, &bytes)
     })?;

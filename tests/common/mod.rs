@@ -3,6 +3,8 @@
 //! some of them.
 #![allow(dead_code)]
 
+pub mod python;
+
 use intruder::analysis::ensemble::AnalysisOptions;
 use intruder::figures::{figures, FiguresError, FiguresReport};
 use intruder::input::scene::Scene;
