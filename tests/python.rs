@@ -92,3 +92,50 @@ fn the_python_reader_of_the_docs_reads_a_run_and_the_results() {
     let picture = image::load_from_memory(&bytes).unwrap();
     assert_eq!((picture.width(), picture.height()), (840, 420));
 }
+
+/// Without python3 the tests that need the environment fail, saying what to install.
+#[test]
+fn without_python3_the_environment_is_refused_saying_what_to_install() {
+    let dir = tempfile::tempdir().unwrap();
+    let requirements = dir.path().join("requirements.txt");
+    std::fs::write(&requirements, "numpy\n").unwrap();
+    let venv = dir.path().join("venv");
+    let failed = std::panic::catch_unwind(|| {
+        common::python::make_with("python3-not-installed", &venv, &requirements)
+    })
+    .unwrap_err();
+    let said = failed.downcast_ref::<String>().cloned().unwrap_or_default();
+    assert!(
+        said.contains("python3-not-installed, which is not on PATH"),
+        "{said}"
+    );
+    assert!(
+        said.contains("apt-get install python3 python3-venv"),
+        "{said}"
+    );
+    assert!(!venv.exists(), "nothing made");
+}
+
+/// A made environment is made again when the requirements change, and not otherwise:
+/// the copy of the requirements inside it says which it holds.
+#[test]
+fn the_environment_is_remade_exactly_when_the_requirements_change() {
+    let dir = tempfile::tempdir().unwrap();
+    let requirements = dir.path().join("requirements.txt");
+    // No package to fetch: an environment of pip alone.
+    std::fs::write(&requirements, "# nothing\n").unwrap();
+    let venv = dir.path().join("venv");
+    let python = common::python::make_with("python3", &venv, &requirements);
+    assert!(python.is_file());
+    let marker = venv.join("marker");
+    std::fs::write(&marker, "").unwrap();
+    common::python::make_with("python3", &venv, &requirements);
+    assert!(marker.exists(), "the same requirements: kept");
+    std::fs::write(&requirements, "# nothing, again\n").unwrap();
+    common::python::make_with("python3", &venv, &requirements);
+    assert!(!marker.exists(), "other requirements: made again");
+    assert_eq!(
+        std::fs::read_to_string(venv.join("requirements.txt")).unwrap(),
+        "# nothing, again\n"
+    );
+}

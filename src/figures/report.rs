@@ -104,9 +104,7 @@ pub fn write(
 ) -> Result<PathBuf, crate::output::atomic::WriteError> {
     let path = out.join("index.html");
     let html = page(results, ensembles, written, skipped);
-    crate::output::atomic::write_atomic(&path, |w| {
-        std::io::Write::write_all(w, html.as_bytes())
-    })?;
+    crate::output::atomic::write_atomic(&path, |w| std::io::Write::write_all(w, html.as_bytes()))?;
     Ok(path)
 }
 

@@ -37,11 +37,20 @@ fn make() -> PathBuf {
         return path;
     }
     let root = Path::new(ROOT);
-    let venv = root.join(".venv-dem");
+    make_with(
+        "python3",
+        &root.join(".venv-dem"),
+        &root.join("dem/requirements.txt"),
+    )
+}
+
+/// Makes the environment `venv` from `requirements` with the Python named `python3`,
+/// unless it already holds them, and returns its python.
+pub fn make_with(python3: &str, venv: &Path, requirements: &Path) -> PathBuf {
     let python = venv.join("bin/python");
     let stamp = venv.join("requirements.txt");
-    let wanted = std::fs::read(root.join("dem/requirements.txt"))
-        .expect("dem/requirements.txt is in the repository");
+    let wanted = std::fs::read(requirements)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", requirements.display()));
 
     // The lock sits in Cargo's target folder, which a clean checkout ignores too.
     let lock_path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("venv-dem.lock");
@@ -53,20 +62,24 @@ fn make() -> PathBuf {
     let made = std::fs::read(&stamp).is_ok_and(|s| s == wanted) && python.is_file();
     if !made {
         eprintln!(
-            "making the pinned Python environment {} from dem/requirements.txt (once; a few minutes)",
-            venv.display()
+            "making the pinned Python environment {} from {} (once; a few minutes)",
+            venv.display(),
+            requirements.display()
         );
-        match Command::new("python3").arg("--version").output() {
+        match Command::new(python3).arg("--version").output() {
             Ok(out) if out.status.success() => {}
-            _ => panic!("the tests of the DEM yardstick and of docs/python.md need python3, which is not on PATH: {INSTALL}"),
+            _ => panic!(
+                "the tests of the DEM yardstick and of docs/python.md need {python3}, which \
+                 is not on PATH: {INSTALL}"
+            ),
         }
         if venv.exists() {
-            std::fs::remove_dir_all(&venv)
+            std::fs::remove_dir_all(venv)
                 .unwrap_or_else(|e| panic!("cannot remove the old {}: {e}", venv.display()));
         }
         run(
-            Command::new("python3").args(["-m", "venv"]).arg(&venv),
-            "python3 -m venv",
+            Command::new(python3).args(["-m", "venv"]).arg(venv),
+            &format!("{python3} -m venv"),
         );
         run(
             Command::new(&python)
@@ -78,8 +91,8 @@ fn make() -> PathBuf {
                     "--disable-pip-version-check",
                     "-r",
                 ])
-                .arg(root.join("dem/requirements.txt")),
-            "pip install -r dem/requirements.txt",
+                .arg(requirements),
+            &format!("pip install -r {}", requirements.display()),
         );
         std::fs::write(&stamp, &wanted)
             .unwrap_or_else(|e| panic!("cannot write {}: {e}", stamp.display()));
