@@ -3,9 +3,10 @@
 # on this machine (Debian's slurm-wlm and munge; slurmctld and slurmd on localhost):
 #   1. an array of 4 seeds of scenes/small.ron through runs.sbatch, then one `figures` job
 #      after it (afterok), and checks that the runs and the figures are complete;
-#   2. --resume: one array task of small-long.ron (a 20 s run) is cancelled (scancel) after
-#      its first checkpoint, requeued (scontrol requeue), and must end byte-identical to an
-#      uninterrupted run of the same seed.
+#   2. --resume: a task of small-long.ron (a 20 s run) stopped after a checkpoint of its
+#      withdrawal, once by scancel and then scontrol requeue, once by scontrol requeue while
+#      it runs, must resume from that checkpoint and end byte-identical to an uninterrupted
+#      run of the same seed; the figures job after each must run.
 # Then it stops what it started. Run as root from anywhere: bash benchmarks/slurm/run.sh
 # Its output goes to output/slurm/<UTC time>/ (git-ignored), the record to record.txt there.
 set -euo pipefail
@@ -52,7 +53,7 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null ||
     # policy-rc.d (if any) or the missing systemd keeps the packages from starting daemons
     DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >"$work/apt.log"
 fi
-say "$(sinfo --version), munge $(dpkg-query -W -f '${Version}' munge)"
+say "slurm-wlm $(dpkg-query -W -f '${Version}' slurm-wlm), munge $(dpkg-query -W -f '${Version}' munge)"
 phase "install (apt-get, if absent)"
 
 # intruder must be on the jobs' PATH: sbatch hands the submitter's environment to the job
@@ -200,61 +201,116 @@ figs=$(find output/figures -name '*.png' | wc -l)
 say "runs complete (4 of 4); figures: results.ron and $figs PNGs in output/figures"
 echo "recipe: 4 of 4 runs complete, figures job COMPLETED ($figs PNGs, results.ron)" >>"$record"
 
-# --- 2. --resume: cancel a task after its first checkpoint, requeue it --------------------
+# --- 2. --resume: interrupt a task after a checkpoint, requeue it -------------------------
+# Two ways a task stops: `cancel` is cancelled (scancel, state CANCELLED) and then requeued
+# (scontrol requeue), `requeue` is requeued while it runs (scontrol requeue: Slurm's own path
+# for node failures and preemption). Each, with a figures job after it as in the recipe,
+# goes in its own submit folder with seed 1 of small-long.ron, as does `reference`, the
+# same run uninterrupted, that both must equal byte for byte.
 scene=benchmarks/slurm/small-long.ron
-mkdir reference
-# The uninterrupted run of the same seed, the same recipe, from another submit folder
-ref=$(cd reference && ln -s ../benchmarks benchmarks && ln -s ../runs.sbatch runs.sbatch &&
-    sbatch --parsable --array=1 runs.sbatch $scene)
-jobs_submitted+=("$ref")
-rid=$(sbatch --parsable --array=1 runs.sbatch $scene)
-jobs_submitted+=("$rid")
-task=${rid}_1
 run=output/small-long/seed-1
-has_checkpoint() { [[ -e $run/checkpoint.bin ]] || ended "$rid"; }
-wait_for 300 "a checkpoint of $task" has_checkpoint
-[[ -e $run/checkpoint.bin ]] || die "$task ended before its first checkpoint"
-phase "small-long task until its first checkpoint"
-scancel "$task"
-wait_for 60 "$task to end after scancel" ended "$rid"
-killed_state=$(states "$rid")
-cp "slurm-${task}.out" killed.out
-last_step=$(grep -o '^step [0-9]*' killed.out | tail -1 | cut -d' ' -f2)
-[[ $killed_state == CANCELLED ]] || die "$task: $killed_state after scancel"
-[[ ! -e $run/run.ron ]] || die "$task had finished before scancel"
-[[ -e $run/checkpoint.bin ]] || die "$task left no checkpoint"
-say "$task cancelled ($killed_state) after step ${last_step:-none}, checkpoint.bin left"
-scontrol requeue "$task"
-wait_for 300 "$task requeued to end" ended "$rid"
-all_completed "$rid" || die "requeued $task: $(states "$rid")"
-phase "requeued task to its end"
+for d in cancel requeue reference; do
+    mkdir "$d"
+    ln -s ../benchmarks "$d/benchmarks"
+    ln -s ../runs.sbatch "$d/runs.sbatch"
+done
+declare -A task fig first_stamp last_step
+for d in cancel requeue; do
+    id=$(cd "$d" && sbatch --parsable --array=1 runs.sbatch $scene)
+    task[$d]=${id}_1
+    fig[$d]=$(cd "$d" && sbatch --parsable --dependency=afterok:$id \
+        --wrap "intruder figures output/small-long --out output/figures")
+    jobs_submitted+=("$id" "${fig[$d]}")
+done
+# The first checkpoint holds state 0 (written as the packing ends); the interruption must
+# come after one of the withdrawal, the next (--checkpoint-interval, 10 s, later): a new file.
+stamp() { stat -c '%i %.9Y' "$1/$run/checkpoint.bin" 2>/dev/null; }
+has_checkpoint() { [[ -n $(stamp "$1") ]] || ended "${task[$1]}"; }
+newer_checkpoint() { [[ -n $(stamp "$1") && $(stamp "$1") != "${first_stamp[$1]}" ]] || ended "${task[$1]}"; }
+for d in cancel requeue; do
+    wait_for 300 "a checkpoint of ${task[$d]}" has_checkpoint "$d"
+    first_stamp[$d]=$(stamp "$d")
+    [[ -n ${first_stamp[$d]} ]] || die "${task[$d]} ended before its first checkpoint"
+done
+for d in cancel requeue; do
+    wait_for 300 "a second checkpoint of ${task[$d]}" newer_checkpoint "$d"
+    [[ -n $(stamp "$d") && ! -e $d/$run/run.ron ]] || die "${task[$d]} ended before its second checkpoint"
+    if [[ $d == cancel ]]; then
+        scancel "${task[$d]}"
+        wait_for 60 "${task[$d]} to end after scancel" ended "${task[$d]}"
+        [[ $(states "${task[$d]}") == CANCELLED ]] || die "${task[$d]}: $(states "${task[$d]}") after scancel"
+        scontrol requeue "${task[$d]}"
+    else
+        scontrol requeue "${task[$d]}"
+    fi
+    # the log of the stopped task: a requeued task's log starts again from empty
+    cp "$d/slurm-${task[$d]}.out" "$d/stopped.out"
+    last_step[$d]=$(grep -o '^step [0-9]*' "$d/stopped.out" | tail -1 | cut -d' ' -f2)
+    [[ -e $d/$run/checkpoint.bin && ! -e $d/$run/run.ron ]] || die "${task[$d]}: no checkpoint, or finished"
+    say "${task[$d]} ($d) stopped after step ${last_step[$d]}, requeued: $(states "${task[$d]}")"
+done
+phase "both tasks until their second checkpoint, stopped"
+ref=$(cd reference && sbatch --parsable --array=1 runs.sbatch $scene)
+jobs_submitted+=("$ref")
+# A requeued job waits AuthInfo's cred_expire (120 s by default) before it starts again
+running() { [[ $(states "$1") == RUNNING ]] || ended "$1"; }
+wait_for 300 "${task[cancel]} to start again" running "${task[cancel]}"
+phase "requeued tasks pending until they start again"
+for d in cancel requeue; do
+    wait_for 300 "${task[$d]} requeued to end" ended "${task[$d]}"
+    all_completed "${task[$d]}" || die "requeued ${task[$d]}: $(states "${task[$d]}")"
+done
 wait_for 300 "the reference run $ref" ended "$ref"
 all_completed "$ref" || die "reference $ref: $(states "$ref")"
-phase "reference (uninterrupted) run, if still going"
+phase "requeued tasks (and the reference) to their end"
 
-resumed=$(grep -o '^resumed: *from state [0-9]*' "slurm-${task}.out" | grep -o '[0-9]*$' || true)
-first=$(grep -o '^step [0-9]*' "slurm-${task}.out" | head -1 | cut -d' ' -f2)
-[[ -n $resumed ]] || die "the requeued task did not resume (no 'resumed:' line)"
-((resumed > 0 && first == resumed + 1)) ||
-    die "resumed from state $resumed but its first step is $first"
-run_complete "$run" || die "resumed run incomplete"
+# The figures after each: afterok on a task that was CANCELLED has failed for good, even
+# once the requeued task completes (Reason=DependencyNeverSatisfied): it needs its
+# dependency set again. Afterok on a task requeued while it ran is simply met.
+wait_for 300 "the figures ${fig[requeue]} after ${task[requeue]}" ended "${fig[requeue]}"
+all_completed "${fig[requeue]}" || die "figures after ${task[requeue]}: $(states "${fig[requeue]}")"
+sleep 2 # a scheduler pass, so the verdict on the other dependency is in
+reason=$(scontrol -o show job "${fig[cancel]}" | grep -o 'JobState=[A-Z_]* Reason=[A-Za-z_]*')
+say "figures ${fig[cancel]} after the cancelled and requeued ${task[cancel]}: $reason"
+if [[ $reason == *Reason=DependencyNeverSatisfied* ]]; then
+    scontrol update JobId="${fig[cancel]}" Dependency=afterok:${task[cancel]%_*}
+    say "scontrol update JobId=${fig[cancel]} Dependency=afterok:${task[cancel]%_*}"
+fi
+wait_for 300 "the figures ${fig[cancel]} after ${task[cancel]}" ended "${fig[cancel]}"
+all_completed "${fig[cancel]}" || die "figures after ${task[cancel]}: $(states "${fig[cancel]}")"
+for d in cancel requeue; do
+    [[ -s $d/output/figures/results.ron ]] || die "figures after ${task[$d]}: no results.ron"
+done
+phase "figures jobs after the requeued tasks"
+echo "figures after the cancelled+requeued task: $reason" >>"$record"
+
 run_complete "reference/$run" || die "reference run incomplete"
 # What the project's resume test compares (positions.npy), and the other arrays, and
 # steps.csv without its wall_time column; run.ron holds wall times and is not compared.
-for f in positions.npy radii.npy lids.npy; do
-    cmp "$run/$f" "reference/$run/$f" || die "$f differs from the uninterrupted run"
-done
 no_wall() { awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "wall_time") w = i }
     { $w = ""; print }' OFS=, "$1"; }
-cmp <(no_wall "$run/steps.csv") <(no_wall "reference/$run/steps.csv") ||
-    die "steps.csv (but wall_time) differs from the uninterrupted run"
-cmp -s "$run/steps.csv" "reference/$run/steps.csv" && same_csv="even wall_time" ||
-    same_csv="all but wall_time"
-msg="resume: $task cancelled after step $last_step (checkpoint.bin there), requeued, resumed"
-msg+=" from state $resumed (its log's first step $first); positions.npy, radii.npy, lids.npy"
-msg+=" byte-identical to the uninterrupted run, steps.csv $same_csv"
-say "$msg"
-echo "$msg" >>"$record"
+for d in cancel requeue; do
+    log=$d/slurm-${task[$d]}.out
+    resumed=$(grep -o '^resumed: *from state [0-9]*' "$log" | grep -o '[0-9]*$' || true)
+    first=$(grep -o '^step [0-9]*' "$log" | head -1 | cut -d' ' -f2)
+    [[ -n $resumed ]] || die "${task[$d]} did not resume (no 'resumed:' line)"
+    ((resumed > 0 && first == resumed + 1)) ||
+        die "${task[$d]} resumed from state $resumed but its first step is $first"
+    run_complete "$d/$run" || die "$d: resumed run incomplete"
+    for f in positions.npy radii.npy lids.npy; do
+        cmp "$d/$run/$f" "reference/$run/$f" || die "$d: $f differs from the uninterrupted run"
+    done
+    cmp <(no_wall "$d/$run/steps.csv") <(no_wall "reference/$run/steps.csv") ||
+        die "$d: steps.csv (but wall_time) differs from the uninterrupted run"
+    cmp -s "$d/$run/steps.csv" "reference/$run/steps.csv" && same_csv="even wall_time" ||
+        same_csv="all but wall_time"
+    how=$([[ $d == cancel ]] && echo "scancel, then scontrol requeue" || echo "scontrol requeue while running")
+    msg="resume ($how): ${task[$d]} stopped after step ${last_step[$d]} with a checkpoint,"
+    msg+=" resumed from state $resumed (its log's first step $first); positions.npy, radii.npy,"
+    msg+=" lids.npy byte-identical to the uninterrupted run, steps.csv $same_csv"
+    say "$msg"
+    echo "$msg" >>"$record"
+done
 
 jobs_submitted=()
 now=$(date +%s.%N)
