@@ -265,18 +265,20 @@ all_completed "$ref" || die "reference $ref: $(states "$ref")"
 phase "requeued tasks (and the reference) to their end"
 
 # The figures after each: afterok on a task that was CANCELLED has failed for good, even
-# once the requeued task completes (Reason=DependencyNeverSatisfied): it needs its
-# dependency set again. Afterok on a task requeued while it ran is simply met.
+# once the requeued task completes (Reason=DependencyNeverSatisfied), and setting it again
+# on the whole array (afterok:ID, i.e. ID_*) stays unmet: only afterok:ID_TASK is met.
+# Afterok on a task requeued while it ran is simply met.
 wait_for 300 "the figures ${fig[requeue]} after ${task[requeue]}" ended "${fig[requeue]}"
 all_completed "${fig[requeue]}" || die "figures after ${task[requeue]}: $(states "${fig[requeue]}")"
 sleep 2 # a scheduler pass, so the verdict on the other dependency is in
 reason=$(scontrol -o show job "${fig[cancel]}" | grep -o 'JobState=[A-Z_]* Reason=[A-Za-z_]*')
 say "figures ${fig[cancel]} after the cancelled and requeued ${task[cancel]}: $reason"
 if [[ $reason == *Reason=DependencyNeverSatisfied* ]]; then
-    scontrol update JobId="${fig[cancel]}" Dependency=afterok:${task[cancel]%_*}
-    say "scontrol update JobId=${fig[cancel]} Dependency=afterok:${task[cancel]%_*}"
+    scontrol update JobId="${fig[cancel]}" Dependency=afterok:${task[cancel]}
+    say "scontrol update JobId=${fig[cancel]} Dependency=afterok:${task[cancel]}"
+    reason+=", met after scontrol update Dependency=afterok:${task[cancel]}"
 fi
-wait_for 300 "the figures ${fig[cancel]} after ${task[cancel]}" ended "${fig[cancel]}"
+wait_for 120 "the figures ${fig[cancel]} after ${task[cancel]}" ended "${fig[cancel]}"
 all_completed "${fig[cancel]}" || die "figures after ${task[cancel]}: $(states "${fig[cancel]}")"
 for d in cancel requeue; do
     [[ -s $d/output/figures/results.ron ]] || die "figures after ${task[$d]}: no results.ron"
