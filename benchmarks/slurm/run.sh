@@ -12,7 +12,6 @@
 set -euo pipefail
 
 repo=$(cd "$(dirname "$0")/../.." && pwd)
-here=$repo/benchmarks/slurm
 work=$repo/output/slurm/$(date -u +%Y%m%dT%H%M%SZ)
 state=$work/state # slurm's state, spool, logs and pid files: nothing of it goes to /etc
 mkdir -p "$state"
@@ -172,12 +171,11 @@ run_complete() { # a finished run folder: every file, no checkpoint left
 cd "$work"
 ln -s "$repo/scenes" scenes
 ln -s "$repo/benchmarks" benchmarks
-ln -s "$here/runs.sbatch" runs.sbatch
 
 # --- 1. the recipe: an array of 4 seeds, then figures after it -----------------------------
 # The README's loop, with one scene and the array 1-4 instead of four scenes and 1-40.
 ids=
-for s in scenes/small.ron; do ids+=$(sbatch --parsable --array=1-4 runs.sbatch $s):; done
+for w in small; do ids+=$(sbatch --parsable --array=1-4 benchmarks/slurm/runs.sbatch scenes/$w.ron):; done
 jobs_submitted+=("${ids%:}")
 fig=$(sbatch --dependency=afterok:${ids%:} \
     --wrap "intruder figures output/small --out output/figures")
@@ -212,11 +210,10 @@ run=output/small-long/seed-1
 for d in cancel requeue reference; do
     mkdir "$d"
     ln -s ../benchmarks "$d/benchmarks"
-    ln -s ../runs.sbatch "$d/runs.sbatch"
 done
 declare -A task fig first_stamp last_step
 for d in cancel requeue; do
-    id=$(cd "$d" && sbatch --parsable --array=1 runs.sbatch $scene)
+    id=$(cd "$d" && sbatch --parsable --array=1 benchmarks/slurm/runs.sbatch $scene)
     task[$d]=${id}_1
     fig[$d]=$(cd "$d" && sbatch --parsable --dependency=afterok:$id \
         --wrap "intruder figures output/small-long --out output/figures")
@@ -250,7 +247,7 @@ for d in cancel requeue; do
     say "${task[$d]} ($d) stopped after step ${last_step[$d]}, requeued: $(states "${task[$d]}")"
 done
 phase "both tasks until their second checkpoint, stopped"
-ref=$(cd reference && sbatch --parsable --array=1 runs.sbatch $scene)
+ref=$(cd reference && sbatch --parsable --array=1 benchmarks/slurm/runs.sbatch $scene)
 jobs_submitted+=("$ref")
 # A requeued job waits AuthInfo's cred_expire (120 s by default) before it starts again
 running() { [[ $(states "$1") == RUNNING ]] || ended "$1"; }
