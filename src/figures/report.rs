@@ -276,8 +276,13 @@ fn figure(s: &mut String, file: &Path) {
 /// Where the runs came from: per ensemble, the scene, the engine and its settings, the
 /// versions and the seeds; then the runs left out.
 fn provenance(s: &mut String, ensembles: &[Ensemble], skipped: &[String]) {
+    let grouped = ensembles.iter().any(|e| e.group.is_some());
+    s.push_str("<h2>Runs</h2>\n<table>\n<tr>");
+    if grouped {
+        s.push_str("<th>group</th>");
+    }
     s.push_str(concat!(
-        "<h2>Runs</h2>\n<table>\n<tr><th>group</th><th>D</th><th>scene</th><th>source</th>",
+        "<th>D</th><th>scene</th><th>source</th>",
         "<th>versions</th><th>settings</th><th>seeds</th><th>folders</th></tr>\n"
     ));
     for e in ensembles {
@@ -335,11 +340,14 @@ fn provenance(s: &mut String, ensembles: &[Ensemble], skipped: &[String]) {
             f.dedup();
             f
         };
+        s.push_str("<tr>");
+        if grouped {
+            let _ = write!(s, "<td>{}</td>", escape(e.group.as_deref().unwrap_or("")));
+        }
         let _ = writeln!(
             s,
-            "<tr><td>{}</td><td class=n>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+            "<td class=n>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
              <td>{}</td><td><code>{}</code></td></tr>",
-            escape(e.group.as_deref().unwrap_or("")),
             e.width,
             escape(&e.scene_name),
             escape(&sources.join("; ")),
