@@ -698,6 +698,7 @@ fn a_simulated_run_record_is_as_it_was() {
         discs: 5500,
         totals: Totals::default(),
         source: Source::Simulation,
+        contacts: None,
     };
     let before = Before {
         scene: &info.scene,

@@ -16,6 +16,8 @@
 //!   state, and the height of the free space above the tip.
 //! - [`arch_life`]: arches followed over their whole life, from formation to the step
 //!   that breaks them.
+//! - [`forces`]: the loads on the supports from a contact network, the balance of every
+//!   disc and lid, and the contacts at the Coulomb limit.
 //! - [`resample`]: errors of ensemble quantities by resampling whole runs.
 //! - [`neighbours`]: the one neighbour grid over disc centres.
 //!
@@ -28,6 +30,7 @@ pub mod avalanche;
 pub mod change_point;
 pub mod displacement;
 pub mod ensemble;
+pub mod forces;
 pub mod kinematic_fit;
 pub mod neighbours;
 pub mod powerlaw;

@@ -58,6 +58,10 @@ pub struct RunArgs {
     /// Do not write the single-run figures into <run>/figures at the end.
     #[arg(long)]
     no_figures: bool,
+    /// Which rest states keep their whole contact network (the loads of forces.csv are
+    /// written for every state, except with `none`, which writes no force files).
+    #[arg(long, value_name = "all|ends|none", default_value = "all")]
+    contacts: crate::output::contacts::ContactsKept,
 }
 
 impl RunArgs {
@@ -107,6 +111,7 @@ fn single(args: &RunArgs, mut scene: Scene) -> Result<(), CliError> {
         resume: args.resume,
         packing_cache: args.cache(&scene),
         checkpoint_interval: args.checkpoint_interval,
+        contacts: args.contacts,
         progress: if args.log {
             Progress::Lines
         } else {
@@ -142,6 +147,7 @@ fn ensemble(args: &RunArgs, scenes: &[Scene]) -> Result<(), CliError> {
         max_unsettled: args.max_unsettled,
         figures: !args.no_figures,
         progress: !args.quiet && !args.log,
+        contacts: args.contacts,
     };
     let per_scene = jobs.len() / scenes.len().max(1);
     eprintln!(

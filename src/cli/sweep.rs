@@ -42,6 +42,9 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Which rest states of each run keep their whole contact network (as `run --contacts`).
+    #[arg(long, value_name = "all|ends|none", default_value = "all")]
+    contacts: crate::output::contacts::ContactsKept,
 }
 
 /// Runs `intruder sweep`.
@@ -76,6 +79,7 @@ pub fn execute(args: SweepArgs) -> Result<(), CliError> {
         max_unsettled: 0,
         figures: false,
         progress: !args.quiet,
+        contacts: args.contacts,
     };
     let results = batch::run_all(&runs, &options);
     let failed = results.iter().filter(|r| r.outcome.is_err()).count();

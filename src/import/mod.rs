@@ -279,6 +279,7 @@ pub fn import(
             detections: tracks.detections.len(),
             discs_seen_per_state,
         },
+        contacts: None,
     };
     let _lock = folder.lock()?;
     folder.write_positions(&positions)?;

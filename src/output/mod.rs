@@ -4,6 +4,7 @@
 //! states ([`sealed`]: checkpoints, the packing cache), and the one [`progress`] bar factory.
 
 pub mod atomic;
+pub mod contacts;
 pub mod progress;
 pub mod run_folder;
 pub mod sealed;

@@ -181,6 +181,10 @@ pub struct RunInfo {
     /// simulation without it), so simulated run folders stay as they were.
     #[serde(default, skip_serializing_if = "Source::is_simulation")]
     pub source: Source,
+    /// Which rest states kept their contact network (`--contacts`); absent from the
+    /// records of runs made before forces were recorded, of imports and of DEM runs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<crate::output::contacts::ContactsKept>,
 }
 
 /// Where a run folder's states came from: the engine, an experiment's tracks imported by
@@ -527,6 +531,9 @@ pub struct RecordedRun {
     pub lids: Vec<Vec<f32>>,
     /// The per-step table, one row per rest state.
     pub steps: Vec<StepRow>,
+    /// The loads and contact networks (`None` for a folder without force files: runs
+    /// recorded before forces were, imported experiments, DEM runs, `--contacts none`).
+    pub forces: Option<crate::output::contacts::RecordedForces>,
 }
 
 impl RecordedRun {
@@ -582,6 +589,13 @@ impl RecordedRun {
                 format!("{} states, but run.ron says {}", lids.len(), info.states),
             ));
         }
+        let forces = crate::output::contacts::read(
+            &folder.dir,
+            info.contacts,
+            info.states,
+            info.discs,
+            lids.first().map_or(0, |l| l.len()),
+        )?;
         Ok(RecordedRun {
             folder,
             info,
@@ -589,6 +603,7 @@ impl RecordedRun {
             radii,
             lids,
             steps,
+            forces,
         })
     }
 

@@ -4,8 +4,10 @@
 //! rest state. A step that reaches the bound is recorded as unsettled and counted, never hidden.
 
 use crate::analysis::avalanche::avalanche_size;
+use crate::analysis::forces;
 use crate::analysis::median;
 use crate::input::scene::Scene;
+use crate::output::contacts::{Contact, ContactsKept, Loads, Networks};
 use crate::output::progress::bar;
 use crate::output::run_folder::{RecordError, RunFolder, RunInfo, StepRow, Totals};
 use crate::output::sealed;
@@ -51,6 +53,8 @@ pub struct RunOptions {
     pub packing_cache: Option<PathBuf>,
     /// Least wall-clock time between two checkpoints, s (0: after every step).
     pub checkpoint_interval: f64,
+    /// Which rest states keep their contact network (`None`: no force files).
+    pub contacts: ContactsKept,
 }
 
 impl RunOptions {
@@ -63,6 +67,7 @@ impl RunOptions {
             resume: false,
             packing_cache: None,
             checkpoint_interval: DEFAULT_CHECKPOINT_INTERVAL,
+            contacts: ContactsKept::default(),
         }
     }
 }
@@ -99,6 +104,16 @@ struct Checkpoint {
     rows: Vec<StepRow>,
     packing: PackingRecord,
     withdrawal_wall_time: f64,
+    forces: ForceRecord,
+}
+
+/// The forces recorded so far: which networks are kept, the network of every state
+/// (empty when not kept) and the loads of every state.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct ForceRecord {
+    kept: ContactsKept,
+    networks: Vec<Vec<Contact>>,
+    loads: Vec<Loads>,
 }
 
 /// How the packing of a run was made.
@@ -309,6 +324,7 @@ struct InProgress {
     lid_states: Vec<Vec<f32>>,
     rows: Vec<StepRow>,
     withdrawal_wall_time: f64,
+    forces: ForceRecord,
 }
 
 fn run_inner(
@@ -338,7 +354,7 @@ fn run_inner(
     };
     let resumed_from = checkpoint.as_ref().map(|c| c.states.len() - 1);
     let mut run = match checkpoint {
-        Some(c) => from_checkpoint(c, &folder)?,
+        Some(c) => from_checkpoint(c, &folder, options.contacts)?,
         None => from_packing(scene, options, given)?,
     };
     withdraw(scene, options, &folder, &mut run)?;
@@ -380,8 +396,22 @@ fn finished_before(
     }))
 }
 
-/// The run as its checkpoint left it.
-fn from_checkpoint(c: Checkpoint, folder: &RunFolder) -> Result<InProgress, RunError> {
+/// The run as its checkpoint left it; refused if it kept other contact networks than
+/// `contacts` asks for (the finished run would keep some states' networks and not others).
+fn from_checkpoint(
+    c: Checkpoint,
+    folder: &RunFolder,
+    contacts: ContactsKept,
+) -> Result<InProgress, RunError> {
+    if c.forces.kept != contacts {
+        return Err(RunError::Record(RecordError::Invalid {
+            path: folder.file(CHECKPOINT),
+            reason: format!(
+                "this run was started with --contacts {}; resume it with the same, or {START_AFRESH}",
+                c.forces.kept.name()
+            ),
+        }));
+    }
     let world =
         World::restore(&c.world).map_err(|e| bad_checkpoint(&folder.file(CHECKPOINT), e))?;
     Ok(InProgress {
@@ -392,6 +422,7 @@ fn from_checkpoint(c: Checkpoint, folder: &RunFolder) -> Result<InProgress, RunE
         lid_states: c.lid_states,
         rows: c.rows,
         withdrawal_wall_time: c.withdrawal_wall_time,
+        forces: c.forces,
     })
 }
 
@@ -423,7 +454,7 @@ fn from_packing(
         rest_speed: packing.rest_speed,
     }];
     let lids = vec![world.lid_boxes().iter().map(|b| b[2]).collect::<Vec<_>>()];
-    Ok(InProgress {
+    let mut run = InProgress {
         world,
         radii,
         packing,
@@ -431,7 +462,39 @@ fn from_packing(
         lid_states: lids,
         rows,
         withdrawal_wall_time: 0.0,
-    })
+        forces: ForceRecord {
+            kept: options.contacts,
+            networks: Vec::new(),
+            loads: Vec::new(),
+        },
+    };
+    record_forces(scene, &mut run, 0);
+    Ok(run)
+}
+
+/// The forces of the rest state just reached, `step`: its loads, and its contact network
+/// if it is kept (nothing with `--contacts none`).
+fn record_forces(scene: &Scene, run: &mut InProgress, step: usize) {
+    let f = &mut run.forces;
+    if f.kept == ContactsKept::None {
+        return;
+    }
+    let contacts = run.world.contacts(World::weight_unit(scene));
+    let m = &scene.material;
+    let cap_centre_y = run.world.tip_y() - scene.intruder.width / 2.0;
+    f.loads.push(forces::loads(
+        step,
+        &contacts,
+        run.lid_states[0].len(),
+        cap_centre_y,
+        |a, b| forces::friction_between(a, b, m.friction, m.wall_friction),
+    ));
+    f.networks
+        .push(if f.kept.keeps(step, scene.intruder.steps) {
+            contacts
+        } else {
+            Vec::new()
+        });
 }
 
 /// The withdrawal: every step not yet made, each settled to rest and recorded, with a
@@ -499,6 +562,7 @@ fn write_checkpoint(
         rows: run.rows.clone(),
         packing: run.packing,
         withdrawal_wall_time,
+        forces: run.forces.clone(),
     };
     let bytes = sealed::seal(
         sealed::CHECKPOINT,
@@ -541,6 +605,7 @@ fn take_step(
     run.states.push(positions);
     run.lid_states
         .push(world.lid_boxes().iter().map(|b| b[2]).collect());
+    record_forces(scene, run, step);
     (n_a, settling)
 }
 
@@ -574,8 +639,20 @@ fn write_run(scene: &Scene, folder: &RunFolder, run: &InProgress) -> Result<RunI
         discs: run.radii.len(),
         totals,
         source: crate::output::run_folder::Source::Simulation,
+        contacts: Some(run.forces.kept),
     };
     folder.write_positions(&run.states)?;
+    if run.forces.kept == ContactsKept::None {
+        // Force files of an earlier run in this folder (overwritten with --force) would
+        // otherwise be read as this run's.
+        for name in crate::output::contacts::files::ALL {
+            let _ = std::fs::remove_file(folder.file(name));
+        }
+    } else {
+        let networks = Networks::from_states(run.forces.networks.iter().map(|n| &n[..]));
+        crate::output::contacts::write_networks(&folder.dir, &networks)?;
+        crate::output::contacts::write_loads(&folder.dir, &run.forces.loads)?;
+    }
     folder.write_radii(&run.radii)?;
     folder.write_lids(&run.lid_states)?;
     folder.write_steps(rows)?;

@@ -12,6 +12,7 @@
 //! 1 kHz against the default 30 Hz) and the sleep rule is set from the scene.
 
 use crate::input::scene::{Scene, GRAVITY};
+use crate::output::contacts::{body, Contact};
 use crate::sim::contacts::Boundaries;
 use rapier2d::prelude::*;
 
@@ -497,6 +498,102 @@ impl World {
             tip_y: self.tip_y() as f32,
             lids: self.lid_boxes(),
         }
+    }
+
+    /// The weight `m_g g` of a small disc of `scene` in the engine's units (mass unit times
+    /// `d_g`/s^2): the unit of the recorded forces.
+    pub fn weight_unit(scene: &Scene) -> f64 {
+        let r = scene.discs.small_diameter / 2.0;
+        areal_density(scene) as f64 * std::f64::consts::PI * r * r * GRAVITY
+    }
+
+    /// Every force-carrying contact now: between two discs, or between a disc or a lid and
+    /// a wall, the floor, a lid or the intruder. Its force is the contact's impulse over the
+    /// last engine step (the sum of the impulses of the solver's substeps, warm start
+    /// included) divided by that step's `dt`, in units of `weight_unit` (`m_g g`). Read
+    /// right after [`World::settle`], these are the forces of the rest state: a body put to
+    /// sleep keeps the impulses of the last step in which it was solved, and a sleeping
+    /// body does not move. In the order of the engine's contact graph, which is
+    /// deterministic.
+    pub fn contacts(&self, weight_unit: f64) -> Vec<Contact> {
+        let p = &self.physics;
+        let mut body_id = std::collections::HashMap::with_capacity(self.discs.len() + 8);
+        for (i, &h) in self.discs.iter().enumerate() {
+            body_id.insert(h, i as i32);
+        }
+        for (k, &h) in self.lids.iter().enumerate() {
+            body_id.insert(h, body::lid(k));
+        }
+        body_id.insert(self.intruder, body::INTRUDER);
+        // The fixed body holds the two side walls and the two pieces of the floor: the walls
+        // are the fixed colliders centred farthest from the axis, the floor's pieces lie
+        // between them.
+        let fixed_x = |c: &Collider| {
+            c.parent()
+                .filter(|&b| p.bodies[b].is_fixed())
+                .map(|_| c.translation().x.abs())
+        };
+        let wall_x = p
+            .colliders
+            .iter()
+            .filter_map(|(_, c)| fixed_x(c))
+            .fold(0.0, f32::max);
+        let collider_id = |h: ColliderHandle| -> Option<i32> {
+            let c = p.colliders.get(h)?;
+            let parent = c.parent()?;
+            match body_id.get(&parent) {
+                Some(&id) => Some(id),
+                None => {
+                    let x = c.translation().x;
+                    Some(if x <= -wall_x {
+                        body::LEFT_WALL
+                    } else if x >= wall_x {
+                        body::RIGHT_WALL
+                    } else {
+                        body::FLOOR
+                    })
+                }
+            }
+        };
+        let scale = 1.0 / (p.integration_parameters.dt as f64 * weight_unit);
+        let mut out = Vec::new();
+        for pair in p.narrow_phase.contact_pairs() {
+            let (Some(a), Some(b)) = (collider_id(pair.collider1), collider_id(pair.collider2))
+            else {
+                continue;
+            };
+            let (Some(c1), Some(c2)) = (
+                p.colliders.get(pair.collider1),
+                p.colliders.get(pair.collider2),
+            ) else {
+                continue;
+            };
+            for m in pair.solver_manifolds() {
+                let n = m.data.normal;
+                for sc in &m.data.solver_contacts {
+                    let Some(pt) = m.points.get(sc.contact_indices()[0] as usize) else {
+                        continue;
+                    };
+                    if pt.data.impulse == 0.0 && pt.data.tangent_impulse[0] == 0.0 {
+                        continue;
+                    }
+                    let p1 = c1.position() * pt.local_p1;
+                    let p2 = c2.position() * pt.local_p2;
+                    // The solver pushes collider 1 along -n and collider 2 along +n with the
+                    // normal impulse, and collider 1 along the tangent (n_y, -n_x) with the
+                    // friction impulse: so collider 2 gets it along (-n_y, n_x).
+                    out.push(Contact {
+                        a,
+                        b,
+                        point: [(p1.x + p2.x) / 2.0, (p1.y + p2.y) / 2.0],
+                        normal: [n.x, n.y],
+                        normal_force: (pt.data.impulse as f64 * scale) as f32,
+                        tangential_force: (pt.data.tangent_impulse[0] as f64 * scale) as f32,
+                    });
+                }
+            }
+        }
+        out
     }
 
     /// Current lids as boxes `[x_min, x_max, y_min, y_max]`, `d_g`.

@@ -37,6 +37,8 @@ pub struct BatchOptions {
     pub figures: bool,
     /// Show the progress bar.
     pub progress: bool,
+    /// Which rest states of each run keep their contact network.
+    pub contacts: crate::output::contacts::ContactsKept,
 }
 
 /// How one run of an ensemble ended.
@@ -95,6 +97,7 @@ fn one(job: &Job, options: &BatchOptions) -> Result<String, JobError> {
         resume: options.resume,
         packing_cache: options.packing_cache.clone(),
         progress: Progress::Quiet,
+        contacts: options.contacts,
         ..RunOptions::new(&job.dir)
     };
     let outcome = run(&job.scene, &run_options)?;
