@@ -7,6 +7,7 @@ mod common;
 
 use common::{intruder, positions, small, small_seeds};
 use intruder::input::scene::Scene;
+use intruder::output::contacts::files as force_files;
 use intruder::output::run_folder::files;
 use intruder::sim::withdrawal::{run, RunOptions, CHECKPOINT};
 use std::path::{Path, PathBuf};
@@ -15,6 +16,20 @@ use std::process::Stdio;
 /// Positions of an uninterrupted run of the small scene (seed 1 or 2), made in-process.
 fn reference(seed: u64) -> Vec<u8> {
     positions(&small_seeds().runs[seed as usize - 1])
+}
+
+/// The bytes of every force file (the contact networks and forces.csv) of the run folder
+/// `dir`, in the order of `force_files::ALL`.
+fn forces(dir: &Path) -> Vec<Vec<u8>> {
+    force_files::ALL
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}")))
+        .collect()
+}
+
+/// The force files of an uninterrupted run of the small scene (seed 1 or 2).
+fn reference_forces(seed: u64) -> Vec<Vec<u8>> {
+    forces(&small_seeds().runs[seed as usize - 1])
 }
 
 /// `intruder run scenes/small.ron --no-figures --no-packing-cache ARGS --out OUT`, not yet
@@ -46,6 +61,10 @@ fn an_ensemble_runs_every_seed_in_parallel_as_it_would_alone() {
             positions(&d),
             reference(seed),
             "seed {seed} differs from a lone run"
+        );
+        assert!(
+            forces(&d) == reference_forces(seed),
+            "seed {seed}'s forces differ"
         );
         assert!(
             !d.join(CHECKPOINT).exists(),
@@ -112,6 +131,12 @@ fn a_run_killed_during_the_withdrawal_resumes_to_identical_bytes() {
         .unwrap();
     assert!(from > 0, "{stdout}");
     assert_eq!(positions(&dir), reference(1));
+    // The contact networks and loads too: the checkpoint carried those of the states
+    // before it.
+    assert!(
+        forces(&dir) == reference_forces(1),
+        "the resumed run's force files differ from an uninterrupted run's"
+    );
 }
 
 #[test]
@@ -124,6 +149,7 @@ fn a_run_killed_during_the_packing_resumes_to_identical_bytes() {
     assert!(!dir.join(CHECKPOINT).exists(), "killed after the packing");
     resume(&dir);
     assert_eq!(positions(&dir), reference(1));
+    assert!(forces(&dir) == reference_forces(1));
 }
 
 fn cached_run(cache: &Path, scene: &Scene, dir: PathBuf) -> Vec<u8> {

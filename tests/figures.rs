@@ -107,6 +107,15 @@ fn bad_runs_are_reported_by_file_and_the_others_analysed() {
     // A copy of run 1 with a truncated positions file.
     let broken = root.path().join("broken");
     damaged_copy(&dirs[0], &broken, |len| len / 2);
+    // A copy of run 1 whose contact forces are cut short.
+    let cut_forces = root.path().join("cut-forces");
+    damaged_copy(&dirs[0], &cut_forces, |len| len);
+    for f in intruder::output::contacts::files::ALL {
+        std::fs::copy(dirs[0].join(f), cut_forces.join(f)).unwrap();
+    }
+    let forces = cut_forces.join(intruder::output::contacts::files::FORCES);
+    let bytes = std::fs::read(&forces).unwrap();
+    std::fs::write(&forces, &bytes[..bytes.len() / 2]).unwrap();
     // A run of the same width with fewer discs.
     let fewer = root.path().join("fewer");
     let mut scene = small();
@@ -115,16 +124,29 @@ fn bad_runs_are_reported_by_file_and_the_others_analysed() {
     run_scene(&scene, &fewer);
     let out = tempfile::tempdir().unwrap();
     let report = figures_of(
-        &[dirs[1].clone(), broken.clone(), fewer.clone()],
+        &[
+            dirs[1].clone(),
+            broken.clone(),
+            cut_forces.clone(),
+            fewer.clone(),
+        ],
         out.path(),
         options(),
     )
     .unwrap();
-    assert_eq!(report.skipped.len(), 2, "{:?}", report.skipped);
+    assert_eq!(report.skipped.len(), 3, "{:?}", report.skipped);
     assert!(report
         .skipped
         .iter()
         .any(|s| s.contains("broken") && s.contains("positions.npy")));
+    assert!(
+        report.skipped.iter().any(|s| s.contains("cut-forces")
+            && s.contains("contact_forces.npy")
+            && s.contains("truncated")
+            && s.contains("state ")),
+        "{:?}",
+        report.skipped
+    );
     // Whichever of the two complete runs is read first sets the group's disc count; the
     // other is refused, naming its file and both counts.
     assert!(

@@ -60,7 +60,7 @@ pub struct RunArgs {
     no_figures: bool,
     /// Which rest states keep their whole contact network (the loads of forces.csv are
     /// written for every state, except with `none`, which writes no force files).
-    #[arg(long, value_name = "all|ends|none", default_value = "all")]
+    #[arg(long, value_name = "all|ends|none", default_value_t = crate::output::contacts::ContactsKept::default())]
     contacts: crate::output::contacts::ContactsKept,
 }
 

@@ -43,7 +43,7 @@ pub struct SweepArgs {
     #[arg(long)]
     quiet: bool,
     /// Which rest states of each run keep their whole contact network (as `run --contacts`).
-    #[arg(long, value_name = "all|ends|none", default_value = "all")]
+    #[arg(long, value_name = "all|ends|none", default_value_t = crate::output::contacts::ContactsKept::default())]
     contacts: crate::output::contacts::ContactsKept,
 }
 

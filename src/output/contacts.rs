@@ -120,6 +120,12 @@ impl ContactsKept {
     }
 }
 
+impl std::fmt::Display for ContactsKept {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl std::str::FromStr for ContactsKept {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {

@@ -5,6 +5,8 @@
 //! <run>/radii.npy       f32 [discs]             disc radii, d_g
 //! <run>/lids.npy        f32 [states, lids]      height of each lid's bottom face, d_g
 //! <run>/steps.csv       one row per rest state: step, tip height, substeps, times, N_A, ...
+//! <run>/forces.csv, contact_*.npy  the loads and contact networks of the rest states
+//!                       (see `output::contacts`); absent from runs without forces
 //! <run>/run.ron         the resolved scene, versions, totals; written last: a run folder
 //!                       with a run.ron is a finished run
 //! ```
