@@ -5,6 +5,8 @@
 //! <run>/radii.npy       f32 [discs]             disc radii, d_g
 //! <run>/lids.npy        f32 [states, lids]      height of each lid's bottom face, d_g
 //! <run>/steps.csv       one row per rest state: step, tip height, substeps, times, N_A, ...
+//! <run>/forces.csv, contact_*.npy  the loads and contact networks of the rest states
+//!                       (see `output::contacts`); absent from runs without forces
 //! <run>/run.ron         the resolved scene, versions, totals; written last: a run folder
 //!                       with a run.ron is a finished run
 //! ```
@@ -181,6 +183,10 @@ pub struct RunInfo {
     /// simulation without it), so simulated run folders stay as they were.
     #[serde(default, skip_serializing_if = "Source::is_simulation")]
     pub source: Source,
+    /// Which rest states kept their contact network (`--contacts`); absent from the
+    /// records of runs made before forces were recorded, of imports and of DEM runs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contacts: Option<crate::output::contacts::ContactsKept>,
 }
 
 /// Where a run folder's states came from: the engine, an experiment's tracks imported by
@@ -527,6 +533,9 @@ pub struct RecordedRun {
     pub lids: Vec<Vec<f32>>,
     /// The per-step table, one row per rest state.
     pub steps: Vec<StepRow>,
+    /// The loads and contact networks (`None` for a folder without force files: runs
+    /// recorded before forces were, imported experiments, DEM runs, `--contacts none`).
+    pub forces: Option<crate::output::contacts::RecordedForces>,
 }
 
 impl RecordedRun {
@@ -582,6 +591,13 @@ impl RecordedRun {
                 format!("{} states, but run.ron says {}", lids.len(), info.states),
             ));
         }
+        let forces = crate::output::contacts::read(
+            &folder.dir,
+            info.contacts,
+            info.states,
+            info.discs,
+            lids.first().map_or(0, |l| l.len()),
+        )?;
         Ok(RecordedRun {
             folder,
             info,
@@ -589,6 +605,7 @@ impl RecordedRun {
             radii,
             lids,
             steps,
+            forces,
         })
     }
 
