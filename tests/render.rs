@@ -211,10 +211,14 @@ fn vtk_export_lists_every_state_with_every_disc() {
         let members = arch.iter().filter(|&&v| v == 1.0).count();
         assert_eq!(
             members,
-            render::arch_of(&s.run, k).map_or(0, |a| a.size),
+            render::arch_of(&s.run, k).arch.map_or(0, |a| a.size),
             "{file}"
         );
         arch_states += usize::from(members > 0);
+        // The discs lining a held-open space are flagged; the arch's are among them or
+        // carry it from behind.
+        let lining = array("free_space");
+        assert_eq!(lining.len(), discs);
     }
     assert!(arch_states > 0, "the small run has an arch (state 12)");
     // Nothing left under a temporary name.

@@ -3,60 +3,77 @@
 //!
 //! # Rule
 //!
-//! The rule of [`crate::analysis::arch`] judges one rest state from its geometry. As the tip
-//! moves down under a standing arch, that geometry changes under it although the arch does
-//! not: the rays from the lower cap begin to meet the discs leaning beside the column below
-//! the arch's ends, a disc or two fall from the walls onto the tip, and a ceiling that was
-//! one chain is seen as two discs that do not touch (measured on a full-size `D = 2.5` run:
-//! one four-disc arch stood for 55 states, and the snapshot rule accepted it in 9 of them).
-//! So an arch is found once and then **carried forward while it still stands**, rather
-//! than found again in every state:
+//! Each rest state is judged by the rule of [`crate::analysis::arch`]: its free space
+//! above the tip and the arch that holds it open. Then, from state to state:
 //!
-//! 1. An arch *forms* at a state in which the snapshot rule finds one while no arch
-//!    stands; its members are the ones found there.
-//! 2. It *stands* at the next state when its members are still one chain of contacts over
-//!    a gap ([`crate::analysis::arch::still_standing`]: consecutive members in contact,
-//!    none in the column touching the cap or resting on the tip), and no member moved by
-//!    more than [`FALL_TOLERANCE`] over the step. Members may creep and the bases may shift
-//!    a little (a few discs rearranging at an end), as a standing arch does under load.
-//! 3. Otherwise it *ends* at that step: broken by the avalanche of the step, fully when
-//!    every member moved by more than the avalanche threshold `d_g/16`, in part when some
-//!    did. If the snapshot rule finds an arch in the state where the old one ended, a new
-//!    one forms there.
-//! 4. An arch still standing at the last state is *standing at the end*: its lifetime is
-//!    cut by the run (censored), and it is counted apart from the broken ones.
+//! 1. An arch *forms* at a state that has one while none stands.
+//! 2. It *collapses* at the step whose avalanche closes its space, fully or in part: discs
+//!    now cover at least [`CLOSURE_SHARE`] of the free space of the state before (discs
+//!    resting on the tip in both states are left out: they ride on the intruder into the
+//!    room it leaves). *Fully* when less than the least area of a free space (0.2
+//!    `d_g^2`) of the new state's free space lies where the old one was, *in part*
+//!    otherwise. The avalanche of that step is its collapse.
+//! 3. Otherwise it *stands*: as the arch the state has, whose discs may differ from the
+//!    ones before (the space grows as the tip goes down, a flank disc joins as the tip
+//!    passes below it or rolls off with it); or, in a state where no arch is seen (its
+//!    space opened through a side channel, say), as it was, while none of its discs moved
+//!    by more than [`FALL_TOLERANCE`].
+//! 4. It *gives way* when none of these holds: its space did not close, the state has no
+//!    arch, and its discs moved. Not a collapse; a new arch may form in that state.
+//! 5. An arch standing at the last state is *standing at the end*: its lifetime is cut
+//!    by the run. Where discs were not seen (an experiment), a state is judged only when
+//!    every disc near the tip was seen ([`column_observed`]); a standing arch is cut
+//!    ([`ArchEnd::Unobserved`]) at the first state that cannot be judged, and a space is
+//!    never an arch there.
 //!
-//! Carrying the arch keeps its identity, its members and its size over its whole life: the
-//! snapshot of a later state may see the same arch with a base disc more or less, which is
-//! not a new arch.
+//! Over a step, a standing arch's space loses a few per cent of its area to the discs
+//! around it (creep, a flank disc following the tip); a collapse fills most of it
+//! (measured on the fixture of `tests/arch_fixture.rs`: at most 3% while the arch stood
+//! for 55 states, 10% at the 41-disc avalanche before its end, 69% at the collapse).
 
-use crate::analysis::arch::{classify_arch, still_standing, Arch, ArchParams};
+use crate::analysis::arch::{analyse_state, Arch, ArchParams, NoArch, StateArch};
 use crate::analysis::avalanche::DEFAULT_AVALANCHE_THRESHOLD;
+use crate::analysis::free_space::{GridMask, Walls};
 use serde::{Deserialize, Serialize};
 
-/// Largest displacement of a member over one step, `d_g`, for an arch to count as still
-/// standing: a quarter of a small disc. A breaking arch's discs fall into the gap below it
-/// (by a disc diameter or more); a standing arch's creep by hundredths, and a base disc
-/// pushed aside when a neighbour rearranges moves by about a tenth.
+/// Largest move of an arch's disc over a step, `d_g`, for the arch to stand through a
+/// state in which its space did not close but is not seen as held by an arch (it opened
+/// through a throat about as wide as the probe, say): a quarter of a small disc. A
+/// standing arch's discs creep by hundredths, a disc pushed aside when a neighbour
+/// rearranges moves by about a tenth, a breaking arch's discs fall by a disc diameter.
 pub const FALL_TOLERANCE: f64 = 0.25;
+
+/// Share of the free space of the state before that discs must cover for that space to
+/// have closed: a quarter, far above what a standing arch's space loses over a step and
+/// far below what a collapse fills (see the module documentation).
+pub const CLOSURE_SHARE: f64 = 0.25;
 
 /// How an arch's life ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ArchEnd {
-    /// Broken at `step` (the arch stood at state `step - 1`, not at `step`).
+    /// Collapsed at `step`: the avalanche of that step closed its space (it stood at state
+    /// `step - 1`, not at `step`).
     Broken {
         /// The step whose avalanche broke it.
         step: usize,
         /// `N_A` of that step.
         avalanche_size: u32,
-        /// Members that moved by more than the avalanche threshold `d_g/16` over that step
-        /// (all of them: a full collapse; fewer: broken in part).
+        /// Whether no free space is left where its space was (else it closed in part).
+        fully: bool,
+        /// Its discs (at the state before) that moved by more than the avalanche threshold
+        /// `d_g/16` over that step.
         members_moved: usize,
+    },
+    /// Gave way at `step` without its space closing: the state has no arch and the arch's
+    /// discs moved.
+    GaveWay {
+        /// The first state in which it no longer stands.
+        step: usize,
     },
     /// Still standing at the run's last state (its lifetime is cut by the run).
     Standing,
-    /// Lost from view at `step`: the column was not fully observed in that state (an
-    /// experiment whose tracker missed discs near it); its lifetime is cut there.
+    /// Lost from view at `step`: a disc near the tip was not seen in that state (an
+    /// experiment); its lifetime is cut there.
     Unobserved {
         /// The first step whose state could not be judged.
         step: usize,
@@ -72,8 +89,14 @@ pub struct ArchLife {
     pub formed: usize,
     /// Last rest state in which it stands.
     pub last: usize,
-    /// The members, as found at formation (left base to right base).
+    /// Its discs at formation (left base to right base).
     pub members: Vec<usize>,
+    /// Its size at formation, discs.
+    pub size_formed: usize,
+    /// Its largest size over its life, discs.
+    pub size_max: usize,
+    /// Its size at its last state, discs.
+    pub size_last: usize,
     /// Tip travel over its life, from `formed` to `last`, `d_g`.
     pub tip_travel: f64,
     /// How it ended.
@@ -86,9 +109,17 @@ impl ArchLife {
         self.last + 1 - self.formed
     }
 
-    /// Whether it was broken (not standing at the end of the run).
+    /// Whether it collapsed (its space closed in an avalanche).
     pub fn broken(&self) -> bool {
         matches!(self.end, ArchEnd::Broken { .. })
+    }
+
+    /// The step of its collapse, if it collapsed.
+    pub fn collapse_step(&self) -> Option<usize> {
+        match self.end {
+            ArchEnd::Broken { step, .. } => Some(step),
+            _ => None,
+        }
     }
 }
 
@@ -97,7 +128,7 @@ impl ArchLife {
 pub struct StandingArch {
     /// Id of its life (see [`ArchLife::id`]).
     pub id: usize,
-    /// Its members, size and base separation in this state.
+    /// Its members, size, base separation, rise and span in this state.
     pub arch: Arch,
     /// Rest states since it formed (0 at formation).
     pub age_states: usize,
@@ -105,15 +136,29 @@ pub struct StandingArch {
     pub age_travel: f64,
 }
 
+/// The free space above the tip of one rest state, as a number.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeSpaceRow {
+    /// Area, `d_g^2` (0: none; NaN: not judged).
+    pub area: f64,
+    /// Height of its highest point above the tip, `d_g` (0: none; NaN: not judged).
+    pub height: f64,
+    /// Whether it is held open.
+    pub held_open: bool,
+    /// Why the state has no arch, when it has none (`None`: it has one).
+    pub no_arch: Option<NoArch>,
+}
+
 /// The arches of one run, followed over its states.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ArchHistory {
     /// The arch standing at each rest state (`None`: none).
     pub states: Vec<Option<StandingArch>>,
+    /// The free space above the tip at each rest state.
+    pub free_space: Vec<FreeSpaceRow>,
     /// Every arch's life, in order of formation.
     pub lives: Vec<ArchLife>,
-    /// Whether each state's column was fully observed ([`column_observed`]), so that a
-    /// new arch could be looked for there.
+    /// Whether each state could be judged ([`column_observed`]).
     pub observed: Vec<bool>,
 }
 
@@ -126,24 +171,32 @@ impl ArchHistory {
             .collect()
     }
 
-    /// The life that ended at `step`, if any.
+    /// The life that collapsed at `step`, if any.
     pub fn ended_at(&self, step: usize) -> Option<&ArchLife> {
-        self.lives
+        self.lives.iter().find(|l| l.collapse_step() == Some(step))
+    }
+
+    /// The steps at which an arch collapsed, in order.
+    pub fn collapse_steps(&self) -> Vec<usize> {
+        let mut s: Vec<usize> = self
+            .lives
             .iter()
-            .find(|l| matches!(l.end, ArchEnd::Broken { step: s, .. } if s == step))
+            .filter_map(|l| l.collapse_step())
+            .collect();
+        s.sort_unstable();
+        s
     }
 }
 
-/// How far beside the intruder's column, `d_g`, every disc must be seen for a new arch to
-/// be looked for: an arch's base discs stand within a disc and a half of the column.
+/// How far beside the intruder's column, `d_g`, every disc must be seen for a state to be
+/// judged: an arch's base discs stand within a disc and a half of the column.
 pub const OBSERVED_REACH: f64 = 1.5;
 
-/// How high above the tip, `d_g`, every disc must be seen for a new arch to be looked
-/// for: arches form right over the tip, and the free space under one reached 3.4 `d_g` of
+/// How high above the tip, `d_g`, every disc must be seen for a state to be judged: arches form right over the tip, and the free space under one reached 3.4 `d_g` of
 /// tip travel in the full-size runs before it broke.
 pub const OBSERVED_HEIGHT: f64 = 6.0;
 
-/// Whether each state's column is fully observed, so that a new arch can be looked for:
+/// Whether each state can be judged, every disc near the tip seen:
 /// no disc whose position is unknown (non-finite) in that state was, where last seen
 /// (before, else after), within [`OBSERVED_REACH`] of the column, from the cap's centre
 /// up to [`OBSERVED_HEIGHT`] above the tip, unless a disc that is seen now stands within
@@ -162,7 +215,7 @@ pub fn column_observed(
         let (x, y) = (f64::from(p[0]), f64::from(p[1]));
         x.abs() <= 0.5 * width + OBSERVED_REACH
             && y >= tip - 0.5 * width - OBSERVED_REACH
-            && y <= tip + OBSERVED_HEIGHT.min(params.max_height)
+            && y <= tip + OBSERVED_HEIGHT.min(params.free_space.max_height)
     };
     let mut observed = vec![true; n];
     for i in 0..discs {
@@ -201,85 +254,130 @@ pub fn column_observed(
 
 /// Follows the arches of a run over its rest states (see the module documentation).
 /// `states[k]` are the positions of state `k`, `tip_heights[k]` its tip height and
-/// `avalanche_sizes[k - 1]` the `N_A` of step `k`; states without a tip height are left
-/// out. Where discs were not seen (an experiment): a new arch is looked for only in
-/// states whose column is fully observed ([`column_observed`]); a standing arch is judged
-/// while every one of its members is seen, and is cut ([`ArchEnd::Unobserved`]) at the
-/// first state where one is not.
+/// `avalanche_sizes[k - 1]` the `N_A` of step `k`; `walls` the cell's, when known. States
+/// without a tip height are left out.
 pub fn follow_arches(
     states: &[Vec<[f32; 2]>],
     radii: &[f32],
     width: f64,
     tip_heights: &[f64],
     avalanche_sizes: &[u32],
+    walls: Option<Walls>,
     params: &ArchParams,
 ) -> ArchHistory {
     let n = states.len().min(tip_heights.len());
     let observed = column_observed(states, width, tip_heights, params);
     let mut history = ArchHistory::default();
-    let run = RunStates {
-        states,
-        radii,
-        width,
-        tip_heights,
-        params,
-    };
-    // The arch standing at the previous state: (index into `lives`, arch there).
-    let mut standing: Option<(usize, Arch)> = None;
-    let seen = |k: usize, i: usize| {
-        states[k]
-            .get(i)
-            .is_some_and(|p| p[0].is_finite() && p[1].is_finite())
-    };
+    // The arch standing at the previous state: (index into `lives`, its arch, the free
+    // space it held there).
+    let mut standing: Option<(usize, Arch, GridMask)> = None;
+    // The discs resting on the tip in the state before.
+    let mut floor_before: Vec<usize> = Vec::new();
     for k in 0..n {
-        if let Some((life, arch)) = &standing {
-            if !arch.members.iter().all(|&i| seen(k, i)) {
-                history.lives[*life].end = ArchEnd::Unobserved { step: k };
-                standing = None;
-            }
-        }
-        let found = if observed[k] {
-            classify_arch(&states[k], radii, width, tip_heights[k], params).ok()
+        let judged = if observed[k] {
+            Some(analyse_state(
+                &states[k],
+                radii,
+                width,
+                tip_heights[k],
+                walls,
+                params,
+            ))
         } else {
             None
         };
-        if let Some((life, arch)) = standing.take() {
-            match carry(arch, k, found.as_ref(), &run) {
-                Ok(now) => {
-                    history.lives[life].last = k;
-                    standing = Some((life, now));
-                }
-                Err(members_moved) => {
-                    history.lives[life].end = ArchEnd::Broken {
-                        step: k,
-                        avalanche_size: avalanche_sizes.get(k - 1).copied().unwrap_or(0),
-                        members_moved,
-                    };
-                }
+        history.free_space.push(match &judged {
+            Some(s) => FreeSpaceRow {
+                area: s.area(),
+                height: s.height(),
+                held_open: s.held_open(),
+                no_arch: s.arch.as_ref().err().copied(),
+            },
+            None => FreeSpaceRow {
+                area: f64::NAN,
+                height: f64::NAN,
+                held_open: false,
+                no_arch: None,
+            },
+        });
+        if let Some((life, old, space)) = standing.take() {
+            match &judged {
+                None => history.lives[life].end = ArchEnd::Unobserved { step: k },
+                Some(now) => match carry(
+                    &old,
+                    &space,
+                    now,
+                    Before {
+                        positions: &states[k - 1],
+                        floor: &floor_before,
+                    },
+                    &states[k],
+                    radii,
+                    params,
+                ) {
+                    Carry::Stands(arch, space) => {
+                        let l = &mut history.lives[life];
+                        l.last = k;
+                        l.size_max = l.size_max.max(arch.size);
+                        l.size_last = arch.size;
+                        standing = Some((life, arch, space));
+                    }
+                    Carry::Collapsed { fully } => {
+                        history.lives[life].end = ArchEnd::Broken {
+                            step: k,
+                            avalanche_size: avalanche_sizes.get(k - 1).copied().unwrap_or(0),
+                            fully,
+                            members_moved: old
+                                .members
+                                .iter()
+                                .filter(|&&i| {
+                                    moved_beyond(
+                                        &states[k - 1],
+                                        &states[k],
+                                        i,
+                                        DEFAULT_AVALANCHE_THRESHOLD,
+                                    )
+                                })
+                                .count(),
+                        };
+                    }
+                    Carry::GaveWay => history.lives[life].end = ArchEnd::GaveWay { step: k },
+                },
             }
         }
+        floor_before = judged.as_ref().map_or(Vec::new(), |s| s.floor.clone());
         if standing.is_none() {
-            if let Some(arch) = found.filter(|_| observed[k]) {
+            if let Some(StateArch {
+                free_space: Ok(fs),
+                arch: Ok(arch),
+                ..
+            }) = judged
+            {
                 history.lives.push(ArchLife {
                     id: history.lives.len() + 1,
                     formed: k,
                     last: k,
                     members: arch.members.clone(),
+                    size_formed: arch.size,
+                    size_max: arch.size,
+                    size_last: arch.size,
                     tip_travel: 0.0,
                     end: ArchEnd::Standing,
                 });
-                standing = Some((history.lives.len() - 1, arch));
+                standing = Some((history.lives.len() - 1, arch, fs.covered));
             }
         }
-        history.states.push(standing.as_ref().map(|(life, arch)| {
-            let l = &history.lives[*life];
-            StandingArch {
-                id: l.id,
-                arch: arch.clone(),
-                age_states: k - l.formed,
-                age_travel: tip_heights[l.formed] - tip_heights[k],
-            }
-        }));
+        history
+            .states
+            .push(standing.as_ref().map(|(life, arch, _)| {
+                let l = &history.lives[*life];
+                StandingArch {
+                    id: l.id,
+                    arch: arch.clone(),
+                    age_states: k - l.formed,
+                    age_travel: tip_heights[l.formed] - tip_heights[k],
+                }
+            }));
     }
     for l in &mut history.lives {
         l.tip_travel = tip_heights[l.formed] - tip_heights[l.last];
@@ -288,44 +386,112 @@ pub fn follow_arches(
     history
 }
 
-/// What the arch rule needs of a run's states.
-struct RunStates<'a> {
-    states: &'a [Vec<[f32; 2]>],
-    radii: &'a [f32],
-    width: f64,
-    tip_heights: &'a [f64],
-    params: &'a ArchParams,
+/// The state before a step: its positions and the discs resting on the tip there.
+#[derive(Clone, Copy)]
+struct Before<'a> {
+    positions: &'a [[f32; 2]],
+    floor: &'a [usize],
 }
 
-/// The arch of state `k - 1` judged at state `k` (rule 2 of the module documentation):
-/// still standing, with its base separation there; or broken, with the number of its
-/// members that moved by more than the avalanche threshold over the step. `found` is what
-/// the snapshot rule finds at `k`.
-fn carry(arch: Arch, k: usize, found: Option<&Arch>, run: &RunStates) -> Result<Arch, usize> {
-    let moved_by = |tolerance: f64| {
-        arch.members
-            .iter()
-            .filter(|&&i| moved_beyond(&run.states[k - 1], &run.states[k], i, tolerance))
-            .count()
-    };
-    let same_members = found.is_some_and(|f| same_set(&f.members, &arch.members));
-    let holds = moved_by(FALL_TOLERANCE) == 0
-        && still_standing(
-            &arch.members,
-            &run.states[k],
-            run.radii,
-            run.width,
-            run.tip_heights[k],
-            run.params,
-        );
-    if holds || same_members {
-        Ok(Arch {
-            base_separation: base_separation(&arch.members, &run.states[k]),
-            ..arch
-        })
-    } else {
-        Err(moved_by(DEFAULT_AVALANCHE_THRESHOLD))
+/// What became of a standing arch over one step.
+enum Carry {
+    /// It stands, as this arch over this space.
+    Stands(Arch, GridMask),
+    /// Its space closed.
+    Collapsed { fully: bool },
+    /// It no longer holds the space, which did not close.
+    GaveWay,
+}
+
+/// The arch `old`, which held the free space `space` at the state before, judged at the
+/// state `now` (rules 2 to 4 of the module documentation).
+fn carry(
+    old: &Arch,
+    space: &GridMask,
+    now: &StateArch,
+    before: Before,
+    positions: &[[f32; 2]],
+    radii: &[f32],
+    params: &ArchParams,
+) -> Carry {
+    // Discs resting on the tip in both states ride on it; a disc that fell onto the tip
+    // fills the space.
+    let mut resting = vec![false; radii.len()];
+    for &i in now.floor.iter().filter(|i| before.floor.contains(i)) {
+        if let Some(f) = resting.get_mut(i) {
+            *f = true;
+        }
     }
+    let area = space.area();
+    if filled_area(space, positions, radii, &resting) >= CLOSURE_SHARE * area {
+        let left = match &now.free_space {
+            Ok(fs) => {
+                fs.covered.points().filter(|&p| space.contains(p)).count() as f64
+                    * fs.covered.h
+                    * fs.covered.h
+            }
+            Err(_) => 0.0,
+        };
+        return Carry::Collapsed {
+            fully: left < params.free_space.min_area,
+        };
+    }
+    match now {
+        StateArch {
+            free_space: Ok(fs),
+            arch: Ok(arch),
+            ..
+        } => Carry::Stands(arch.clone(), fs.covered.clone()),
+        // Not seen as an arch here, though its space did not close: it stands while its
+        // discs stay in place (its space opened through a side channel, say).
+        _ if old
+            .members
+            .iter()
+            .all(|&i| !moved_beyond(before.positions, positions, i, FALL_TOLERANCE)) =>
+        {
+            Carry::Stands(old.clone(), space.clone())
+        }
+        _ => Carry::GaveWay,
+    }
+}
+
+/// The area of the points of `space` that discs of `positions` now cover, `d_g^2`, leaving
+/// out the discs flagged in `skip` (those resting on the tip: they ride on the intruder
+/// down into the room it leaves, and are the space's floor).
+pub fn filled_area(space: &GridMask, positions: &[[f32; 2]], radii: &[f32], skip: &[bool]) -> f64 {
+    let mut filled = vec![false; space.inside.len()];
+    let (x1, y1) = (
+        space.x0 + space.nx as f64 * space.h,
+        space.y0 + space.ny as f64 * space.h,
+    );
+    for (i, (q, &r)) in positions.iter().zip(radii).enumerate() {
+        let (cx, cy, r) = (f64::from(q[0]), f64::from(q[1]), f64::from(r));
+        if skip.get(i).copied().unwrap_or(false)
+            || !(cx.is_finite() && cy.is_finite() && r.is_finite() && r > 0.0)
+            || cx + r < space.x0
+            || cx - r > x1
+            || cy + r < space.y0
+            || cy - r > y1
+        {
+            continue;
+        }
+        let i0 = ((cx - r - space.x0) / space.h).floor().max(0.0) as usize;
+        let i1 = (((cx + r - space.x0) / space.h).ceil().max(0.0) as usize).min(space.nx);
+        let j0 = ((cy - r - space.y0) / space.h).floor().max(0.0) as usize;
+        let j1 = (((cy + r - space.y0) / space.h).ceil().max(0.0) as usize).min(space.ny);
+        for j in j0..j1 {
+            for i in i0..i1 {
+                let at = j * space.nx + i;
+                if space.inside[at] && !filled[at] {
+                    let p = space.centre(i, j);
+                    if (p[0] - cx).powi(2) + (p[1] - cy).powi(2) < r * r {
+                        filled[at] = true;
+                    }
+                }
+            }
+        }
+    }
+    filled.iter().filter(|&&f| f).count() as f64 * space.h * space.h
 }
 
 /// Whether disc `i` moved by more than `tolerance` between two states (a disc missing
@@ -336,35 +502,15 @@ fn moved_beyond(before: &[[f32; 2]], after: &[[f32; 2]], i: usize, tolerance: f6
             let dx = f64::from(b[0]) - f64::from(a[0]);
             let dy = f64::from(b[1]) - f64::from(a[1]);
             let d = (dx * dx + dy * dy).sqrt();
-            // A non-finite position counts as moved.
             d.is_nan() || d > tolerance
         }
         _ => true,
     }
 }
 
-fn same_set(a: &[usize], b: &[usize]) -> bool {
-    let mut a = a.to_vec();
-    let mut b = b.to_vec();
-    a.sort_unstable();
-    b.sort_unstable();
-    a == b
-}
-
-/// Horizontal distance between the centres of the first and last member.
-fn base_separation(members: &[usize], positions: &[[f32; 2]]) -> f64 {
-    match (
-        members.first().and_then(|&i| positions.get(i)),
-        members.last().and_then(|&i| positions.get(i)),
-    ) {
-        (Some(l), Some(r)) => (f64::from(r[0]) - f64::from(l[0])).abs(),
-        _ => f64::NAN,
-    }
-}
-
-/// For every avalanche with `N_A > large`, whether it ended an arch (fully or in part):
-/// `(number of such avalanches, number that ended an arch, number that broke one fully)`.
-/// `avalanche_sizes[k - 1]` is the `N_A` of step `k`.
+/// For every avalanche with `N_A > large`, whether it collapsed an arch (its space closed,
+/// fully or in part): `(number of such avalanches, number at a collapse, number at a full
+/// collapse)`. `avalanche_sizes[k - 1]` is the `N_A` of step `k`.
 pub fn avalanches_ending_arches(
     history: &ArchHistory,
     avalanche_sizes: &[u32],
@@ -378,10 +524,8 @@ pub fn avalanches_ending_arches(
         n += 1;
         if let Some(life) = history.ended_at(i + 1) {
             ended += 1;
-            if let ArchEnd::Broken { members_moved, .. } = life.end {
-                if members_moved == life.members.len() {
-                    full += 1;
-                }
+            if matches!(life.end, ArchEnd::Broken { fully: true, .. }) {
+                full += 1;
             }
         }
     }
@@ -391,107 +535,100 @@ pub fn avalanches_ending_arches(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::arch::tests::{ring, state};
 
-    /// A five-disc arch over a D = 2.5 tip at height `tip`: three discs across the column
-    /// whose ends stand on two base discs outside it, which stand on two more.
-    fn arch_state(lift: f64) -> (Vec<[f32; 2]>, Vec<f32>) {
-        let h = 2.0 + lift;
-        let bx = 1.9;
-        let by = h - (1.0_f64 - 0.81).sqrt() - 0.001;
-        let discs = [
-            (-bx, by),
-            (-1.0, h),
-            (0.0, h + 0.2),
-            (1.0, h),
-            (bx, by),
-            (-bx, by - 1.0),
-            (bx, by - 1.0),
-        ];
-        (
-            discs.iter().map(|d| [d.0 as f32, d.1 as f32]).collect(),
-            vec![0.5; discs.len()],
-        )
+    /// The ring of six discs over a D = 2.5 tip, with a roof of discs resting on it.
+    fn ring_state() -> (Vec<[f32; 2]>, Vec<f32>) {
+        state(&ring(2.5, 6))
     }
 
     #[test]
-    fn a_still_arch_is_carried_while_the_tip_goes_down() {
-        let (mut p, mut r) = arch_state(0.0);
-        // A disc leaning beside the column, below the arch's left end: far away at first,
-        // then in place from state 3 on, where the edge rays meet it before the arch, so
-        // that the snapshot rule sees a broken chain. The arch's own members stay put.
-        p.push([-20.0, 0.0]);
-        r.push(0.5);
-        let mut states = vec![p.clone(); 6];
-        for s in &mut states[3..] {
-            s[7] = [-1.65, 0.4];
-        }
-        let tips: Vec<f64> = (0..6).map(|k| -0.0625 * k as f64).collect();
-        let params = ArchParams::default();
-        assert!(classify_arch(&states[3], &r, 2.5, tips[3], &params).is_err());
-        let h = follow_arches(&states, &r, 2.5, &tips, &[0; 5], &params);
-        assert_eq!(h.lives.len(), 1, "{:?}", h.lives);
-        let life = &h.lives[0];
-        assert_eq!(
-            (life.formed, life.last, life.end),
-            (0, 5, ArchEnd::Standing)
-        );
-        assert!((life.tip_travel - 0.3125).abs() < 1e-12);
-        assert!(h
-            .states
-            .iter()
-            .all(|s| s.as_ref().is_some_and(|s| s.id == 1)));
-        assert_eq!(h.states[4].as_ref().unwrap().age_states, 4);
-    }
-
-    #[test]
-    fn an_arch_broken_by_an_avalanche_ends_at_its_step() {
-        let (p, r) = arch_state(0.0);
+    fn a_still_arch_is_followed_while_the_tip_goes_down_and_collapses_when_its_space_closes() {
+        let (p, r) = ring_state();
         let mut fallen = p.clone();
-        for d in &mut fallen[..5] {
-            d[1] -= 1.2;
+        // The crown discs fall 0.4 into the space.
+        for q in &mut fallen[2..4] {
+            q[1] -= 0.4;
         }
-        let states = vec![p.clone(), p.clone(), fallen.clone(), fallen];
+        let states = vec![p.clone(), p.clone(), p.clone(), fallen];
         let tips = [0.0, -0.0625, -0.125, -0.1875];
-        let sizes = [0, 300, 0];
-        let h = follow_arches(&states, &r, 2.5, &tips, &sizes, &ArchParams::default());
+        let sizes = [0, 0, 300];
+        let params = ArchParams::default();
+        let h = follow_arches(&states, &r, 2.5, &tips, &sizes, None, &params);
+        // The sunken ring still holds a smaller space: a new arch forms in it.
+        assert_eq!(h.lives.len(), 2, "{:?}", h.lives);
+        assert_eq!(h.lives[1].formed, 3);
         let life = &h.lives[0];
-        assert_eq!(life.lifetime(), 2);
-        assert_eq!(
-            life.end,
-            ArchEnd::Broken {
-                step: 2,
-                avalanche_size: 300,
-                members_moved: 5
-            }
+        assert_eq!((life.formed, life.last), (0, 2));
+        assert!(
+            matches!(
+                life.end,
+                ArchEnd::Broken {
+                    step: 3,
+                    avalanche_size: 300,
+                    members_moved: 2,
+                    ..
+                }
+            ),
+            "{life:?}"
         );
-        assert!(h.states[2].is_none() || h.states[2].as_ref().unwrap().id == 2);
-        assert_eq!(avalanches_ending_arches(&h, &sizes, 100), (1, 1, 1));
-        assert_eq!(avalanches_ending_arches(&h, &[0, 0, 300], 100), (1, 0, 0));
+        assert!((life.tip_travel - 0.125).abs() < 1e-12);
+        // The space grows as the tip goes down under the standing ring.
+        assert!(h.free_space[2].area > h.free_space[0].area + 0.1);
+        assert_eq!(h.states[2].as_ref().unwrap().age_states, 2);
+        assert_eq!(avalanches_ending_arches(&h, &sizes, 100), (1, 1, 0));
+        assert_eq!(h.collapse_steps(), vec![3]);
     }
 
     #[test]
-    fn an_arch_that_moves_as_a_whole_is_the_same_arch() {
-        let (p, r) = arch_state(0.0);
-        // Arch and supports 0.2 d_g lower: every member moved, and the snapshot rule finds
-        // the same members.
-        let (q, _) = arch_state(-0.2);
-        let states = vec![p, q];
-        let h = follow_arches(&states, &r, 2.5, &[0.0, -0.3], &[5], &ArchParams::default());
-        assert_eq!(h.lives.len(), 1);
-        assert_eq!(h.lives[0].last, 1);
+    fn a_space_filled_whole_is_a_full_collapse() {
+        let (p, r) = ring_state();
+        // Every ring disc falls onto the tip: packed over the cap, no free space left.
+        let tip = crate::analysis::free_space::Tip {
+            width: 2.5,
+            tip_y: -0.0625,
+        };
+        let mut fallen: Vec<[f32; 2]> = Vec::new();
+        for k in 0..6 {
+            let a = std::f64::consts::PI * (0.1 + 0.8 * k as f64 / 5.0);
+            let c = tip.cap_centre();
+            let rr = 1.25 + 0.5 + 0.001;
+            fallen.push([(c[0] - rr * a.cos()) as f32, (c[1] + rr * a.sin()) as f32]);
+        }
+        let states = vec![p, fallen];
+        let h = follow_arches(
+            &states,
+            &r,
+            2.5,
+            &[0.0, -0.0625],
+            &[500],
+            None,
+            &ArchParams::default(),
+        );
+        assert!(
+            matches!(
+                h.lives[0].end,
+                ArchEnd::Broken {
+                    fully: true,
+                    step: 1,
+                    ..
+                }
+            ),
+            "{:?} {:?}",
+            h.lives[0],
+            h.free_space[1]
+        );
     }
 
     #[test]
-    fn arches_are_judged_only_where_the_column_is_fully_observed() {
-        let (p, r) = arch_state(0.0);
-        let mut p = p;
-        // A far disc, unseen at state 2: the column stays observed.
+    fn arches_are_judged_only_where_the_tip_was_fully_seen() {
+        let (mut p, mut r) = ring_state();
         p.push([40.0, 3.0]);
-        let mut r = r;
         r.push(0.5);
+        let far = p.len() - 1;
         let mut states = vec![p.clone(); 5];
-        states[2][7] = [f32::NAN, f32::NAN];
-        // An arch member unseen at state 3: that state cannot be judged.
+        // A far disc unseen at state 2: judged. A ring disc unseen at state 3: not judged.
+        states[2][far] = [f32::NAN, f32::NAN];
         states[3][2] = [f32::NAN, f32::NAN];
         let tips: Vec<f64> = (0..5).map(|k| -0.0625 * k as f64).collect();
         let params = ArchParams::default();
@@ -499,23 +636,13 @@ mod tests {
             column_observed(&states, 2.5, &tips, &params),
             vec![true, true, true, false, true]
         );
-        let h = follow_arches(&states, &r, 2.5, &tips, &[0; 4], &params);
+        let h = follow_arches(&states, &r, 2.5, &tips, &[0; 4], None, &params);
         assert!(h.states[3].is_none());
+        assert!(h.free_space[3].area.is_nan());
         assert_eq!(h.lives[0].end, ArchEnd::Unobserved { step: 3 });
         assert_eq!((h.lives[0].formed, h.lives[0].last), (0, 2));
-        // Found again once the column is seen whole: a new life, not the old one.
+        // Found again once every disc near the tip is seen: a new life.
         assert_eq!(h.lives.len(), 2);
         assert_eq!(h.lives[1].formed, 4);
-        // A disc unseen beside the column, not a member: the standing arch is still judged
-        // (and stands), though no new arch could have been looked for there.
-        let mut states = vec![p.clone(); 3];
-        states[1][5] = [f32::NAN, f32::NAN];
-        assert_eq!(
-            column_observed(&states, 2.5, &tips[..3], &params),
-            vec![true, false, true]
-        );
-        let h = follow_arches(&states, &r, 2.5, &tips[..3], &[0; 2], &params);
-        assert_eq!(h.lives.len(), 1);
-        assert_eq!((h.lives[0].last, h.lives[0].end), (2, ArchEnd::Standing));
     }
 }

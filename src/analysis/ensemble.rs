@@ -4,10 +4,11 @@
 //! A run is folded in as soon as it is read ([`Ensemble::add_run`]) and its states are then
 //! dropped, so that 40 full-size runs never sit in memory together.
 
-use crate::analysis::arch::{free_space_height, Arch, ArchParams};
+use crate::analysis::arch::{Arch, ArchParams};
 use crate::analysis::arch_life::{avalanches_ending_arches, follow_arches, ArchHistory};
 use crate::analysis::avalanche::log_binned_pdf;
 use crate::analysis::displacement::{DisplacementGrid, Extent, ProfilePoint};
+use crate::analysis::free_space::Walls;
 use crate::analysis::kinematic_fit::{
     fit_kinematic_model, fit_region, model, Estimate, FieldSample, KinematicFit, DEFAULT_FIT_Y_MIN,
 };
@@ -127,9 +128,18 @@ pub struct ArchRow {
     pub age_states: Option<usize>,
     /// Age of the standing arch in tip travel, `d_g`.
     pub age_travel: Option<f64>,
-    /// Height of the free space above the tip, `d_g`
-    /// ([`crate::analysis::arch::free_space_height`]).
-    pub free_space: f64,
+    /// Height of the arch's highest disc centre above its bases' centres, `d_g` (NaN: no
+    /// arch).
+    pub rise: f64,
+    /// Widest horizontal extent of the space the arch holds open, `d_g` (NaN: no arch).
+    pub span: f64,
+    /// Area of the free space above the tip, `d_g^2` (0: none; NaN: not judged)
+    /// ([`crate::analysis::free_space`]).
+    pub free_area: f64,
+    /// Height of the free space's highest point above the tip, `d_g` (0: none).
+    pub free_height: f64,
+    /// Whether the free space is held open (no probe can leave it).
+    pub held_open: bool,
 }
 
 /// One run reduced to what the ensemble needs.
@@ -143,10 +153,8 @@ pub struct RunSummary {
     pub avalanche_sizes: Vec<u32>,
     /// The standing arch (or none) at every rest state, followed over its life.
     pub arches: Vec<Option<Arch>>,
-    /// The arches' lives and the arch of each state.
+    /// The arches' lives, the arch and the free space of each state.
     pub history: ArchHistory,
-    /// Height of the free space above the tip at every rest state, `d_g`.
-    pub free_space: Vec<f64>,
     /// Discs seen in both states of each step, the ones its `N_A` can count (all of them
     /// in a simulation; an experiment's tracker misses some).
     pub discs_seen_per_step: Vec<usize>,
@@ -168,7 +176,23 @@ impl RunSummary {
                 arch_id: a.as_ref().map(|a| a.id),
                 age_states: a.as_ref().map(|a| a.age_states),
                 age_travel: a.as_ref().map(|a| a.age_travel),
-                free_space: self.free_space.get(state).copied().unwrap_or(f64::NAN),
+                rise: a.as_ref().map_or(f64::NAN, |a| a.arch.rise),
+                span: a.as_ref().map_or(f64::NAN, |a| a.arch.span),
+                free_area: self
+                    .history
+                    .free_space
+                    .get(state)
+                    .map_or(f64::NAN, |f| f.area),
+                free_height: self
+                    .history
+                    .free_space
+                    .get(state)
+                    .map_or(f64::NAN, |f| f.height),
+                held_open: self
+                    .history
+                    .free_space
+                    .get(state)
+                    .is_some_and(|f| f.held_open),
             })
             .collect()
     }
@@ -282,12 +306,18 @@ impl Ensemble {
         let tips = run.tip_heights();
         let avalanche_sizes: Vec<u32> =
             run.steps.iter().skip(1).map(|r| r.avalanche_size).collect();
+        let scene = &run.info.scene;
+        let walls = Walls {
+            half_width: 0.5 * scene.cell.width,
+            floor_y: -scene.intruder.tip_height,
+        };
         let history = follow_arches(
             &run.positions,
             &run.radii,
             self.width,
             &tips,
             &avalanche_sizes,
+            Some(walls),
             &self.options.arch,
         );
         let known = |p: &[f32; 2]| p[0].is_finite() && p[1].is_finite();
@@ -301,19 +331,11 @@ impl Ensemble {
                     .count()
             })
             .collect();
-
-        let free_space = run
-            .positions
-            .iter()
-            .zip(&tips)
-            .map(|(p, &tip)| free_space_height(p, &run.radii, self.width, tip, &self.options.arch))
-            .collect();
         self.runs.push(RunSummary {
             dir: run.folder.dir.clone(),
             seed: run.info.scene.seed,
             avalanche_sizes,
             arches: history.arches(),
-            free_space,
             discs_seen_per_step,
             states_observed: history.observed.iter().filter(|&&o| o).count(),
             history,
@@ -513,6 +535,31 @@ impl Ensemble {
             .max_by_key(|(s, c)| (**c, std::cmp::Reverse(**s)))
             .map_or(0, |(s, _)| *s);
         let separations: Vec<f64> = arches().map(|a| a.base_separation).collect();
+        let mean = |v: Vec<f64>| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
+        let width = self.width;
+        let outlived = |factor: f64| {
+            move |drawn: &[usize]| {
+                let broken: Vec<f64> = drawn
+                    .iter()
+                    .flat_map(|&i| self.runs[i].history.lives.iter())
+                    .filter(|l| l.broken())
+                    .map(|l| l.tip_travel)
+                    .collect();
+                (!broken.is_empty()).then(|| {
+                    broken
+                        .iter()
+                        .filter(|&&t| t >= factor * width - 1e-9)
+                        .count() as f64
+                        / broken.len() as f64
+                })
+            }
+        };
         let lives = |drawn: &[usize]| -> Vec<&crate::analysis::arch_life::ArchLife> {
             drawn
                 .iter()
@@ -546,13 +593,17 @@ impl Ensemble {
             size_mode,
             size_min: sizes.iter().copied().min().unwrap_or(0),
             size_max: sizes.iter().copied().max().unwrap_or(0),
-            base_separation_mean: if separations.is_empty() {
-                f64::NAN
-            } else {
-                separations.iter().sum::<f64>() / separations.len() as f64
-            },
+            size_median: crate::analysis::median(sizes.iter().map(|&s| s as f64))
+                .unwrap_or(f64::NAN),
+            base_separation_mean: mean(separations),
+            rise_mean: mean(arches().map(|a| a.rise).collect()),
+            span_mean: mean(arches().map(|a| a.span).collect()),
             arches: all_lives.len(),
             broken: lifetimes.len(),
+            gave_way: all_lives
+                .iter()
+                .filter(|l| matches!(l.end, crate::analysis::arch_life::ArchEnd::GaveWay { .. }))
+                .count(),
             standing_at_end: all_lives
                 .iter()
                 .filter(|l| l.end == crate::analysis::arch_life::ArchEnd::Standing)
@@ -578,9 +629,51 @@ impl Ensemble {
                 .reduce(f64::max)
                 .unwrap_or(f64::NAN),
             lifetime_travel_median: crate::analysis::median(travels).unwrap_or(f64::NAN),
+            outlived_tip_radius: self.with_run_error(outlived(0.5)),
+            outlived_tip_diameter: self.with_run_error(outlived(1.0)),
+            size_at_collapse_median: crate::analysis::median(
+                all_lives
+                    .iter()
+                    .filter(|l| l.broken())
+                    .map(|l| l.size_last as f64),
+            )
+            .unwrap_or(f64::NAN),
+            waiting_between_collapses: self.collapse_waits(),
             above_100: self.avalanche_arch_ends(LARGE_AVALANCHE),
             above_50: self
                 .avalanche_arch_ends(crate::analysis::waiting::ARCH_WAITING_THRESHOLD as u32),
+        }
+    }
+
+    /// The waiting times between consecutive collapses within each run, pooled.
+    fn collapse_waits(&self) -> CollapseWaits {
+        // Each run as a series with 1 at the steps of a collapse: the waiting times above
+        // a threshold of one half are the times between collapses.
+        let per_run: Vec<Vec<u32>> = self
+            .runs
+            .iter()
+            .map(|r| {
+                let mut series = vec![0u32; r.avalanche_sizes.len()];
+                for step in r.history.collapse_steps() {
+                    if let Some(s) = step.checked_sub(1).and_then(|i| series.get_mut(i)) {
+                        *s = 1;
+                    }
+                }
+                series
+            })
+            .collect();
+        let w = analyse_waiting_times(&per_run, ThresholdRule::Fixed(0.5), 1);
+        let c = w
+            .comparison
+            .as_ref()
+            .filter(|_| w.count >= MIN_WAITING_TIMES);
+        CollapseWaits {
+            count: w.count,
+            mean: w.mean().unwrap_or(f64::NAN),
+            median: crate::analysis::median(w.times.iter().map(|&t| f64::from(t)))
+                .unwrap_or(f64::NAN),
+            log_likelihood_ratio: c.map_or(f64::NAN, |c| c.log_likelihood_ratio),
+            p_value: c.map_or(f64::NAN, |c| c.p_value),
         }
     }
 
@@ -610,7 +703,7 @@ impl Ensemble {
                 (n > 0).then(|| k as f64 / n as f64)
             }
         };
-        let before: Vec<f64> = self
+        let before: Vec<crate::analysis::arch_life::FreeSpaceRow> = self
             .runs
             .iter()
             .flat_map(|r| {
@@ -618,18 +711,22 @@ impl Ensemble {
                     .iter()
                     .enumerate()
                     .filter(|(_, &n)| n > large)
-                    .filter_map(|(i, _)| r.free_space.get(i).copied())
+                    .filter_map(|(i, _)| r.history.free_space.get(i).copied())
             })
             .collect();
+        let heights: Vec<f64> = before.iter().map(|f| f.height).collect();
         AvalancheArchEnds {
             threshold: large,
             avalanches: counts.iter().map(|c| c.0).sum(),
             ending_an_arch: self.with_run_error(share(|c| c.1)),
             breaking_one_fully: self.with_run_error(share(|c| c.2)),
-            free_space_before_median: crate::analysis::median(before.iter().copied())
+            held_open_before: before.iter().filter(|f| f.held_open).count(),
+            free_area_before_median: crate::analysis::median(before.iter().map(|f| f.area))
                 .unwrap_or(f64::NAN),
-            free_space_before_min: before.iter().copied().reduce(f64::min).unwrap_or(f64::NAN),
-            free_space_before_max: before.iter().copied().reduce(f64::max).unwrap_or(f64::NAN),
+            free_space_before_median: crate::analysis::median(heights.iter().copied())
+                .unwrap_or(f64::NAN),
+            free_space_before_min: heights.iter().copied().reduce(f64::min).unwrap_or(f64::NAN),
+            free_space_before_max: heights.iter().copied().reduce(f64::max).unwrap_or(f64::NAN),
         }
     }
 
@@ -872,17 +969,38 @@ pub struct AvalancheArchEnds {
     pub threshold: u32,
     /// Avalanches with `N_A > threshold`.
     pub avalanches: usize,
-    /// Share of them that end an arch, fully or in part (members lost), with its error
-    /// over runs (NaN: no such avalanche).
+    /// Share of them at an arch's collapse (its space closed, fully or in part), with its
+    /// error over runs (NaN: no such avalanche).
     pub ending_an_arch: Estimate,
-    /// Share of them that break an arch fully (every member moved).
+    /// Share of them at a full collapse (no free space left where the arch's was).
     pub breaking_one_fully: Estimate,
-    /// Median free-space height above the tip in the state before them, `d_g`.
+    /// How many of them follow a state whose free space above the tip was held open.
+    pub held_open_before: usize,
+    /// Median area of the free space above the tip in the state before them, `d_g^2`.
+    pub free_area_before_median: f64,
+    /// Median height of the free space above the tip in the state before them, `d_g`.
     pub free_space_before_median: f64,
     /// Smallest such height, `d_g`.
     pub free_space_before_min: f64,
     /// Largest such height, `d_g`.
     pub free_space_before_max: f64,
+}
+
+/// Waiting times between consecutive arch collapses within a run, pooled.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "CollapseWaits")]
+pub struct CollapseWaits {
+    /// Number of waiting times.
+    pub count: usize,
+    /// Mean, steps (NaN: none).
+    pub mean: f64,
+    /// Median, steps (NaN: none).
+    pub median: f64,
+    /// `L_power_law - L_exponential` of Vuong's comparison (NaN: fewer than
+    /// [`MIN_WAITING_TIMES`] times).
+    pub log_likelihood_ratio: f64,
+    /// Significance of the sign of the ratio (NaN: not compared).
+    pub p_value: f64,
 }
 
 /// Arch statistics of an ensemble.
@@ -899,12 +1017,22 @@ pub struct ArchResults {
     pub size_min: usize,
     /// Largest arch seen.
     pub size_max: usize,
+    /// Median arch size over the states with an arch, discs (NaN: no arch).
+    pub size_median: f64,
     /// Mean distance between the base discs' centres, `d_g` (NaN: no arch).
     pub base_separation_mean: f64,
+    /// Mean rise of the arches, their highest disc centre above their bases' centres,
+    /// `d_g` (NaN: no arch).
+    pub rise_mean: f64,
+    /// Mean span of the arches, the widest extent of the space they hold open, `d_g`.
+    pub span_mean: f64,
     /// Arches formed, over all runs.
     pub arches: usize,
-    /// Of them, broken by an avalanche.
+    /// Of them, collapsed: their space closed in an avalanche.
     pub broken: usize,
+    /// Of them, gave way without their space closing (it opened to the pore space around
+    /// it, or the ceiling lost more than one disc at once).
+    pub gave_way: usize,
     /// Of them, still standing at the end of their run (lifetimes cut by the run).
     pub standing_at_end: usize,
     /// Of them, cut where a member was not seen (experiments only; absent when none).
@@ -918,6 +1046,16 @@ pub struct ArchResults {
     pub lifetime_max: f64,
     /// Median tip travel over a broken arch's life, `d_g`.
     pub lifetime_travel_median: f64,
+    /// Share of the broken arches that stood while the tip went down by its radius `D/2`
+    /// or more, with its error over runs.
+    pub outlived_tip_radius: Estimate,
+    /// Share of the broken arches that stood while the tip went down by its diameter `D`
+    /// or more, with its error over runs.
+    pub outlived_tip_diameter: Estimate,
+    /// Median size of the broken arches at their last state, discs.
+    pub size_at_collapse_median: f64,
+    /// Waiting times between consecutive collapses within a run, steps.
+    pub waiting_between_collapses: CollapseWaits,
     /// Avalanches with `N_A > 100` against the arches.
     pub above_100: AvalancheArchEnds,
     /// Avalanches with `N_A > 50` against the arches.

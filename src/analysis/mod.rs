@@ -28,6 +28,7 @@ pub mod avalanche;
 pub mod change_point;
 pub mod displacement;
 pub mod ensemble;
+pub mod free_space;
 pub mod kinematic_fit;
 pub mod neighbours;
 pub mod powerlaw;

@@ -342,7 +342,11 @@ struct SeriesRow {
     arch_id: Option<usize>,
     arch_age_states: Option<usize>,
     arch_age_travel: Option<f64>,
-    free_space: Option<f64>,
+    arch_rise: Option<f64>,
+    arch_span: Option<f64>,
+    free_area: Option<f64>,
+    free_height: Option<f64>,
+    held_open: bool,
 }
 
 #[derive(Serialize)]
@@ -365,7 +369,10 @@ struct LifeRow {
     last: usize,
     lifetime: usize,
     tip_travel: f64,
-    size: usize,
+    size_formed: usize,
+    size_max: usize,
+    size_last: usize,
+    end: &'static str,
     broken_at_step: Option<usize>,
     avalanche_size: Option<u32>,
     members_moved: Option<usize>,
@@ -720,7 +727,11 @@ fn draw_avalanches(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                     arch_id: a.arch_id,
                     arch_age_states: a.age_states,
                     arch_age_travel: a.age_travel,
-                    free_space: a.free_space.is_finite().then_some(a.free_space),
+                    arch_rise: a.rise.is_finite().then_some(a.rise),
+                    arch_span: a.span.is_finite().then_some(a.span),
+                    free_area: a.free_area.is_finite().then_some(a.free_area),
+                    free_height: a.free_height.is_finite().then_some(a.free_height),
+                    held_open: a.held_open,
                 });
             }
         }
@@ -884,11 +895,20 @@ fn draw_arch_series(ensembles: &[Ensemble], e: &Ensemble, w: &mut Writer) {
             log_y: false,
         },
         Panel {
-            label: "free space above the tip".into(),
+            label: "free space above the tip: area".into(),
+            y_label: "area (d_g^2)".into(),
+            series: arch_rows
+                .iter()
+                .map(|a| (a.state as f64, a.free_area))
+                .collect(),
+            log_y: false,
+        },
+        Panel {
+            label: "free space above the tip: height".into(),
             y_label: "height (d_g)".into(),
             series: arch_rows
                 .iter()
-                .map(|a| (a.state as f64, a.free_space))
+                .map(|a| (a.state as f64, a.free_height))
                 .collect(),
             log_y: false,
         },
@@ -948,8 +968,16 @@ fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
                         step,
                         avalanche_size,
                         members_moved,
+                        ..
                     } => (Some(step), Some(avalanche_size), Some(members_moved)),
-                    ArchEnd::Standing | ArchEnd::Unobserved { .. } => (None, None, None),
+                    _ => (None, None, None),
+                };
+                let end = match l.end {
+                    ArchEnd::Broken { fully: true, .. } => "collapsed fully",
+                    ArchEnd::Broken { fully: false, .. } => "collapsed in part",
+                    ArchEnd::GaveWay { .. } => "gave way",
+                    ArchEnd::Standing => "standing at the end",
+                    ArchEnd::Unobserved { .. } => "lost from view",
                 };
                 if step.is_some() {
                     broken.push(l.lifetime() as f64);
@@ -962,7 +990,10 @@ fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
                     last: l.last,
                     lifetime: l.lifetime(),
                     tip_travel: l.tip_travel,
-                    size: l.members.len(),
+                    size_formed: l.size_formed,
+                    size_max: l.size_max,
+                    size_last: l.size_last,
+                    end,
                     broken_at_step: step,
                     avalanche_size: size,
                     members_moved: moved,
@@ -978,7 +1009,7 @@ fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
         curves.push(pdf::PdfCurve {
             line: as_line(ensembles, e),
             label: format!(
-                "{} ({} arches broken, {unbroken} standing at the end)",
+                "{} ({} arches collapsed, {unbroken} not)",
                 label_of(ensembles, e),
                 broken.len()
             ),
@@ -990,7 +1021,7 @@ fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
         w.png("arch_lifetime_pdf.png", |p| {
             pdf::pdf_loglog(
                 p,
-                "Lifetimes of the broken arches",
+                "Lifetimes of the collapsed arches",
                 "lifetime (rest states)",
                 &curves,
             )
@@ -1062,11 +1093,12 @@ pub fn summary(results: &Results) -> String {
             s.push_str("  arches           none\n");
         } else {
             s.push_str(&format!(
-            "  arches           {} states with an arch (share {}); {} arches: {} broken, {} standing at the end{}; lifetime median {} states (range {}..{}), tip travel median {:.2} d_g; size mode {}, range {}..{}\n",
+            "  arches           {} states with an arch (share {}); {} arches: {} collapsed, {} gave way, {} standing at the end{}; lifetime median {} states (range {}..{}), tip travel median {:.2} d_g, outliving a tip travel of D/2 {}, of D {}; size mode {}, median {}, range {}..{}; base separation {:.2} d_g, rise {:.2} d_g, span {:.2} d_g (means); {} waits between collapses, mean {:.1} steps\n",
             a.states_with_arch,
             with_errors(a.share_of_states.value, a.share_of_states.error, None),
             a.arches,
             a.broken,
+            a.gave_way,
             a.standing_at_end,
             if a.lost_from_view > 0 {
                 format!(", {} lost from view", a.lost_from_view)
@@ -1077,18 +1109,28 @@ pub fn summary(results: &Results) -> String {
             a.lifetime_min,
             a.lifetime_max,
             a.lifetime_travel_median,
+            with_errors(a.outlived_tip_radius.value, a.outlived_tip_radius.error, None),
+            with_errors(a.outlived_tip_diameter.value, a.outlived_tip_diameter.error, None),
             a.size_mode,
+            a.size_median,
             a.size_min,
             a.size_max,
+            a.base_separation_mean,
+            a.rise_mean,
+            a.span_mean,
+            a.waiting_between_collapses.count,
+            a.waiting_between_collapses.mean,
         ));
         }
         for e in [&a.above_100, &a.above_50] {
             s.push_str(&format!(
-                "  N_A > {:<3}        {} avalanches; share ending an arch {}, breaking one fully {}; free space before: median {:.2} d_g (range {:.2}..{:.2})\n",
+                "  N_A > {:<3}        {} avalanches; share at an arch's collapse {}, at a full collapse {}; held open before {}; free space before: median area {:.2} d_g^2, height median {:.2} d_g (range {:.2}..{:.2})\n",
                 e.threshold,
                 e.avalanches,
                 with_errors(e.ending_an_arch.value, e.ending_an_arch.error, None),
                 with_errors(e.breaking_one_fully.value, e.breaking_one_fully.error, None),
+                e.held_open_before,
+                e.free_area_before_median,
                 e.free_space_before_median,
                 e.free_space_before_min,
                 e.free_space_before_max,

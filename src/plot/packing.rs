@@ -9,9 +9,14 @@
 
 use super::style::{self, DivergingScale};
 use super::{write_atomically, PlotError};
+use crate::analysis::free_space::GridMask;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
+
+/// Colour of a shaded region (the free space above the tip): a light amber that no disc
+/// colour of the diverging scale takes.
+pub const SHADE: RGBColor = RGBColor(255, 214, 110);
 
 /// An axis-aligned rectangle `(x_min, x_max, y_min, y_max)` in `d_g`.
 pub type Rect = (f64, f64, f64, f64);
@@ -125,6 +130,15 @@ impl PackingLayout {
     }
 }
 
+/// What a picture marks besides the discs' colours.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Marks<'a> {
+    /// Discs to ring (the arch's).
+    pub highlight: &'a [usize],
+    /// A region to shade under the discs (the free space held open above the tip).
+    pub shade: Option<&'a GridMask>,
+}
+
 /// One state of an animation: positions and values per disc (radii are the run's).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PackingFrame<'a> {
@@ -136,6 +150,8 @@ pub struct PackingFrame<'a> {
     pub lids: &'a [Rect],
     /// Discs to outline (the arch's members).
     pub highlight: &'a [usize],
+    /// A region to shade under the discs (the free space held open above the tip).
+    pub shade: Option<&'a GridMask>,
     /// Text above the frame, e.g. `"step 42, N_A = 17"`.
     pub caption: String,
 }
@@ -144,7 +160,8 @@ pub struct PackingFrame<'a> {
 /// `discs` are `(centre, radius, colour value)`; each is a filled circle to scale, coloured
 /// with the diverging map, with a colour bar labelled [`COLOUR_BAR_LABEL`]. The walls,
 /// the `lids` and the intruder (tip at `tip_y`) are drawn over them; discs whose index is
-/// in `highlight` get a thick black outline. Axes in `d_g`, equal scales.
+/// in `marks.highlight` get a thick black outline, and the points of `marks.shade` (if any)
+/// are painted [`SHADE`] under the discs. Axes in `d_g`, equal scales.
 ///
 /// Errors: invalid layout (non-finite or empty view, bad scale) ([`PlotError::NoData`]);
 /// drawing or writing failures. An empty packing is drawn (walls and intruder only).
@@ -154,9 +171,10 @@ pub fn packing_snapshot(
     discs: &[([f32; 2], f32, f64)],
     tip_y: f64,
     lids: &[Rect],
-    highlight: &[usize],
+    marks: Marks,
     caption: &str,
 ) -> Result<(), PlotError> {
+    let Marks { highlight, shade } = marks;
     layout.check(path)?;
     let scale = DivergingScale::new(layout.colour_range, discs.iter().map(|d| d.2));
     let size = layout.figure_size();
@@ -168,6 +186,7 @@ pub fn packing_snapshot(
             scale,
             discs.iter().map(|&(p, r, v)| (p, r, v)),
             highlight,
+            shade,
         );
         draw_picture(&root, layout, scale, &raster, tip_y, lids, caption).map_err(e)?;
         root.present().map_err(e)?;
@@ -223,7 +242,7 @@ pub fn packing_frames_gif_with_progress(
                 .zip(radii)
                 .enumerate()
                 .map(|(i, (&p, &r))| (p, r, frame.values.get(i).copied().unwrap_or(f64::NAN)));
-            let raster = rasterise(layout, scale, discs, frame.highlight);
+            let raster = rasterise(layout, scale, discs, frame.highlight, frame.shade);
             draw_picture(
                 &root,
                 layout,
@@ -307,11 +326,23 @@ fn rasterise(
     scale: DivergingScale,
     discs: impl Iterator<Item = ([f32; 2], f32, f64)>,
     highlight: &[usize],
+    shade: Option<&GridMask>,
 ) -> Raster {
     let (pw, ph) = layout.plot_pixels();
     let mut raster = Raster::new(pw as usize, ph as usize);
     let (x0, x1, y0, y1) = layout.view();
     let ppd = layout.pixels_per_dg;
+    if let Some(mask) = shade {
+        for j in 0..raster.height {
+            let y = y1 - (j as f64 + 0.5) / ppd;
+            for i in 0..raster.width {
+                if mask.contains([x0 + (i as f64 + 0.5) / ppd, y]) {
+                    let k = (j * raster.width + i) * 3;
+                    raster.rgb[k..k + 3].copy_from_slice(&[SHADE.0, SHADE.1, SHADE.2]);
+                }
+            }
+        }
+    }
     let mut marked = Vec::new();
     for (i, (p, r, value)) in discs.enumerate() {
         let (x, y, r) = (p[0] as f64, p[1] as f64, r as f64);
@@ -485,13 +516,26 @@ mod tests {
         let dir = out_dir("packing");
         let path = dir.join("snapshot.png");
         let layout = small_layout();
+        // A free space to shade: the square 1 < x < 2, 0.5 < y < 1.5, under the discs.
+        let mut space = GridMask {
+            x0: 1.0,
+            y0: 0.5,
+            h: 0.1,
+            nx: 10,
+            ny: 10,
+            inside: vec![true; 100],
+        };
+        space.inside[0] = false;
         packing_snapshot(
             &path,
             &layout,
             &few_discs(),
             0.0,
             &[(-5.5, 5.5, 5.0, 5.8)],
-            &[2],
+            Marks {
+                highlight: &[2],
+                shade: Some(&space),
+            },
             "state 0",
         )
         .unwrap();
@@ -516,8 +560,11 @@ mod tests {
         // The highlighted disc (index 2) has a black ring just inside its rim.
         let ring = at(0.0, 3.0 + 0.45);
         assert!(ring.iter().all(|&c| c < 60), "arch outline: {ring:?}");
-        // Background between discs stays white; the intruder (below the tip) is grey.
+        // Background between discs stays white, the free space is shaded; the intruder
+        // (below the tip) is grey.
         assert_eq!(at(-1.5, 4.5), [255, 255, 255]);
+        assert_eq!(at(1.5, 1.0), [SHADE.0, SHADE.1, SHADE.2]);
+        assert_eq!(at(1.05, 0.55), [255, 255, 255], "a point out of the set");
         assert_eq!(at(0.0, -2.0), [105, 105, 105]);
         // The lid is drawn.
         assert_eq!(at(0.0, 5.4), [181, 160, 125]);
@@ -548,6 +595,7 @@ mod tests {
                 tip_y: -(k as f64) / 16.0,
                 lids: &[],
                 highlight: &[],
+                shade: None,
                 caption: format!("step {k}, N_A = {}", 3 * k),
             })
             .collect();
@@ -578,9 +626,27 @@ mod tests {
         let path = dir.join("bad.png");
         let mut layout = small_layout();
         layout.pixels_per_dg = f64::NAN;
-        assert!(packing_snapshot(&path, &layout, &few_discs(), 0.0, &[], &[], "c").is_err());
+        assert!(packing_snapshot(
+            &path,
+            &layout,
+            &few_discs(),
+            0.0,
+            &[],
+            Marks::default(),
+            "c"
+        )
+        .is_err());
         layout.pixels_per_dg = 1e6;
-        assert!(packing_snapshot(&path, &layout, &few_discs(), 0.0, &[], &[], "c").is_err());
+        assert!(packing_snapshot(
+            &path,
+            &layout,
+            &few_discs(),
+            0.0,
+            &[],
+            Marks::default(),
+            "c"
+        )
+        .is_err());
         assert!(!path.exists());
     }
 }

@@ -3,7 +3,8 @@
 //!
 //! - [`snapshot`]: one rest state as a PNG, every disc to scale and coloured by its
 //!   vertical displacement since state 0, with the walls, the lids, the intruder at its
-//!   tip height and the arch of that state (if any) outlined. The colour scale is the
+//!   tip height, the free space held open above the tip shaded and the discs of its arch
+//!   (if any) ringed. The colour scale is the
 //!   same for every picture of a run ([`colour_range`]).
 //! - [`animate`]: the withdrawal as an animated GIF, one frame per rest state or every
 //!   n-th, the step and `N_A` written on each frame; the whole cell or a zoom on the
@@ -13,16 +14,17 @@
 //!
 //! Everything is computed from the run folder alone ([`RecordedRun`]): the lids' extents
 //! from the scene's lid layout ([`crate::sim::packing::lids`]) and the bottoms in `lids.npy`, the
-//! arch of a state with [`detect_arch`] at that state's tip height. The drawing itself is
+//! free space and arch of a state with [`analyse_state`] at that state's tip height. The drawing itself is
 //! done by [`crate::plot::packing`].
 
-use crate::analysis::arch::{detect_arch, Arch, ArchParams};
+use crate::analysis::arch::{analyse_state, ArchParams, NoArch, StateArch};
+use crate::analysis::free_space::{GridMask, Walls};
 use crate::output::atomic::write_atomic;
 use crate::output::progress::{bar, Progress};
 use crate::output::run_folder::{RecordError, RecordedRun};
 use crate::plot::packing::{
-    packing_frames_gif_with_progress, packing_snapshot, CellOutline, PackingFrame, PackingLayout,
-    Rect,
+    packing_frames_gif_with_progress, packing_snapshot, CellOutline, Marks, PackingFrame,
+    PackingLayout, Rect,
 };
 use crate::plot::style::DivergingScale;
 use crate::plot::PlotError;
@@ -112,16 +114,36 @@ pub fn lid_rects(run: &RecordedRun, k: usize) -> Vec<Rect> {
         .collect()
 }
 
-/// The arch of state `k` ([`detect_arch`] with the scene's intruder width, the state's
-/// tip height and the default settings), or `None`.
-pub fn arch_of(run: &RecordedRun, k: usize) -> Option<Arch> {
-    detect_arch(
+/// The free space above the tip of state `k` and its arch ([`analyse_state`] with the
+/// scene's intruder width and walls, the state's tip height and the default settings).
+pub fn arch_of(run: &RecordedRun, k: usize) -> StateArch {
+    let scene = &run.info.scene;
+    analyse_state(
         &run.positions[k],
         &run.radii,
-        run.info.scene.intruder.width,
+        scene.intruder.width,
         run.steps[k].tip_y,
+        Some(Walls {
+            half_width: 0.5 * scene.cell.width,
+            floor_y: -scene.intruder.tip_height,
+        }),
         &ArchParams::default(),
     )
+}
+
+/// The discs of a state's arch (none without one).
+fn members(state: &StateArch) -> &[usize] {
+    state.arch.as_ref().map_or(&[][..], |a| &a.members[..])
+}
+
+/// The free space of a state to shade: only when held open.
+fn shade(state: &StateArch) -> Option<&GridMask> {
+    state
+        .free_space
+        .as_ref()
+        .ok()
+        .filter(|f| f.held_open)
+        .map(|f| &f.covered)
 }
 
 /// The cell outline of a run, shown up to a little above the highest lid (or disc) of any
@@ -226,16 +248,37 @@ pub fn colour_range(run: &RecordedRun) -> f64 {
 }
 
 /// Text above a picture of state `k`.
-fn caption(run: &RecordedRun, k: usize, arch: Option<&Arch>) -> String {
+fn caption(run: &RecordedRun, k: usize, state: &StateArch) -> String {
     let row = &run.steps[k];
     let mut text = format!(
         "{} seed {}: step {k}, N_A = {}, tip y = {:.2} d_g",
         run.info.scene.name, run.info.scene.seed, row.avalanche_size, row.tip_y
     );
-    if let Some(a) = arch {
-        text.push_str(&format!(", arch of {}", a.size));
+    if let Ok(f) = &state.free_space {
+        text.push_str(&format!(
+            ", free space {:.2} d_g² ({}){}",
+            f.area,
+            if f.held_open { "held open" } else { "open" },
+            match &state.arch {
+                Ok(a) => format!(", arch of {}", a.size),
+                Err(NoArch::Open) => String::new(),
+                Err(e) => format!(", no arch: {}", no_arch_words(*e)),
+            }
+        ));
     }
     text
+}
+
+/// Why a state has no arch, in words for a caption.
+fn no_arch_words(e: NoArch) -> &'static str {
+    match e {
+        NoArch::InvalidInput => "invalid state",
+        NoArch::Closed => "no free space",
+        NoArch::Open => "space not held open",
+        NoArch::RestsOnTip => "rests on the tip",
+        NoArch::OneSided => "bases on one side",
+        NoArch::UnsupportedEnd => "an end unsupported",
+    }
 }
 
 /// What [`snapshot`] draws.
@@ -283,16 +326,18 @@ pub fn snapshot(run: &RecordedRun, options: &SnapshotOptions) -> Result<Picture,
         .zip(&values)
         .map(|((&p, &r), &v)| (p, r, v))
         .collect();
-    let arch = arch_of(run, k);
-    let members = arch.as_ref().map_or(&[][..], |a| &a.members[..]);
+    let state = arch_of(run, k);
     packing_snapshot(
         &path,
         &layout,
         &discs,
         run.steps[k].tip_y,
         &lid_rects(run, k),
-        members,
-        &caption(run, k, arch.as_ref()),
+        Marks {
+            highlight: members(&state),
+            shade: shade(&state),
+        },
+        &caption(run, k, &state),
     )?;
     Ok(Picture {
         path,
@@ -369,7 +414,7 @@ pub fn animate(run: &RecordedRun, options: &AnimateOptions) -> Result<Picture, S
         .map(|&k| vertical_displacement(run, k))
         .collect();
     let lids: Vec<Vec<Rect>> = states.iter().map(|&k| lid_rects(run, k)).collect();
-    let arches: Vec<Option<Arch>> = states.iter().map(|&k| arch_of(run, k)).collect();
+    let arches: Vec<StateArch> = states.iter().map(|&k| arch_of(run, k)).collect();
     let frames: Vec<PackingFrame> = states
         .iter()
         .enumerate()
@@ -378,8 +423,9 @@ pub fn animate(run: &RecordedRun, options: &AnimateOptions) -> Result<Picture, S
             values: &values[i],
             tip_y: run.steps[k].tip_y,
             lids: &lids[i],
-            highlight: arches[i].as_ref().map_or(&[][..], |a| &a.members[..]),
-            caption: caption(run, k, arches[i].as_ref()),
+            highlight: members(&arches[i]),
+            shade: shade(&arches[i]),
+            caption: caption(run, k, &arches[i]),
         })
         .collect();
     let progress = bar(
@@ -423,8 +469,10 @@ pub struct VtkExport {
 /// Each state file holds one point per disc at its centre (`z = 0`), a vertex cell per
 /// point, and the point data `radius` (`d_g`), `displacement` (since state 0, a 3-vector
 /// with `z = 0`, `d_g`), `step_displacement` (since the previous state; zero in state 0)
-/// and `arch` (1 for the members of the state's arch, else 0); its field data hold the
-/// `step`, the tip height `tip_y` and `N_A`. The plain ASCII XML format, so that any
+/// `arch` (1 for the discs of the state's arch, else 0) and `free_space` (1 for the discs
+/// lining the free space above the tip when it is held open, else 0); its field data hold
+/// the `step`, the tip height `tip_y`, `N_A`, and the free space's area `free_area`
+/// (`d_g^2`, 0 when none) and height `free_height` (`d_g`). The plain ASCII XML format, so that any
 /// reader opens it; every file is written atomically, the collection last.
 ///
 /// Written by hand: the subset needed (points, vertices, point and field data) is a few
@@ -448,9 +496,9 @@ pub fn export_vtk(
         "vtk       [{bar:40}] {pos}/{len} states  {elapsed_precise}",
     );
     for k in 0..states {
-        let arch = arch_of(run, k);
+        let state = arch_of(run, k);
         let path = dir.join(vtk_state_file(k));
-        write_atomic(&path, |w| write_vtp(w, run, k, arch.as_ref()))?;
+        write_atomic(&path, |w| write_vtp(w, run, k, &state))?;
         progress.inc(1);
     }
     progress.finish_and_clear();
@@ -484,7 +532,7 @@ fn write_vtp(
     w: &mut impl Write,
     run: &RecordedRun,
     k: usize,
-    arch: Option<&Arch>,
+    state: &StateArch,
 ) -> std::io::Result<()> {
     // One VTK file, written section by section in the order the format lays them out.
     let now = &run.positions[k];
@@ -492,9 +540,17 @@ fn write_vtp(
     let before = &run.positions[k.saturating_sub(1)];
     let n = now.len();
     let mut member = vec![0u8; n];
-    for &i in arch.map_or(&[][..], |a| &a.members[..]) {
+    for &i in members(state) {
         if let Some(m) = member.get_mut(i) {
             *m = 1;
+        }
+    }
+    let mut lining = vec![0u8; n];
+    if let Some(f) = state.free_space.as_ref().ok().filter(|f| f.held_open) {
+        for i in f.lining() {
+            if let Some(m) = lining.get_mut(i) {
+                *m = 1;
+            }
         }
     }
     let row = &run.steps[k];
@@ -519,6 +575,13 @@ fn write_vtp(
         r#"      <DataArray type="Int32" Name="N_A" NumberOfTuples="1" format="ascii">{}</DataArray>"#,
         row.avalanche_size
     )?;
+    for (name, value) in [("free_area", state.area()), ("free_height", state.height())] {
+        writeln!(
+            w,
+            r#"      <DataArray type="Float64" Name="{name}" NumberOfTuples="1" format="ascii">{}</DataArray>"#,
+            finite(value)
+        )?;
+    }
     writeln!(w, "    </FieldData>")?;
     writeln!(
         w,
@@ -551,15 +614,17 @@ fn write_vtp(
         }
         writeln!(w, "        </DataArray>")?;
     }
-    writeln!(
-        w,
-        r#"        <DataArray type="UInt8" Name="arch" format="ascii">"#
-    )?;
-    for line in member.chunks(32) {
-        let text: Vec<String> = line.iter().map(u8::to_string).collect();
-        writeln!(w, "{}", text.join(" "))?;
+    for (name, flags) in [("arch", &member), ("free_space", &lining)] {
+        writeln!(
+            w,
+            r#"        <DataArray type="UInt8" Name="{name}" format="ascii">"#
+        )?;
+        for line in flags.chunks(32) {
+            let text: Vec<String> = line.iter().map(u8::to_string).collect();
+            writeln!(w, "{}", text.join(" "))?;
+        }
+        writeln!(w, "        </DataArray>")?;
     }
-    writeln!(w, "        </DataArray>")?;
     writeln!(w, "      </PointData>")?;
     writeln!(w, "      <Points>")?;
     writeln!(

@@ -305,6 +305,9 @@ mod tests {
                 size,
                 members: (0..size).collect(),
                 base_separation: 3.0,
+                rise: 1.0,
+                span: 2.5,
+                bridges: 0,
             })
         };
         let a = [None, arch(5), arch(7), None];
