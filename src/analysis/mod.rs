@@ -12,8 +12,10 @@
 //! - [`waiting`]: waiting times between avalanches larger than a threshold.
 //! - [`change_point`]: where a quantity steps between two plateaus along a swept
 //!   parameter (the critical width).
-//! - [`arch`]: arches spanning the column above a narrow intruder's tip in one rest
-//!   state, and the height of the free space above the tip.
+//! - [`free_space`]: the free space above the tip, where a probe disc fits, held open
+//!   or not, on a fine grid.
+//! - [`arch`]: the arch above a narrow intruder's tip in one rest state: the ceiling of
+//!   the held-open free space, base to base.
 //! - [`arch_life`]: arches followed over their whole life, from formation to the step
 //!   that breaks them.
 //! - [`resample`]: errors of ensemble quantities by resampling whole runs.
