@@ -41,8 +41,8 @@ pub fn caption(file: &str) -> Option<String> {
     }
     if let Some(t) = tagged("arch_series_", ".png") {
         return Some(format!(
-            "{t}: for the run with the most arches, the standing arch's size, the free space \
-             above the tip and N_A against step."
+            "{t}: for the run with the most arches, the standing arch's size, the free space's area and \
+             height above the tip, and N_A against step."
         ));
     }
     if let Some(name) = file
