@@ -197,9 +197,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             )?;
         }
         println!(
-            "state {k:3}  N_A {:5}  tip {:6.3}  area {:5.2}  height {:5.2}  {}  lining {lining:2}  {arch}",
+            "state {k:3}  N_A {:5}  tip {:6.3}  centres {:5.2}  area {:5.2}  height {:5.2}  {}  lining {lining:2}  {arch}",
             sizes[s],
             tips[s],
+            st.free_space.as_ref().map_or(0.0, |f| f.region.area()),
             st.area(),
             st.height(),
             if st.held_open() { "held" } else { "    " },

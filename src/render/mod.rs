@@ -251,12 +251,14 @@ pub fn colour_range(run: &RecordedRun) -> f64 {
 fn caption(run: &RecordedRun, k: usize, state: &StateArch) -> String {
     let row = &run.steps[k];
     let mut text = format!(
-        "{} seed {}: step {k}, N_A = {}, tip y = {:.2} d_g",
-        run.info.scene.name, run.info.scene.seed, row.avalanche_size, row.tip_y
+        "{} seed {}: step {k}, N_A = {}",
+        run.info.scene.name, run.info.scene.seed, row.avalanche_size
     );
+    // The free space's words take the place of the tip's height (drawn in the picture),
+    // so that the caption fits over a zoom.
     if let Ok(f) = &state.free_space {
         text.push_str(&format!(
-            ", free space {:.2} d_g² ({}){}",
+            "; space {:.2} d_g² {}{}",
             f.area,
             if f.held_open { "held open" } else { "open" },
             match &state.arch {
@@ -265,6 +267,8 @@ fn caption(run: &RecordedRun, k: usize, state: &StateArch) -> String {
                 Err(e) => format!(", no arch: {}", no_arch_words(*e)),
             }
         ));
+    } else {
+        text.push_str(&format!(", tip y = {:.2} d_g", row.tip_y));
     }
     text
 }
