@@ -160,6 +160,10 @@ pub struct RunSummary {
     pub discs_seen_per_step: Vec<usize>,
     /// Rest states whose column was fully observed, where arches could be judged.
     pub states_observed: usize,
+    /// Its forces, reduced (`None`: a run without force files).
+    pub forces: Option<crate::analysis::force_stats::RunForces>,
+    /// The structure of its first and last state (`None`: a disc not seen).
+    pub structure: Option<crate::analysis::force_stats::RunStructure>,
 }
 
 impl RunSummary {
@@ -216,6 +220,11 @@ pub struct Ensemble {
     /// The runs, reduced.
     pub runs: Vec<RunSummary>,
     options: AnalysisOptions,
+    /// The lids' weight per cell width, `m_g g / d_g`, of the first run.
+    lid_load: Option<f64>,
+    /// Disc–wall friction coefficient and cell width of the first run.
+    wall_mu: f64,
+    cell_width: f64,
 }
 
 /// Why a run cannot join an ensemble.
@@ -278,6 +287,9 @@ impl Ensemble {
             grid,
             runs: Vec::new(),
             options,
+            lid_load: None,
+            wall_mu: f64::NAN,
+            cell_width: scene.cell.width,
         })
     }
 
@@ -339,7 +351,20 @@ impl Ensemble {
             discs_seen_per_step,
             states_observed: history.observed.iter().filter(|&&o| o).count(),
             history,
+            forces: crate::analysis::force_stats::run_forces(run),
+            structure: crate::analysis::force_stats::run_structure(run),
         });
+        if self.lid_load.is_none() {
+            let d = scene.discs.small_diameter;
+            let discs: f64 = run
+                .radii
+                .iter()
+                .map(|&r| crate::analysis::forces::disc_weight(r, d))
+                .sum();
+            self.lid_load = Some(scene.lids.weight * discs / scene.cell.width);
+            self.wall_mu = crate::analysis::force_stats::wall_mu(run);
+            self.cell_width = scene.cell.width;
+        }
         Ok(())
     }
 
@@ -448,7 +473,48 @@ impl Ensemble {
             waiting_above_50: WaitingResult::new(&above_50, self.options.significance),
             arches: self.arch_results(),
             coverage: self.coverage(),
+            forces: self.force_results(),
+            packing: self.packing_results(),
         }
+    }
+
+    /// The runs with force files, each with its avalanche sizes.
+    pub fn runs_with_forces(&self) -> Vec<(&crate::analysis::force_stats::RunForces, &[u32])> {
+        self.runs
+            .iter()
+            .filter_map(|r| r.forces.as_ref().map(|f| (f, &r.avalanche_sizes[..])))
+            .collect()
+    }
+
+    /// The force results of the runs with force files (`None`: no run has them).
+    pub fn force_results(&self) -> Option<crate::analysis::force_stats::ForceResults> {
+        crate::analysis::force_stats::force_results(
+            &self.runs_with_forces(),
+            self.lid_load.unwrap_or(f64::NAN),
+            self.cell_width,
+            self.wall_mu,
+            self.options.bootstrap,
+        )
+    }
+
+    /// The structure of the first and last states (`None`: no run could be measured).
+    pub fn packing_results(&self) -> Option<crate::analysis::force_stats::PackingResults> {
+        let runs: Vec<_> = self
+            .runs
+            .iter()
+            .filter_map(|r| r.structure.as_ref())
+            .collect();
+        crate::analysis::force_stats::packing_results(&runs, self.options.bootstrap)
+    }
+
+    /// The lids' weight per cell width, the disc–wall friction and the cell width:
+    /// Janssen's inputs.
+    pub fn janssen_inputs(&self) -> (f64, f64, f64) {
+        (
+            self.lid_load.unwrap_or(f64::NAN),
+            self.wall_mu,
+            self.cell_width,
+        )
     }
 
     /// How many discs and states each quantity could use.
@@ -1115,6 +1181,12 @@ pub struct WidthResults {
     pub arches: ArchResults,
     /// How many discs and states the quantities used.
     pub coverage: Coverage,
+    /// The forces (absent: no run of this width recorded them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub forces: Option<crate::analysis::force_stats::ForceResults>,
+    /// The packing fraction, coordination and fabric of the first and last states.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub packing: Option<crate::analysis::force_stats::PackingResults>,
 }
 
 /// `results.ron`: the results of every width analysed.

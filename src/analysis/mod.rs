@@ -20,6 +20,12 @@
 //!   that breaks them.
 //! - [`forces`]: the loads on the supports from a contact network, the balance of every
 //!   disc and lid, and the contacts at the Coulomb limit.
+//! - [`stress`]: the Love–Weber stress of the contact forces on bins and slices, and
+//!   Janssen's profile fitted to the vertical stress against depth.
+//! - [`packing_state`]: the structure of a rest state: packing fraction, coordination
+//!   number, rattlers, fabric of the contact normals.
+//! - [`force_stats`]: a run's forces reduced for its ensemble, and the ensemble's force
+//!   and structure results with errors over runs.
 //! - [`resample`]: errors of ensemble quantities by resampling whole runs.
 //! - [`neighbours`]: the one neighbour grid over disc centres.
 //!
@@ -32,12 +38,15 @@ pub mod avalanche;
 pub mod change_point;
 pub mod displacement;
 pub mod ensemble;
+pub mod force_stats;
 pub mod forces;
 pub mod free_space;
 pub mod kinematic_fit;
 pub mod neighbours;
+pub mod packing_state;
 pub mod powerlaw;
 pub mod resample;
+pub mod stress;
 pub mod waiting;
 
 /// Median of a sample (the mean of the two middle values for an even count); `None` when

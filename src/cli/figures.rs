@@ -160,6 +160,9 @@ pub fn execute(args: FiguresArgs) -> Result<(), CliError> {
 /// where the files went.
 pub(super) fn print_report(report: &FiguresReport, out: &Path) {
     print!("{}", summary(&report.results));
+    for n in &report.notes {
+        println!("left out: {n}");
+    }
     for c in &report.change_points {
         println!("{c}");
     }

@@ -3,6 +3,7 @@
 //! groups them by intruder width, analyses each group ([`crate::analysis::ensemble`]) and
 //! draws ([`crate::plot`]). Reads run folders only, never the engine.
 
+mod forces;
 pub mod report;
 pub mod sweep;
 
@@ -44,6 +45,9 @@ pub struct FiguresReport {
     pub written: Vec<PathBuf>,
     /// Runs that could not be analysed, with the reason (naming the file).
     pub skipped: Vec<String>,
+    /// What was left out of the figures and why, one line each (e.g. the force figures of
+    /// runs without force files).
+    pub notes: Vec<String>,
     /// Over a sweep: where each fitted quantity steps along the swept field.
     pub change_points: Vec<crate::figures::sweep::ChangePoint>,
 }
@@ -167,7 +171,7 @@ pub fn figures_of_groups(
     let results = Results {
         widths: ensembles.iter().map(|e| e.results()).collect(),
     };
-    draw_all(&ensembles, &results, map_scale, &mut writer);
+    let notes = draw_all(&ensembles, &results, map_scale, &mut writer);
     writer.results(&results);
     let change_points = sweep_summaries(&roots, &results, &mut writer);
     match report::write(out, &results, &ensembles, &writer.written, &skipped) {
@@ -183,6 +187,7 @@ pub fn figures_of_groups(
         results,
         written: writer.written,
         skipped,
+        notes,
         change_points,
     })
 }
@@ -499,7 +504,13 @@ fn avalanche_panel(label: String, run: &crate::analysis::ensemble::RunSummary) -
     }
 }
 
-fn draw_all(ensembles: &[Ensemble], results: &Results, map_scale: MapScale, w: &mut Writer) {
+/// Draws every figure; returns what was left out and why.
+fn draw_all(
+    ensembles: &[Ensemble],
+    results: &Results,
+    map_scale: MapScale,
+    w: &mut Writer,
+) -> Vec<String> {
     let fits: Vec<Option<KinematicFit>> = ensembles.iter().map(|e| e.kinematic_fit()).collect();
     draw_maps(ensembles, &fits, map_scale, w);
     draw_profiles(ensembles, &fits, w);
@@ -507,6 +518,7 @@ fn draw_all(ensembles: &[Ensemble], results: &Results, map_scale: MapScale, w: &
     draw_avalanches(ensembles, results, w);
     draw_waiting(ensembles, results, w);
     draw_arches(ensembles, w);
+    forces::draw_forces(ensembles, w)
 }
 
 /// A grid's bins as map data, each bin's value given by `value(ix, iy)`.
@@ -948,6 +960,7 @@ fn draw_arch_sizes(ensembles: &[Ensemble], w: &mut Writer) {
         let points = crate::analysis::avalanche::linear_binned_pdf(&sizes, 1.0);
         rows.extend(pdf_rows(e.width, &points));
         curves.push(pdf::WaitingCurve {
+            as_rate: false,
             label: format!(
                 "{} ({} states with an arch)",
                 label_of(ensembles, e),
@@ -1148,6 +1161,61 @@ pub fn summary(results: &Results) -> String {
                 e.free_space_before_min,
                 e.free_space_before_max,
             ));
+        }
+        if let Some(f) = &r.forces {
+            let e = |m: &crate::analysis::force_stats::OverRuns| {
+                crate::plot::style::format_with_error(m.value, m.error)
+            };
+            s.push_str(&format!(
+                "  forces           {} runs; load on the intruder {} m_g g, on the tip {} m_g g (fluctuation {}); tip load before N_A > 100 {} against {} before other steps ({} avalanches); drop-N_A correlation at lag 0 {}\n",
+                f.runs,
+                e(&f.intruder_load),
+                e(&f.tip_load),
+                e(&f.tip_load_fluctuation),
+                e(&f.tip_load_before_large),
+                e(&f.tip_load_before_other),
+                f.large_avalanches,
+                f.drop_correlation
+                    .iter()
+                    .find(|c| c.0 == 0)
+                    .map_or("-".into(), |c| crate::plot::style::format_with_error(c.1, c.2)),
+            ));
+            s.push_str(&format!(
+                "  forces           f/<f> tail decay beta = {}; at the Coulomb limit {}; balance residual median {:.1e}, p99 {:.1e}, max {:.2}; supports within {:.1e}\n",
+                e(&f.force_decay),
+                e(&f.at_coulomb_limit),
+                f.balance.median,
+                f.balance.p99,
+                f.balance.max,
+                f.balance.supports_error,
+            ));
+            if let Some(j) = &f.janssen {
+                s.push_str(&format!(
+                    "  Janssen          K = {}, saturation length {} d_g, top load {} m_g g/d_g (the lids: {:.2}); sigma_xx/sigma_yy in the bulk {}; walls' friction carries {} of the weight\n",
+                    e(&j.k),
+                    e(&j.saturation_length),
+                    e(&j.top_load),
+                    j.lid_load,
+                    e(&j.k_direct),
+                    e(&j.wall_friction_share),
+                ));
+            }
+        }
+        if let Some(p) = &r.packing {
+            let e = |m: &crate::analysis::force_stats::OverRuns| {
+                crate::plot::style::format_with_error(m.value, m.error)
+            };
+            for (name, st) in [("state 0", &p.initial), ("last state", &p.last)] {
+                s.push_str(&format!(
+                    "  packing          {name}: phi = {}, Z = {} ({} without rattlers), rattlers {}, fabric anisotropy {}{}\n",
+                    e(&st.packing_fraction),
+                    e(&st.coordination),
+                    e(&st.coordination_without_rattlers),
+                    e(&st.rattlers),
+                    e(&st.fabric_anisotropy),
+                    if p.contacts_from_forces { "" } else { " (contacts from gaps)" },
+                ));
+            }
         }
     }
     s.push_str("  (* the headline fit region)\n");

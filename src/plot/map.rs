@@ -130,6 +130,35 @@ pub fn displacement_map(
         MapScale::SymLog => Box::new(SymLogScale::new(SYMLOG_LINEAR_THRESHOLD, finite())),
         MapScale::Percentile99 => Box::new(DivergingScale::at_99th_percentile(finite())),
     };
+    field_map(path, grid, title, (intruder_width, 0.0), &*scale, bar_label)
+}
+
+/// Draws any binned field as a heat map on the colour scale `scale` (for example a
+/// [`style::SequentialScale`] for a stress), as [`displacement_map`] draws a displacement:
+/// the same axes, empty bins and colour bar, and the outline of the intruder of width
+/// `intruder.0` with its tip at `y = intruder.1`.
+///
+/// Errors: as [`displacement_map`].
+pub fn field_map(
+    path: &Path,
+    grid: &MapData,
+    title: &str,
+    intruder: (f64, f64),
+    scale: &dyn ColourScale,
+    bar_label: &str,
+) -> Result<(), PlotError> {
+    let (intruder_width, tip_y) = intruder;
+    let nx = grid.x_edges.len().saturating_sub(1);
+    let ny = grid.y_edges.len().saturating_sub(1);
+    if nx == 0 || ny == 0 || grid.values.len() != nx * ny {
+        return Err(PlotError::no_data(
+            path,
+            format!("{} values for {nx} x {ny} bins", grid.values.len()),
+        ));
+    }
+    if !grid.values.iter().flatten().any(|v| v.is_finite()) {
+        return Err(PlotError::no_data(path, "no bin holds a value"));
+    }
 
     let (x0, x1) = (grid.x_edges[0], grid.x_edges[nx]);
     let (y0, y1) = (grid.y_edges[0], grid.y_edges[ny]);
@@ -140,7 +169,6 @@ pub fn displacement_map(
         top,
     } = map_layout(x1 - x0, y1 - y0);
 
-    let scale = &*scale;
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
         let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
@@ -185,7 +213,7 @@ pub fn displacement_map(
             .map_err(e)?;
         if intruder_width.is_finite() && intruder_width > 0.0 {
             let outline = style::clip_polygon(
-                &style::intruder_outline(intruder_width, 0.0, y0 - 1.0),
+                &style::intruder_outline(intruder_width, tip_y, y0 - 1.0),
                 (x0, x1, y0, y1),
             );
             if outline.len() >= 3 {

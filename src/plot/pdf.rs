@@ -102,6 +102,9 @@ pub struct PdfCurve {
 #[derive(Debug, Clone, PartialEq)]
 pub struct WaitingCurve {
     pub label: String,
+    /// The legend gives the exponential's decay rate `beta = 1/mean` (as for forces,
+    /// `P ~ exp(-beta f/<f>)`) instead of its mean.
+    pub as_rate: bool,
     /// `(waiting time, density)`.
     pub points: Vec<(f64, f64)>,
     pub exponential: Option<ExponentialFit>,
@@ -306,11 +309,22 @@ pub fn pdf_semilog(
                 chart
                     .draw_series(LineSeries::new(exps[i].iter().copied(), stroke))
                     .map_err(e)?
-                    .label(format!(
-                        "{}: exp, mean = {}",
-                        curve.label,
-                        style::format_with_error(fit.mean, fit.mean_err)
-                    ))
+                    .label(if curve.as_rate {
+                        format!(
+                            "{}: exp, β = {}",
+                            curve.label,
+                            style::format_with_error(
+                                1.0 / fit.mean,
+                                fit.mean_err / (fit.mean * fit.mean)
+                            )
+                        )
+                    } else {
+                        format!(
+                            "{}: exp, mean = {}",
+                            curve.label,
+                            style::format_with_error(fit.mean, fit.mean_err)
+                        )
+                    })
                     .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
             }
             if powers[i].len() >= 2 {
@@ -394,6 +408,7 @@ mod tests {
         [(2.5, 6.0), (10.0, 12.0)]
             .iter()
             .map(|&(d, tau)| WaitingCurve {
+                as_rate: false,
                 label: format!("D = {d}"),
                 points: (1..30)
                     .map(|i| {

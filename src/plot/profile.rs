@@ -33,6 +33,26 @@ pub fn profiles(
     x_label: &str,
     curves: &[ProfileCurve],
 ) -> Result<(), PlotError> {
+    profiles_of(
+        path,
+        title,
+        x_label,
+        &style::length_label("Δy"),
+        "lines: kinematic model fit",
+        curves,
+    )
+}
+
+/// [`profiles`] of any quantity: `y_label` names the vertical axis with its unit (e.g. the
+/// vertical stress against depth), and `model_legend` says once what the lines are.
+pub fn profiles_of(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    model_legend: &str,
+    curves: &[ProfileCurve],
+) -> Result<(), PlotError> {
     // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
     // one piece so that the layering reads top to bottom.
     let finite = |p: &(f64, f64, f64)| p.0.is_finite() && p.1.is_finite();
@@ -96,7 +116,7 @@ pub fn profiles(
             .light_line_style(WHITE)
             .bold_line_style(RGBColor(230, 230, 230))
             .x_desc(x_label)
-            .y_desc(style::length_label("Δy"))
+            .y_desc(y_label)
             .x_label_formatter(&style::tick_label)
             .y_label_formatter(&style::tick_label)
             .label_style(style::tick_font())
@@ -157,7 +177,7 @@ pub fn profiles(
             chart
                 .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
                 .map_err(e)?
-                .label("lines: kinematic model fit")
+                .label(model_legend)
                 .legend(|(x, y)| {
                     PathElement::new(
                         vec![(x - 12, y), (x + 12, y)],

@@ -201,9 +201,13 @@ pub trait ColourScale {
     fn position(&self, value: f64) -> f64;
     /// The values labelled on the colour bar, increasing, all within the scale's range.
     fn ticks(&self) -> Vec<f64>;
-    /// Colour of `value` (blue downward, red upward).
+    /// Colour at position `t` of the map: the diverging map (blue downward, red upward).
+    fn map_colour(&self, t: f64) -> RGBColor {
+        diverging(t)
+    }
+    /// Colour of `value`.
     fn colour(&self, value: f64) -> RGBColor {
-        diverging(self.position(value))
+        self.map_colour(self.position(value))
     }
 }
 
@@ -213,6 +217,72 @@ impl<S: ColourScale + ?Sized> ColourScale for &S {
     }
     fn ticks(&self) -> Vec<f64> {
         (**self).ticks()
+    }
+    fn map_colour(&self, t: f64) -> RGBColor {
+        (**self).map_colour(t)
+    }
+}
+
+/// A linear sequential colour scale (viridis) from `lo` to `hi`, for a field of one sign
+/// (a stress, a packing fraction): beyond the range, the end colours.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SequentialScale {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl SequentialScale {
+    /// The scale from the 1st to the 99th percentile of the finite values (so that a few
+    /// bins at a wall or an outlier do not wash out the field); `[0, 1]` when none is
+    /// finite, widened when they are all equal.
+    pub fn of_percentiles(values: impl Iterator<Item = f64>) -> Self {
+        let mut v: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+        if v.is_empty() {
+            return Self { lo: 0.0, hi: 1.0 };
+        }
+        v.sort_by(f64::total_cmp);
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        let (lo, hi) = (at(0.01), at(0.99));
+        if hi > lo {
+            Self { lo, hi }
+        } else {
+            let pad = if lo == 0.0 { 1.0 } else { 0.05 * lo.abs() };
+            Self {
+                lo: lo - pad,
+                hi: hi + pad,
+            }
+        }
+    }
+}
+
+impl ColourScale for SequentialScale {
+    fn position(&self, value: f64) -> f64 {
+        if value.is_nan() {
+            return f64::NAN;
+        }
+        (2.0 * (value - self.lo) / (self.hi - self.lo) - 1.0).clamp(-1.0, 1.0)
+    }
+
+    /// Evenly spaced ticks within the range, 3 to 6 of them, on a step of 1, 2 or 5 times a
+    /// power of ten.
+    fn ticks(&self) -> Vec<f64> {
+        let span = self.hi - self.lo;
+        let mut k = span.log10().floor() as i32 - 2;
+        loop {
+            for m in [1.0, 2.0, 5.0] {
+                let step = m * 10f64.powi(k);
+                let first = (self.lo / step).ceil() as i64;
+                let last = (self.hi / step).floor() as i64;
+                if last - first < 6 {
+                    return (first..=last).map(|i| i as f64 * step).collect();
+                }
+            }
+            k += 1;
+        }
+    }
+
+    fn map_colour(&self, t: f64) -> RGBColor {
+        sequential(0.5 * (t + 1.0))
     }
 }
 
@@ -395,7 +465,10 @@ pub(crate) fn draw_colour_bar<DB: DrawingBackend>(
     chart.draw_series((0..slices).map(|i| {
         let t0 = -1.0 + 2.0 * i as f64 / slices as f64;
         let t1 = -1.0 + 2.0 * (i + 1) as f64 / slices as f64;
-        Rectangle::new([(0.0, t0), (1.0, t1)], diverging(0.5 * (t0 + t1)).filled())
+        Rectangle::new(
+            [(0.0, t0), (1.0, t1)],
+            scale.map_colour(0.5 * (t0 + t1)).filled(),
+        )
     }))?;
     chart.draw_series(std::iter::once(Rectangle::new(
         [(0.0, -1.0), (1.0, 1.0)],
