@@ -192,6 +192,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 intruder::plot::packing::Marks {
                     highlight: &members,
                     shade,
+                    chains: &[],
                 },
                 &format!("state {k}"),
             )?;

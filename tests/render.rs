@@ -30,6 +30,7 @@ fn snapshot_shows_discs_at_their_centres() {
             out: Some(path.clone()),
             zoom: false,
             pixels_per_dg: Some(scale),
+            forces: false,
         },
     )
     .unwrap();

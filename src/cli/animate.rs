@@ -26,6 +26,10 @@ pub struct AnimateArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Draw the contact forces of every frame as chains over the discs, each line as wide as
+    /// its normal force.
+    #[arg(long)]
+    forces: bool,
 }
 
 /// Runs `intruder animate`.
@@ -37,6 +41,7 @@ pub fn execute(args: AnimateArgs) -> Result<(), CliError> {
         zoom: args.zoom,
         pixels_per_dg: args.scale,
         progress: progress(args.quiet),
+        forces: args.forces,
     };
     let started = std::time::Instant::now();
     let picture = render::animate(&recorded, &options)?;

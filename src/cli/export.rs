@@ -66,6 +66,13 @@ fn vtk(args: ExportArgs) -> Result<(), CliError> {
         export.states,
         export.collection.display()
     );
+    match &export.contacts {
+        Some(c) => println!(
+            "the contact networks as lines in {} (cell data normal_force, tangential_force, force)",
+            c.display()
+        ),
+        None => println!("no contact network: this run recorded no forces"),
+    }
     Ok(())
 }
 

@@ -23,6 +23,10 @@ pub struct SnapshotArgs {
     /// Pixels per d_g (default: the cell 1000 pixels wide, a zoom 640).
     #[arg(long)]
     scale: Option<f64>,
+    /// Draw the contact forces as chains over the discs, each line as wide as its normal
+    /// force.
+    #[arg(long)]
+    forces: bool,
 }
 
 /// Runs `intruder snapshot`.
@@ -33,6 +37,7 @@ pub fn execute(args: SnapshotArgs) -> Result<(), CliError> {
         out: args.out,
         zoom: args.zoom,
         pixels_per_dg: args.scale,
+        forces: args.forces,
     };
     let picture = render::snapshot(&recorded, &options)?;
     println!(

@@ -137,7 +137,23 @@ pub struct Marks<'a> {
     pub highlight: &'a [usize],
     /// A region to shade under the discs (the free space held open above the tip).
     pub shade: Option<&'a GridMask>,
+    /// Force chains to draw over the discs (none: the discs at full colour).
+    pub chains: &'a [ForceLine],
 }
+
+/// One contact drawn as a force chain: a line from `from` to `to` (`d_g`; a disc's centre,
+/// or the point where it touches a boundary) `width` `d_g` wide.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceLine {
+    pub from: [f64; 2],
+    pub to: [f64; 2],
+    pub width: f64,
+}
+
+/// Colour of the force chains: near-black, over discs whose colours are paled beneath them.
+pub const CHAIN: RGBColor = RGBColor(20, 20, 20);
+/// How far the discs' colours are paled towards white under force chains.
+const PALE_UNDER_CHAINS: f64 = 0.6;
 
 /// One state of an animation: positions and values per disc (radii are the run's).
 #[derive(Debug, Clone, PartialEq)]
@@ -152,6 +168,8 @@ pub struct PackingFrame<'a> {
     pub highlight: &'a [usize],
     /// A region to shade under the discs (the free space held open above the tip).
     pub shade: Option<&'a GridMask>,
+    /// Force chains drawn over the discs.
+    pub chains: &'a [ForceLine],
     /// Text above the frame, e.g. `"step 42, N_A = 17"`.
     pub caption: String,
 }
@@ -161,7 +179,9 @@ pub struct PackingFrame<'a> {
 /// with the diverging map, with a colour bar labelled [`COLOUR_BAR_LABEL`]. The walls,
 /// the `lids` and the intruder (tip at `tip_y`) are drawn over them; discs whose index is
 /// in `marks.highlight` get a thick black outline, and the points of `marks.shade` (if any)
-/// are painted [`SHADE`] under the discs. Axes in `d_g`, equal scales.
+/// are painted [`SHADE`] under the discs. With `marks.chains`, the discs are paled and each
+/// chain is drawn over them in [`CHAIN`], the arch's rings over the chains. Axes in `d_g`,
+/// equal scales.
 ///
 /// Errors: invalid layout (non-finite or empty view, bad scale) ([`PlotError::NoData`]);
 /// drawing or writing failures. An empty packing is drawn (walls and intruder only).
@@ -174,7 +194,11 @@ pub fn packing_snapshot(
     marks: Marks,
     caption: &str,
 ) -> Result<(), PlotError> {
-    let Marks { highlight, shade } = marks;
+    let Marks {
+        highlight,
+        shade,
+        chains,
+    } = marks;
     layout.check(path)?;
     let scale = DivergingScale::new(layout.colour_range, discs.iter().map(|d| d.2));
     let size = layout.figure_size();
@@ -187,6 +211,7 @@ pub fn packing_snapshot(
             discs.iter().map(|&(p, r, v)| (p, r, v)),
             highlight,
             shade,
+            chains,
         );
         draw_picture(&root, layout, scale, &raster, tip_y, lids, caption).map_err(e)?;
         root.present().map_err(e)?;
@@ -242,7 +267,14 @@ pub fn packing_frames_gif_with_progress(
                 .zip(radii)
                 .enumerate()
                 .map(|(i, (&p, &r))| (p, r, frame.values.get(i).copied().unwrap_or(f64::NAN)));
-            let raster = rasterise(layout, scale, discs, frame.highlight, frame.shade);
+            let raster = rasterise(
+                layout,
+                scale,
+                discs,
+                frame.highlight,
+                frame.shade,
+                frame.chains,
+            );
             draw_picture(
                 &root,
                 layout,
@@ -312,6 +344,79 @@ impl Raster {
     }
 }
 
+impl Raster {
+    /// Paints the outer `width` pixels of a disc of radius `r` centred at `(cx, cy)` in
+    /// `colour`, leaving its inside as it is; anti-aliased at both edges.
+    fn ring(&mut self, cx: f64, cy: f64, r: f64, width: f64, colour: RGBColor) {
+        let (w, h) = (self.width as i64, self.height as i64);
+        let i0 = ((cx - r - 1.0).floor() as i64).max(0);
+        let i1 = ((cx + r + 1.0).ceil() as i64).min(w - 1);
+        let j0 = ((cy - r - 1.0).floor() as i64).max(0);
+        let j1 = ((cy + r + 1.0).ceil() as i64).min(h - 1);
+        for j in j0..=j1 {
+            let dy = j as f64 + 0.5 - cy;
+            for i in i0..=i1 {
+                let dx = i as f64 + 0.5 - cx;
+                let d = (dx * dx + dy * dy).sqrt();
+                let cover = (r - d + 0.5).clamp(0.0, 1.0) * (d - (r - width) + 0.5).clamp(0.0, 1.0);
+                if cover <= 0.0 {
+                    continue;
+                }
+                let k = ((j * w + i) * 3) as usize;
+                for (byte, target) in self.rgb[k..k + 3]
+                    .iter_mut()
+                    .zip([colour.0, colour.1, colour.2])
+                {
+                    let old = *byte as f64;
+                    *byte = (old + (target as f64 - old) * cover).round() as u8;
+                }
+            }
+        }
+    }
+
+    /// Paints the segment from `a` to `b` (pixels, y down) with round ends, `half_width`
+    /// pixels either side of it, anti-aliased by the covered fraction of each pixel; a
+    /// segment thinner than a pixel is painted as a pixel-wide one of that much cover.
+    fn segment(&mut self, a: (f64, f64), b: (f64, f64), half_width: f64, colour: RGBColor) {
+        if !(a.0.is_finite() && a.1.is_finite() && b.0.is_finite() && b.1.is_finite()) {
+            return;
+        }
+        let hw = half_width.max(0.5);
+        let strength = (half_width / 0.5).min(1.0);
+        let (w, h) = (self.width as i64, self.height as i64);
+        let i0 = ((a.0.min(b.0) - hw - 1.0).floor() as i64).max(0);
+        let i1 = ((a.0.max(b.0) + hw + 1.0).ceil() as i64).min(w - 1);
+        let j0 = ((a.1.min(b.1) - hw - 1.0).floor() as i64).max(0);
+        let j1 = ((a.1.max(b.1) + hw + 1.0).ceil() as i64).min(h - 1);
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let len2 = dx * dx + dy * dy;
+        for j in j0..=j1 {
+            let py = j as f64 + 0.5;
+            for i in i0..=i1 {
+                let px = i as f64 + 0.5;
+                let t = if len2 > 0.0 {
+                    (((px - a.0) * dx + (py - a.1) * dy) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let d = ((px - a.0 - t * dx).powi(2) + (py - a.1 - t * dy).powi(2)).sqrt();
+                let cover = (hw - d + 0.5).clamp(0.0, 1.0) * strength;
+                if cover <= 0.0 {
+                    continue;
+                }
+                let k = ((j * w + i) * 3) as usize;
+                for (byte, target) in self.rgb[k..k + 3]
+                    .iter_mut()
+                    .zip([colour.0, colour.1, colour.2])
+                {
+                    let old = *byte as f64;
+                    *byte = (old + (target as f64 - old) * cover).round() as u8;
+                }
+            }
+        }
+    }
+}
+
 /// Colour of the outline of a disc of radius `rp` pixels filled with `fill`: dark grey,
 /// tinted with the fill on small discs, whose one-pixel rims would otherwise outweigh
 /// their fill and grey the whole picture.
@@ -327,6 +432,7 @@ fn rasterise(
     discs: impl Iterator<Item = ([f32; 2], f32, f64)>,
     highlight: &[usize],
     shade: Option<&GridMask>,
+    chains: &[ForceLine],
 ) -> Raster {
     let (pw, ph) = layout.plot_pixels();
     let mut raster = Raster::new(pw as usize, ph as usize);
@@ -358,6 +464,12 @@ fn rasterise(
         } else {
             style::EMPTY_BIN
         };
+        let fill = if chains.is_empty() {
+            fill
+        } else {
+            let pale = |c: u8| (c as f64 + (255.0 - c as f64) * PALE_UNDER_CHAINS).round() as u8;
+            RGBColor(pale(fill.0), pale(fill.1), pale(fill.2))
+        };
         raster.disc(
             cx,
             cy,
@@ -370,9 +482,19 @@ fn rasterise(
             marked.push((cx, cy, rp, fill));
         }
     }
-    // Outlines of the highlighted discs last, so that neighbours do not cover them.
+    for c in chains {
+        let px = |p: [f64; 2]| ((p[0] - x0) * ppd, (y1 - p[1]) * ppd);
+        raster.segment(px(c.from), px(c.to), 0.5 * c.width * ppd, CHAIN);
+    }
+    // Outlines of the highlighted discs last, so that neighbours do not cover them; over
+    // force chains, the ring alone, so that the arch's own chain shows through it.
     for (cx, cy, rp, fill) in marked {
-        raster.disc(cx, cy, rp, fill, BLACK, (0.22 * rp).clamp(2.0, 4.0));
+        let ring = (0.22 * rp).clamp(2.0, 4.0);
+        if chains.is_empty() {
+            raster.disc(cx, cy, rp, fill, BLACK, ring);
+        } else {
+            raster.ring(cx, cy, rp, ring, BLACK);
+        }
     }
     raster
 }
@@ -535,6 +657,7 @@ mod tests {
             Marks {
                 highlight: &[2],
                 shade: Some(&space),
+                chains: &[],
             },
             "state 0",
         )
@@ -596,6 +719,7 @@ mod tests {
                 lids: &[],
                 highlight: &[],
                 shade: None,
+                chains: &[],
                 caption: format!("step {k}, N_A = {}", 3 * k),
             })
             .collect();

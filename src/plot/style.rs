@@ -905,7 +905,17 @@ pub(crate) fn draw_title<DB: DrawingBackend>(
     title: &str,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (w, _) = root.dim_in_pixel();
-    let style = title_font().pos(plotters::style::text_anchor::Pos::new(
+    // A long title (a snapshot's caption on a narrow zoom) is set smaller until it fits.
+    let mut size = TITLE_FONT as f64;
+    while size > 10.0 {
+        let font: TextStyle = (FONT, size).into_font().into();
+        match root.estimate_text_size(title, &font) {
+            Ok((tw, _)) if tw + 16 > w => size -= 1.0,
+            _ => break,
+        }
+    }
+    let font: TextStyle = (FONT, size).into_font().into();
+    let style = font.pos(plotters::style::text_anchor::Pos::new(
         plotters::style::text_anchor::HPos::Center,
         plotters::style::text_anchor::VPos::Center,
     ));

@@ -20,6 +20,7 @@
 use crate::analysis::arch::{analyse_state, ArchParams, NoArch, StateArch};
 use crate::analysis::free_space::{GridMask, Walls};
 use crate::output::atomic::write_atomic;
+use crate::output::contacts::Contact;
 use crate::output::progress::{bar, Progress};
 use crate::output::run_folder::{RecordError, RecordedRun};
 use crate::plot::packing::{
@@ -69,6 +70,88 @@ pub enum SeeingError {
     /// A setting out of its range.
     #[error("{0}")]
     Invalid(String),
+    /// Force chains asked of a run, or a state, without its contact network.
+    #[error("{}: {reason}", dir.display())]
+    NoForces {
+        /// The run folder.
+        dir: PathBuf,
+        /// Why there is none, and what would give one.
+        reason: String,
+    },
+}
+
+/// Width of a force chain per mean force of its state, `d_g`: a contact carrying the mean
+/// normal force is drawn [`CHAIN_WIDTH_PER_MEAN`] wide, the strongest chains (a few times
+/// the mean) most of a disc wide.
+pub const CHAIN_WIDTH_PER_MEAN: f64 = 0.12;
+/// The widest chain drawn, `d_g`.
+pub const CHAIN_WIDTH_MAX: f64 = 0.8;
+
+/// The contact network of state `k` as force chains: one line a contact that pushes (normal
+/// force above 0), from centre to centre between two discs and from a disc's centre to the
+/// contact point on a boundary, [`CHAIN_WIDTH_PER_MEAN`] `d_g` wide per mean normal force of
+/// the state's disc–disc contacts (up to [`CHAIN_WIDTH_MAX`]). Returns the lines and that
+/// mean force (`m_g g`); an error naming the run when it recorded no forces, or not for this
+/// state.
+pub fn force_chains(
+    run: &RecordedRun,
+    k: usize,
+) -> Result<(Vec<crate::plot::packing::ForceLine>, f64), SeeingError> {
+    let Some(forces) = run.forces.as_ref() else {
+        return Err(SeeingError::NoForces {
+            dir: run.folder.dir.clone(),
+            reason: "this run has no contact forces (recorded before forces were, an imported experiment, a DEM run, or made with --contacts none); run the scene again with --contacts all to draw them".into(),
+        });
+    };
+    let network = forces.networks.state(k);
+    if network.is_empty() {
+        return Err(SeeingError::NoForces {
+            dir: run.folder.dir.clone(),
+            reason: format!(
+                "state {k} kept no contact network (the run was made with --contacts {}); draw state 0 or the last, or run again with --contacts all",
+                forces.kept.map_or("ends", |c| c.name())
+            ),
+        });
+    }
+    let pos = &run.positions[k];
+    let centre = |id: i32| {
+        usize::try_from(id)
+            .ok()
+            .and_then(|i| pos.get(i))
+            .map(|p| [p[0] as f64, p[1] as f64])
+    };
+    let pushing = || network.iter().filter(|c| c.normal_force > 0.0);
+    let between: Vec<f64> = pushing()
+        .filter(|c| c.a >= 0 && c.b >= 0)
+        .map(|c| c.normal_force as f64)
+        .collect();
+    let mean = if between.is_empty() {
+        pushing().map(|c| c.normal_force as f64).sum::<f64>() / network.len() as f64
+    } else {
+        between.iter().sum::<f64>() / between.len() as f64
+    };
+    let point = |c: &Contact| [c.point[0] as f64, c.point[1] as f64];
+    let lines = pushing()
+        .filter_map(|c| {
+            let (from, to) = match (centre(c.a), centre(c.b)) {
+                (Some(a), Some(b)) => (a, b),
+                (Some(a), None) => (a, point(c)),
+                (None, Some(b)) => (point(c), b),
+                (None, None) => return None,
+            };
+            Some(crate::plot::packing::ForceLine {
+                from,
+                to,
+                width: (CHAIN_WIDTH_PER_MEAN * c.normal_force as f64 / mean).min(CHAIN_WIDTH_MAX),
+            })
+        })
+        .collect();
+    Ok((lines, mean))
+}
+
+/// The caption's note on the force chains of a state whose mean disc–disc force is `mean`.
+fn chains_note(mean: f64) -> String {
+    format!("; force lines {CHAIN_WIDTH_PER_MEAN} d_g per <f> = {mean:.2} m_g g")
 }
 
 /// The last rest state of a run, or the error naming the allowed range when `state` is
@@ -297,6 +380,8 @@ pub struct SnapshotOptions {
     /// Pixels per `d_g` (default: [`SNAPSHOT_PIXELS`] across the whole cell,
     /// [`ZOOM_PIXELS`] across a zoom).
     pub pixels_per_dg: Option<f64>,
+    /// Draw the contact forces as chains over the discs ([`force_chains`]).
+    pub forces: bool,
 }
 
 /// What a snapshot or an animation wrote.
@@ -331,6 +416,12 @@ pub fn snapshot(run: &RecordedRun, options: &SnapshotOptions) -> Result<Picture,
         .map(|((&p, &r), &v)| (p, r, v))
         .collect();
     let state = arch_of(run, k);
+    let (chains, note) = if options.forces {
+        let (lines, mean) = force_chains(run, k)?;
+        (lines, chains_note(mean))
+    } else {
+        (Vec::new(), String::new())
+    };
     packing_snapshot(
         &path,
         &layout,
@@ -340,8 +431,9 @@ pub fn snapshot(run: &RecordedRun, options: &SnapshotOptions) -> Result<Picture,
         Marks {
             highlight: members(&state),
             shade: shade(&state),
+            chains: &chains,
         },
-        &caption(run, k, &state),
+        &(caption(run, k, &state) + &note),
     )?;
     Ok(Picture {
         path,
@@ -377,6 +469,8 @@ pub struct AnimateOptions {
     pub pixels_per_dg: Option<f64>,
     /// A progress bar, or none.
     pub progress: Progress,
+    /// Draw the contact forces as chains over the discs of every frame ([`force_chains`]).
+    pub forces: bool,
 }
 
 impl Default for AnimateOptions {
@@ -387,6 +481,7 @@ impl Default for AnimateOptions {
             zoom: false,
             pixels_per_dg: None,
             progress: Progress::Quiet,
+            forces: false,
         }
     }
 }
@@ -419,6 +514,14 @@ pub fn animate(run: &RecordedRun, options: &AnimateOptions) -> Result<Picture, S
         .collect();
     let lids: Vec<Vec<Rect>> = states.iter().map(|&k| lid_rects(run, k)).collect();
     let arches: Vec<StateArch> = states.iter().map(|&k| arch_of(run, k)).collect();
+    let chains: Vec<(Vec<crate::plot::packing::ForceLine>, String)> = if options.forces {
+        states
+            .iter()
+            .map(|&k| force_chains(run, k).map(|(l, mean)| (l, chains_note(mean))))
+            .collect::<Result<_, _>>()?
+    } else {
+        states.iter().map(|_| (Vec::new(), String::new())).collect()
+    };
     let frames: Vec<PackingFrame> = states
         .iter()
         .enumerate()
@@ -429,7 +532,8 @@ pub fn animate(run: &RecordedRun, options: &AnimateOptions) -> Result<Picture, S
             lids: &lids[i],
             highlight: members(&arches[i]),
             shade: shade(&arches[i]),
-            caption: caption(run, k, &arches[i]),
+            chains: &chains[i].0,
+            caption: caption(run, k, &arches[i]) + &chains[i].1,
         })
         .collect();
     let progress = bar(
@@ -456,6 +560,14 @@ pub fn vtk_state_file(k: usize) -> String {
 /// Name of the `.pvd` collection of an export.
 pub const VTK_COLLECTION: &str = "run.pvd";
 
+/// Name of the `.vtp` file of the contact network of state `k` in an export.
+pub fn vtk_contacts_file(k: usize) -> String {
+    format!("contacts-{k:04}.vtp")
+}
+
+/// Name of the `.pvd` collection of the contact networks of an export.
+pub const VTK_CONTACTS_COLLECTION: &str = "contacts.pvd";
+
 /// What [`export_vtk`] wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VtkExport {
@@ -465,6 +577,8 @@ pub struct VtkExport {
     pub collection: PathBuf,
     /// Number of state files.
     pub states: usize,
+    /// The collection of the contact networks (`None`: the run has no forces).
+    pub contacts: Option<PathBuf>,
 }
 
 /// Writes one VTK XML PolyData file per rest state into `out` (default `RUN/vtk/`), and
@@ -478,6 +592,14 @@ pub struct VtkExport {
 /// the `step`, the tip height `tip_y`, `N_A`, and the free space's area `free_area`
 /// (`d_g^2`, 0 when none) and height `free_height` (`d_g`). The plain ASCII XML format, so that any
 /// reader opens it; every file is written atomically, the collection last.
+///
+/// A run with forces gets, for every state whose network was kept, a second file
+/// ([`vtk_contacts_file`]) and collection ([`VTK_CONTACTS_COLLECTION`]): one line cell per
+/// contact, from a disc's centre to the other disc's centre, or to the contact point on a
+/// boundary, with the cell data `normal_force` and `tangential_force` (`m_g g`), `force` (the
+/// force on body `b`, a 3-vector) and the two bodies `body_a`, `body_b` (as in
+/// `contact_bodies.npy`). ParaView draws the force chains by `Tube` filtering the lines with
+/// their radius by `normal_force`.
 ///
 /// Written by hand: the subset needed (points, vertices, point and field data) is a few
 /// dozen lines, while the VTK crate on crates.io (`vtkio`: stable 0.6.3, 0.7 only as a
@@ -505,30 +627,172 @@ pub fn export_vtk(
         write_atomic(&path, |w| write_vtp(w, run, k, &state))?;
         progress.inc(1);
     }
+    let mut with_contacts = Vec::new();
+    if let Some(forces) = &run.forces {
+        for k in 0..states {
+            let network = forces.networks.state(k);
+            if network.is_empty() {
+                continue;
+            }
+            let path = dir.join(vtk_contacts_file(k));
+            write_atomic(&path, |w| write_contacts_vtp(w, run, k, network))?;
+            with_contacts.push(k);
+        }
+    }
     progress.finish_and_clear();
+    let contacts = if with_contacts.is_empty() {
+        None
+    } else {
+        let path = dir.join(VTK_CONTACTS_COLLECTION);
+        write_collection(&path, &with_contacts, vtk_contacts_file)?;
+        Some(path)
+    };
     let collection = dir.join(VTK_COLLECTION);
-    write_atomic(&collection, |w| {
+    write_collection(
+        &collection,
+        &(0..states).collect::<Vec<_>>(),
+        vtk_state_file,
+    )?;
+    Ok(VtkExport {
+        dir,
+        collection,
+        states,
+        contacts,
+    })
+}
+
+/// A `.pvd` collection of the files `file(k)` of states `states`, `timestep` = `k`.
+fn write_collection(
+    path: &Path,
+    states: &[usize],
+    file: fn(usize) -> String,
+) -> Result<(), crate::output::atomic::WriteError> {
+    write_atomic(path, |w| {
         writeln!(w, r#"<?xml version="1.0"?>"#)?;
         writeln!(
             w,
             r#"<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">"#
         )?;
         writeln!(w, "  <Collection>")?;
-        for k in 0..states {
+        for &k in states {
             writeln!(
                 w,
                 r#"    <DataSet timestep="{k}" group="" part="0" file="{}"/>"#,
-                vtk_state_file(k)
+                file(k)
             )?;
         }
         writeln!(w, "  </Collection>")?;
         writeln!(w, "</VTKFile>")
-    })?;
-    Ok(VtkExport {
-        dir,
-        collection,
-        states,
     })
+}
+
+/// The contact network of one state as VTK XML PolyData lines (ASCII).
+fn write_contacts_vtp(
+    w: &mut impl Write,
+    run: &RecordedRun,
+    k: usize,
+    network: &[Contact],
+) -> std::io::Result<()> {
+    // One VTK file, written section by section in the order the format lays them out.
+    let pos = &run.positions[k];
+    let end = |id: i32, c: &Contact| {
+        usize::try_from(id)
+            .ok()
+            .and_then(|i| pos.get(i))
+            .map_or([c.point[0] as f64, c.point[1] as f64], |p| {
+                [p[0] as f64, p[1] as f64]
+            })
+    };
+    let n = network.len();
+    writeln!(w, r#"<?xml version="1.0"?>"#)?;
+    writeln!(
+        w,
+        r#"<VTKFile type="PolyData" version="0.1" byte_order="LittleEndian">"#
+    )?;
+    writeln!(w, "  <PolyData>")?;
+    writeln!(
+        w,
+        r#"    <Piece NumberOfPoints="{}" NumberOfVerts="0" NumberOfLines="{n}" NumberOfStrips="0" NumberOfPolys="0">"#,
+        2 * n
+    )?;
+    writeln!(
+        w,
+        r#"      <CellData Scalars="normal_force" Vectors="force">"#
+    )?;
+    for (name, value) in [
+        (
+            "normal_force",
+            (|c: &Contact| c.normal_force) as fn(&Contact) -> f32,
+        ),
+        ("tangential_force", |c: &Contact| c.tangential_force),
+    ] {
+        writeln!(
+            w,
+            r#"        <DataArray type="Float32" Name="{name}" format="ascii">"#
+        )?;
+        for c in network {
+            writeln!(w, "{}", finite(value(c) as f64))?;
+        }
+        writeln!(w, "        </DataArray>")?;
+    }
+    writeln!(
+        w,
+        r#"        <DataArray type="Float32" Name="force" NumberOfComponents="3" format="ascii">"#
+    )?;
+    for c in network {
+        let f = c.force_on_b();
+        writeln!(w, "{} {} 0", finite(f[0]), finite(f[1]))?;
+    }
+    writeln!(w, "        </DataArray>")?;
+    for (name, body) in [
+        ("body_a", (|c: &Contact| c.a) as fn(&Contact) -> i32),
+        ("body_b", |c: &Contact| c.b),
+    ] {
+        writeln!(
+            w,
+            r#"        <DataArray type="Int32" Name="{name}" format="ascii">"#
+        )?;
+        for chunk in network.chunks(32) {
+            let text: Vec<String> = chunk.iter().map(|c| body(c).to_string()).collect();
+            writeln!(w, "{}", text.join(" "))?;
+        }
+        writeln!(w, "        </DataArray>")?;
+    }
+    writeln!(w, "      </CellData>")?;
+    writeln!(w, "      <Points>")?;
+    writeln!(
+        w,
+        r#"        <DataArray type="Float32" Name="position" NumberOfComponents="3" format="ascii">"#
+    )?;
+    for c in network {
+        for p in [end(c.a, c), end(c.b, c)] {
+            writeln!(w, "{} {} 0", finite(p[0]), finite(p[1]))?;
+        }
+    }
+    writeln!(w, "        </DataArray>")?;
+    writeln!(w, "      </Points>")?;
+    writeln!(w, "      <Lines>")?;
+    writeln!(
+        w,
+        r#"        <DataArray type="Int32" Name="connectivity" format="ascii">"#
+    )?;
+    write_counting(w, 0, 2 * n)?;
+    writeln!(w, "        </DataArray>")?;
+    writeln!(
+        w,
+        r#"        <DataArray type="Int32" Name="offsets" format="ascii">"#
+    )?;
+    for chunk_start in (0..n).step_by(32) {
+        let text: Vec<String> = (chunk_start..(chunk_start + 32).min(n))
+            .map(|i| (2 * (i + 1)).to_string())
+            .collect();
+        writeln!(w, "{}", text.join(" "))?;
+    }
+    writeln!(w, "        </DataArray>")?;
+    writeln!(w, "      </Lines>")?;
+    writeln!(w, "    </Piece>")?;
+    writeln!(w, "  </PolyData>")?;
+    writeln!(w, "</VTKFile>")
 }
 
 /// One state as VTK XML PolyData (ASCII).
