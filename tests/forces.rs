@@ -277,3 +277,323 @@ fn a_stricter_rest_balances_better() {
         "at 0.2 d_g/s: {strict:?}; at 2 d_g/s: {loose:?}"
     );
 }
+
+/// A copy of the small run without its force files and without `contacts` in its run.ron:
+/// a run folder as written before forces were recorded.
+fn folder_without_forces(to: &Path) {
+    let from = &small_run().run_dir;
+    std::fs::create_dir_all(to).unwrap();
+    for f in files::ALL {
+        std::fs::copy(from.join(f), to.join(f)).unwrap();
+    }
+    let ron = std::fs::read_to_string(to.join(files::RUN)).unwrap();
+    let ron: String = ron
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("contacts:"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(to.join(files::RUN), ron).unwrap();
+}
+
+#[test]
+fn the_vertical_stress_of_each_slice_carries_the_weight_above_it() {
+    // Love-Weber's sigma_yy, averaged over a horizontal slice of the whole width, times the
+    // width, is the weight above the slice's middle (lids and discs) less what the walls and
+    // the intruder hold up above it through their contacts: a second way of measuring the
+    // same load, from the weights and the boundaries' forces alone.
+    use intruder::output::contacts::body;
+    let run = &small_run().run;
+    let f = intruder::analysis::force_stats::run_forces(run).expect("forces");
+    let s = &run.info.scene;
+    let d = s.discs.small_diameter;
+    let weights: Vec<f64> = run.radii.iter().map(|&r| disc_weight(r, d)).collect();
+    let total: f64 = weights.iter().sum();
+    let lids = s.lids.weight * total;
+    let top = intruder::analysis::force_stats::cell_of(run, 0).top_y;
+    let network = run.forces.as_ref().unwrap().networks.state(0);
+    let mut worst = 0.0f64;
+    // The inner slices: the top one straddles the lids' contacts, the bottom one the
+    // floor's, where a disc's stress moment is split between two slices.
+    for slice in &f.slices[1..f.slices.len() - 1] {
+        let y = top - slice[0];
+        let above: f64 = run.positions[0]
+            .iter()
+            .zip(&weights)
+            .filter(|(p, _)| p[1] as f64 > y)
+            .map(|(_, w)| w)
+            .sum();
+        let held: f64 = network
+            .iter()
+            .filter(|c| c.point[1] as f64 > y)
+            .filter(|c| [body::LEFT_WALL, body::RIGHT_WALL, body::INTRUDER].contains(&c.a))
+            .map(|c| c.force_on(c.b)[1])
+            .chain(
+                network
+                    .iter()
+                    .filter(|c| c.point[1] as f64 > y)
+                    .filter(|c| [body::LEFT_WALL, body::RIGHT_WALL, body::INTRUDER].contains(&c.b))
+                    .map(|c| c.force_on(c.a)[1]),
+            )
+            .sum();
+        let expected = (lids + above - held) / s.cell.width;
+        eprintln!(
+            "depth {:.0}: sigma_yy {:.2}, (weight above - held by walls and intruder) / width {expected:.2}",
+            slice[0], slice[1]
+        );
+        worst = worst.max((slice[1] - expected).abs() / expected);
+    }
+    eprintln!("slice stress against the load above it: worst relative difference {worst:.3}");
+    assert!(worst < 0.1, "{worst}");
+}
+
+#[test]
+fn figures_report_the_forces_and_draw_them() {
+    let s = small_run();
+    let out = s.dir.path().join("force-figures");
+    let report = common::figures_of(
+        std::slice::from_ref(&s.run_dir),
+        &out,
+        common::analysis_options(),
+    )
+    .expect("figures");
+    assert!(report.notes.is_empty(), "{:?}", report.notes);
+    let w = &report.results.widths[0];
+    let f = w.forces.as_ref().expect("force results");
+    assert_eq!(f.runs, 1);
+    // The balance of results.ron is the tests' own bound on the recorded networks.
+    assert!(f.balance.median < BALANCE_MEDIAN, "{:?}", f.balance);
+    assert!(f.balance.p99 < BALANCE_P99, "{:?}", f.balance);
+    assert!(f.balance.supports_error < SUPPORTS, "{:?}", f.balance);
+    assert!(
+        f.force_decay.value > 0.3 && f.force_decay.value < 5.0,
+        "{f:?}"
+    );
+    assert!(f.at_coulomb_limit.value > 0.0 && f.at_coulomb_limit.value < 0.5);
+    assert_eq!(f.drop_correlation.len(), 7);
+    // Janssen's fit and the direct ratio are both made (their agreement is a full-size
+    // measurement: in this cell of 30 d_g the intruder of 5 holds much of the load, and the
+    // pile is too shallow to tell the fit's top load from its K).
+    let j = f.janssen.as_ref().expect("Janssen");
+    eprintln!("{j:?}");
+    assert!(j.k.value > 0.0 && j.k_direct.value > 0.0, "{j:?}");
+    let p = w.packing.as_ref().expect("packing results");
+    assert!(p.contacts_from_forces);
+    for st in [&p.initial, &p.last] {
+        assert!(
+            st.packing_fraction.value > 0.75 && st.packing_fraction.value < 0.91,
+            "{st:?}"
+        );
+        assert!(
+            st.coordination.value > 2.5 && st.coordination.value < 6.0,
+            "{st:?}"
+        );
+    }
+    for name in [
+        "force_pdf.png",
+        "force_pdf.csv",
+        "janssen.png",
+        "janssen.csv",
+        "pressure_axis.png",
+        "intruder_load_D5.png",
+        "intruder_load_D5.csv",
+        "stress_yy_D5.png",
+        "stress_xx_D5.png",
+        "stress_xy_D5.png",
+        "stress_map_D5.csv",
+        "packing_fraction_D5_initial.png",
+        "coordination_D5_last.png",
+        "structure_map_D5.csv",
+    ] {
+        assert!(out.join(name).is_file(), "{name} not written");
+    }
+    // The load table holds every state of the run, with N_A of the step into it.
+    let text = std::fs::read_to_string(out.join("intruder_load_D5.csv")).unwrap();
+    assert_eq!(text.lines().count(), 1 + s.run.info.states);
+}
+
+#[test]
+fn runs_without_forces_leave_the_force_figures_out_saying_why() {
+    let tmp = tempfile::tempdir().unwrap();
+    let old = tmp.path().join("old");
+    folder_without_forces(&old);
+    let out = tmp.path().join("figures");
+    let report = common::figures_of(std::slice::from_ref(&old), &out, common::analysis_options())
+        .expect("figures");
+    assert_eq!(report.notes.len(), 1, "{:?}", report.notes);
+    assert!(
+        report.notes[0].contains("no run has force files"),
+        "{:?}",
+        report.notes
+    );
+    let w = &report.results.widths[0];
+    assert!(w.forces.is_none());
+    // The packing is still measured, its contacts from gaps.
+    let p = w.packing.as_ref().expect("packing from positions");
+    assert!(!p.contacts_from_forces);
+    assert!(!out.join("force_pdf.png").exists());
+    assert!(!out.join("janssen.png").exists());
+    // Through the command line: one line, and success.
+    let (ok, stdout, stderr) = common::intruder_said(&[
+        "figures",
+        old.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(ok, "{stderr}");
+    assert_eq!(stdout.matches("left out:").count(), 1, "{stdout}");
+}
+
+#[test]
+fn contacts_from_gaps_agree_with_the_recorded_network() {
+    // Two ways of counting a disc's contacts: the force-carrying contacts of the engine,
+    // and the pairs closer than the gap tolerance.
+    use intruder::analysis::packing_state::{
+        contacts_from_gaps, contacts_from_network, structure, BulkRegion, Coverage, CONTACT_GAP,
+        SAMPLE_SPACING,
+    };
+    let run = &small_run().run;
+    let k = run.info.states - 1;
+    let cell = intruder::analysis::force_stats::cell_of(run, k);
+    let region = BulkRegion::of(cell);
+    let p = &run.positions[k];
+    let cov = Coverage::new(&cell, p, &run.radii, SAMPLE_SPACING);
+    let forces = run.forces.as_ref().unwrap();
+    let by_force = structure(
+        &region,
+        p,
+        &contacts_from_network(forces.networks.state(k), p.len()),
+        &cov,
+    );
+    let by_gap = structure(
+        &region,
+        p,
+        &contacts_from_gaps(p, &run.radii, CONTACT_GAP),
+        &cov,
+    );
+    eprintln!(
+        "Z from forces {:.3}, from gaps {:.3}",
+        by_force.coordination, by_gap.coordination
+    );
+    // The count grows with the gap without a plateau (the table of CONTACT_GAP).
+    for g in [1e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2] {
+        let z = structure(&region, p, &contacts_from_gaps(p, &run.radii, g), &cov);
+        eprintln!("gap {g}: Z {:.3}", z.coordination);
+    }
+    assert!(
+        (by_force.coordination - by_gap.coordination).abs() < 0.12,
+        "{by_force:?} against {by_gap:?}"
+    );
+    assert_eq!(by_force.packing_fraction, by_gap.packing_fraction);
+}
+
+#[test]
+fn snapshot_forces_needs_a_network_and_says_so_naming_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let old = tmp.path().join("old");
+    folder_without_forces(&old);
+    let (ok, _, stderr) = common::intruder_said(&[
+        "snapshot",
+        old.to_str().unwrap(),
+        "--forces",
+        "--out",
+        tmp.path().join("s.png").to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains(old.to_str().unwrap()) && stderr.contains("no contact forces"),
+        "{stderr}"
+    );
+    assert!(!tmp.path().join("s.png").exists());
+    // A run that kept the ends only: the states between have no network.
+    let ends = short_run(&tmp.path().join("ends"), ContactsKept::Ends);
+    let (ok, _, stderr) = common::intruder_said(&[
+        "snapshot",
+        ends.folder.dir.to_str().unwrap(),
+        "--forces",
+        "--state",
+        "1",
+        "--out",
+        tmp.path().join("e.png").to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("state 1") && stderr.contains("--contacts ends"),
+        "{stderr}"
+    );
+    // The last state has it: the chains are drawn, darker than the discs without them.
+    let with = tmp.path().join("with.png");
+    let without = tmp.path().join("without.png");
+    for (path, forces) in [(&with, true), (&without, false)] {
+        let mut args = vec![
+            "snapshot",
+            ends.folder.dir.to_str().unwrap(),
+            "--zoom",
+            "--out",
+            path.to_str().unwrap(),
+        ];
+        if forces {
+            args.push("--forces");
+        }
+        let (ok, _, stderr) = common::intruder_said(&args);
+        assert!(ok, "{stderr}");
+    }
+    let dark = |p: &Path| {
+        image::open(p)
+            .unwrap()
+            .to_rgb8()
+            .pixels()
+            .filter(|px| px.0.iter().all(|&c| c < 40))
+            .count()
+    };
+    assert!(
+        dark(&with) > 2 * dark(&without),
+        "{} {}",
+        dark(&with),
+        dark(&without)
+    );
+}
+
+#[test]
+fn the_vtk_export_writes_each_network_as_lines_with_its_forces() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ends = short_run(&tmp.path().join("ends"), ContactsKept::Ends);
+    let out = tmp.path().join("vtk");
+    let export = intruder::render::export_vtk(
+        &ends,
+        Some(&out),
+        intruder::output::progress::Progress::Quiet,
+    )
+    .unwrap();
+    let collection = std::fs::read_to_string(export.contacts.expect("contacts")).unwrap();
+    // States 0 and 3 kept their networks, and only they are listed.
+    assert_eq!(collection.matches("<DataSet").count(), 2, "{collection}");
+    let forces = ends.forces.as_ref().unwrap();
+    for k in [0, 3] {
+        let text =
+            std::fs::read_to_string(out.join(intruder::render::vtk_contacts_file(k))).unwrap();
+        let n = forces.networks.state(k).len();
+        assert!(
+            text.contains(&format!(r#"NumberOfLines="{n}""#))
+                && text.contains(&format!(r#"NumberOfPoints="{}""#, 2 * n)),
+            "state {k}"
+        );
+        // The normal forces, in the order of the network.
+        let start = text.find(r#"Name="normal_force""#).unwrap();
+        let body = &text[start..];
+        let values: Vec<f32> = body
+            .lines()
+            .skip(1)
+            .take(n)
+            .map(|l| l.trim().parse().unwrap())
+            .collect();
+        let recorded: Vec<f32> = forces
+            .networks
+            .state(k)
+            .iter()
+            .map(|c| c.normal_force)
+            .collect();
+        assert_eq!(values, recorded, "state {k}");
+    }
+    assert!(!out.join(intruder::render::vtk_contacts_file(1)).exists());
+}

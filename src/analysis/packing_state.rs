@@ -10,7 +10,7 @@
 //!   times the discs' perimeter per area, a few 1e-4; `tests` check it on a crystal).
 //! - A **contact** is a pair of discs that carries force in the recorded network
 //!   (`output::contacts`), or, where no forces were recorded, a pair whose surfaces are less
-//!   than [`CONTACT_GAP`] `d_g` apart.
+//!   than [`CONTACT_GAP`] `d_g` apart (which counts within 0.1 of the forces' `Z`).
 //! - The **coordination number** `Z` is the mean number of contacts of the discs whose
 //!   centres lie in the region, counting their contacts with any body. A **rattler** has
 //!   fewer than two contacts: it carries no load. `Z` without the rattlers is the mechanical
@@ -31,10 +31,12 @@ pub const BULK_MARGIN: f64 = 5.0;
 /// Spacing of the sample points of the packing fraction, `d_g`.
 pub const SAMPLE_SPACING: f64 = 0.05;
 /// Two discs whose surfaces are closer than this (`d_g`) touch, when no forces were
-/// recorded: the engine's resting overlaps and gaps are below 1e-3 `d_g`
-/// (docs/decisions.md), so a hundredth of a diameter takes every resting contact and no
-/// near miss of the size of a disc's jiggle.
-pub const CONTACT_GAP: f64 = 0.01;
+/// recorded. The count has no plateau in the gap: on the small scene's last state the bulk
+/// `Z` is 3.28, 3.44, 3.61, 3.78, 3.84 and 3.98 at gaps of 1e-5, 1e-4, 3e-4, 1e-3, 3e-3 and
+/// 1e-2 `d_g`, against 3.68 from the force-carrying contacts; a thousandth of a diameter,
+/// the size of the engine's resting overlaps, counts within 0.1 of the forces
+/// (`tests/forces.rs`, `contacts_from_gaps_agree_with_the_recorded_network`).
+pub const CONTACT_GAP: f64 = 1e-3;
 
 /// The cell and intruder of one rest state, `d_g`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -45,6 +45,64 @@ pub fn caption(file: &str) -> Option<String> {
              height above the tip, and N_A against step."
         ));
     }
+    if let Some(t) = tagged("intruder_load_", ".png") {
+        return Some(format!(
+            "{t}: for the run with the most avalanches above 100, the downward load of the discs \
+             on the round tip and on the whole intruder (m_g g; negative: held up by the friction \
+             along its sides), and N_A, against step."
+        ));
+    }
+    if let Some(t) = tagged("intruder_load_", ".csv") {
+        return Some(format!(
+            "{t}: every run's loads at every rest state: on the tip and the intruder (m_g g), \
+             the share of contacts at the Coulomb limit, the share of the weight the walls' \
+             friction carries, and N_A of the step into the state."
+        ));
+    }
+    for (stem, what) in [
+        ("stress_yy_", "the vertical stress sigma_yy"),
+        ("stress_xx_", "the horizontal stress sigma_xx"),
+        ("stress_xy_", "the shear stress sigma_xy"),
+    ] {
+        if let Some(t) = tagged(stem, ".png") {
+            return Some(format!(
+                "{t}: {what} of the Love–Weber stress (compression positive, m_g g / d_g) on \
+                 2 d_g bins in the frame of the tip (tip at y = 0), the mean over every rest \
+                 state of every run, each bin over the states in which it lay within the pile."
+            ));
+        }
+    }
+    if let Some(t) = tagged("stress_map_", ".csv") {
+        return Some(format!(
+            "{t}: the bins of the stress maps: sigma_xx, sigma_yy and sigma_xy (m_g g / d_g) in \
+             the tip's frame."
+        ));
+    }
+    for (stem, what) in [
+        (
+            "packing_fraction_",
+            "the local packing fraction (sampled coverage of each 2.5 d_g bin)",
+        ),
+        (
+            "coordination_",
+            "the mean number of contacts of the discs centred in each 2.5 d_g bin",
+        ),
+    ] {
+        for (end, which) in [("_initial.png", "state 0"), ("_last.png", "the last state")] {
+            if let Some(t) = tagged(stem, end) {
+                return Some(format!(
+                    "{t}: {what}, of {which}, over every run; the intruder outlined at its tip \
+                     in that state."
+                ));
+            }
+        }
+    }
+    if let Some(t) = tagged("structure_map_", ".csv") {
+        return Some(format!(
+            "{t}: the bins of the packing-fraction and coordination maps of state 0 and of the \
+             last state."
+        ));
+    }
     if let Some(name) = file
         .strip_prefix("sweep_")
         .and_then(|r| r.strip_suffix(".png"))
@@ -75,6 +133,12 @@ pub fn caption(file: &str) -> Option<String> {
         "arch_lives.csv" => "Every arch's life: the state it formed, its last state, the tip's travel, its size at formation, largest and last, how it ended, the step of its collapse, that step's N_A and the discs that moved.",
         "series.csv" => "Every rest state of every run: N_A, the standing arch's size, base separation, id and age, and the free space above the tip.",
         "sweep_change_points.csv" => "Where each fitted quantity steps along the swept field.",
+        "force_pdf.png" => "The probability density of the normal forces between discs over every rest state, f over the mean of its state's 5 d_g band of depth, log-linear, with the exponential tail fitted by maximum likelihood above f = <f>; the decay rate beta is in the legend.",
+        "force_pdf.csv" => "The PDF of f / <f> of every width (bins of 0.1).",
+        "janssen.png" => "The vertical stress sigma_yy of state 0 in horizontal slices of the whole width, 2 d_g high, against depth below the lids, mean over runs with its standard error, and Janssen's profile fitted to it (weight per area as measured); K is in the legend.",
+        "janssen.csv" => "The slices of Janssen's profile: depth, sigma_yy with its error, sigma_xx, the discs' weight per area, and the fitted profile.",
+        "pressure_axis.png" => "The pressure (sigma_xx + sigma_yy) / 2 in the 2 d_g column of bins over the intruder's axis against height above the tip, mean over states and runs, with its standard error over runs.",
+        "pressure_axis.csv" => "The pressure along the axis above the tip.",
         "results.ron" => "Every fitted value with its errors, per width (Rust's RON; the fields: docs/results.md).",
         "results.json" => "The same results as results.ron, as JSON for Python's json (docs/python.md).",
         _ => return None,
