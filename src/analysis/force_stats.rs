@@ -141,6 +141,8 @@ pub struct RunForces {
     /// Janssen's profile of state 0: `(z, sigma_yy, sigma_xx, weight per area)` of the
     /// slices.
     pub slices: Vec<[f64; 4]>,
+    /// The depth of the tip below the lids in state 0, `d_g`: Janssen's fit stays above it.
+    pub tip_depth: f64,
     /// Janssen's fit to it.
     pub janssen: Option<JanssenFit>,
     /// `sigma_xx / sigma_yy` of state 0's bulk region, the direct measure of `K`.
@@ -268,6 +270,7 @@ pub fn run_forces(run: &RecordedRun) -> Option<RunForces> {
         tail: (0, 0.0),
         stress: empty_stress_maps(),
         slices: Vec::new(),
+        tip_depth: f64::NAN,
         janssen: None,
         k_direct: f64::NAN,
     };
@@ -306,7 +309,8 @@ pub fn run_forces(run: &RecordedRun) -> Option<RunForces> {
                 cell.floor_y,
                 SLICE_HEIGHT,
             );
-            out.janssen = janssen_of(&out.slices, s.cell.width, wall_mu(run));
+            out.tip_depth = cell.top_y - cell.tip_y;
+            out.janssen = janssen_of(&out.slices, out.tip_depth, s.cell.width, wall_mu(run));
             let region = BulkRegion::of(cell);
             let (mut sxx, mut syy) = (0.0, 0.0);
             for (q, m) in p.iter().zip(&moments) {
@@ -329,10 +333,16 @@ pub fn wall_mu(run: &RecordedRun) -> f64 {
 }
 
 /// Janssen's fit to slices `(z, sigma_yy, sigma_xx, weight per area)`: the slices wholly in
-/// the pile (every slice but the top and bottom one, which a flat boundary layers), with the
+/// the pile (but the top one, which the lids' contacts layer) and above the depth `above`
+/// (the tip's: below it the intruder, not only the walls, holds up the weight), with the
 /// mean weight per area of those slices.
-pub fn janssen_of(slices: &[[f64; 4]], width: f64, mu_w: f64) -> Option<JanssenFit> {
-    let inner = slices.get(1..slices.len().saturating_sub(1))?;
+pub fn janssen_of(slices: &[[f64; 4]], above: f64, width: f64, mu_w: f64) -> Option<JanssenFit> {
+    let inner: Vec<[f64; 4]> = slices
+        .iter()
+        .skip(1)
+        .take_while(|s| s[0] + 0.5 * SLICE_HEIGHT <= above)
+        .copied()
+        .collect();
     if inner.is_empty() {
         return None;
     }
@@ -425,7 +435,8 @@ pub struct StructureResults {
 /// Janssen's profile fitted to the ensemble's mean vertical stress of state 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JanssenResults {
-    /// Ratio of horizontal to vertical stress at the walls.
+    /// Ratio of horizontal to vertical stress at the walls, `W / (2 mu_w lambda)`: Janssen's
+    /// `K` if the walls' friction is fully mobilised.
     #[serde(rename = "K")]
     pub k: OverRuns,
     /// Saturation length, `d_g`.
@@ -434,11 +445,17 @@ pub struct JanssenResults {
     pub top_load: OverRuns,
     /// The lids' weight per cell width, `m_g g / d_g`: what `top_load` should be.
     pub lid_load: f64,
+    /// The disc–wall friction coefficient `mu_w` (the engine's mean of the two surfaces').
+    pub wall_mu: f64,
     /// `sigma_xx / sigma_yy` in the bulk region of state 0: `K` measured directly.
     pub k_direct: OverRuns,
     /// Share of the weight of discs and lids that the walls' friction carries, mean over
     /// states.
     pub wall_friction_share: OverRuns,
+    /// The wall friction that the fitted saturation length implies with `K` measured
+    /// directly, `W / (2 k_direct lambda)`: how much of `mu_w` the walls mobilise (Janssen
+    /// assumes all of it).
+    pub mobilised_wall_friction: OverRuns,
 }
 
 /// The forces of one intruder width.
@@ -631,7 +648,10 @@ pub fn force_results(
             .fold(0.0, f64::max),
     };
     let janssen = runs.iter().any(|(f, _)| f.janssen.is_some()).then(|| {
-        let fit = |d: &[usize]| janssen_of(&mean_slices(runs, d), width, mu_w);
+        let fit = |d: &[usize]| {
+            let above = mean(d.iter().map(|&i| runs[i].0.tip_depth))?;
+            janssen_of(&mean_slices(runs, d), above, width, mu_w)
+        };
         let field =
             |g: fn(&JanssenFit) -> f64| OverRuns::of(n, bootstrap, |d| fit(d).map(|f| g(&f)));
         JanssenResults {
@@ -639,11 +659,17 @@ pub fn force_results(
             saturation_length: field(|f| f.saturation_length),
             top_load: field(|f| f.top_load),
             lid_load,
+            wall_mu: mu_w,
             k_direct: OverRuns::of(n, bootstrap, |d| {
                 mean(d.iter().map(|&i| runs[i].0.k_direct))
             }),
             wall_friction_share: OverRuns::of(n, bootstrap, |d| {
                 pooled_mean(d, &|f| &f.wall_friction_share)
+            }),
+            mobilised_wall_friction: OverRuns::of(n, bootstrap, |d| {
+                let lambda = fit(d)?.saturation_length;
+                let k = mean(d.iter().map(|&i| runs[i].0.k_direct))?;
+                Some(width / (2.0 * k * lambda))
             }),
         }
     });
@@ -776,6 +802,7 @@ mod tests {
             tail: (0, 0.0),
             stress: empty_stress_maps(),
             slices: vec![],
+            tip_depth: f64::NAN,
             janssen: None,
             k_direct: f64::NAN,
         };

@@ -224,7 +224,8 @@ fn draw_janssen(ensembles: &[Ensemble], w: &mut Writer) {
         let all: Vec<usize> = (0..runs.len()).collect();
         let mean = mean_slices(&runs, &all);
         let (_, mu_w, width) = e.janssen_inputs();
-        let fit = janssen_of(&mean, width, mu_w);
+        let above = runs.iter().map(|(f, _)| f.tip_depth).sum::<f64>() / runs.len() as f64;
+        let fit = janssen_of(&mean, above, width, mu_w);
         let model = |z: f64| {
             fit.map_or(f64::NAN, |f| {
                 let l = f.saturation_length;
@@ -257,18 +258,18 @@ fn draw_janssen(ensembles: &[Ensemble], w: &mut Writer) {
         }
         let label = match fit {
             Some(f) => format!(
-                "{}: Janssen, K = {}",
+                "{}: Janssen, λ = {} d_g",
                 label_of(ensembles, e),
                 plot::style::format_with_error(
-                    f.k,
+                    f.saturation_length,
                     e.force_results()
                         .and_then(|r| r.janssen)
-                        .map_or(f64::NAN, |j| j.k.error)
+                        .map_or(f64::NAN, |j| j.saturation_length.error)
                 )
             ),
             None => label_of(ensembles, e),
         };
-        let z_max = mean.last().map_or(0.0, |s| s[0]);
+        let z_max = above;
         curves.push(ProfileCurve {
             label,
             points,

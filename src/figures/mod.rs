@@ -1191,12 +1191,14 @@ pub fn summary(results: &Results) -> String {
             ));
             if let Some(j) = &f.janssen {
                 s.push_str(&format!(
-                    "  Janssen          K = {}, saturation length {} d_g, top load {} m_g g/d_g (the lids: {:.2}); sigma_xx/sigma_yy in the bulk {}; walls' friction carries {} of the weight\n",
-                    e(&j.k),
+                    "  Janssen          saturation length {} d_g, top load {} m_g g/d_g (the lids: {:.2}); K = {} with the walls' full friction, {} as sigma_xx/sigma_yy in the bulk; mobilised wall friction {} (mu_w {:.3}); the walls' friction carries {} of the weight\n",
                     e(&j.saturation_length),
                     e(&j.top_load),
                     j.lid_load,
+                    e(&j.k),
                     e(&j.k_direct),
+                    e(&j.mobilised_wall_friction),
+                    j.wall_mu,
                     e(&j.wall_friction_share),
                 ));
             }

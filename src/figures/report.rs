@@ -135,7 +135,7 @@ pub fn caption(file: &str) -> Option<String> {
         "sweep_change_points.csv" => "Where each fitted quantity steps along the swept field.",
         "force_pdf.png" => "The probability density of the normal forces between discs over every rest state, f over the mean of its state's 5 d_g band of depth, log-linear, with the exponential tail fitted by maximum likelihood above f = <f>; the decay rate beta is in the legend.",
         "force_pdf.csv" => "The PDF of f / <f> of every width (bins of 0.1).",
-        "janssen.png" => "The vertical stress sigma_yy of state 0 in horizontal slices of the whole width, 2 d_g high, against depth below the lids, mean over runs with its standard error, and Janssen's profile fitted to it (weight per area as measured); K is in the legend.",
+        "janssen.png" => "The vertical stress sigma_yy of state 0 in horizontal slices of the whole width, 2 d_g high, against depth below the lids, mean over runs with its standard error, and Janssen's profile fitted to it above the tip (weight per area as measured; below the tip the intruder holds up weight too); its saturation length lambda is in the legend.",
         "janssen.csv" => "The slices of Janssen's profile: depth, sigma_yy with its error, sigma_xx, the discs' weight per area, and the fitted profile.",
         "pressure_axis.png" => "The pressure (sigma_xx + sigma_yy) / 2 in the 2 d_g column of bins over the intruder's axis against height above the tip, mean over states and runs, with its standard error over runs.",
         "pressure_axis.csv" => "The pressure along the axis above the tip.",
