@@ -597,3 +597,39 @@ fn the_vtk_export_writes_each_network_as_lines_with_its_forces() {
     }
     assert!(!out.join(intruder::render::vtk_contacts_file(1)).exists());
 }
+
+#[test]
+fn animate_forces_draws_every_frame_with_its_network() {
+    let tmp = tempfile::tempdir().unwrap();
+    let all = short_run(&tmp.path().join("all"), ContactsKept::All);
+    let path = tmp.path().join("chains.gif");
+    let picture = intruder::render::animate(
+        &all,
+        &intruder::render::AnimateOptions {
+            out: Some(path.clone()),
+            zoom: true,
+            forces: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(picture.states, vec![0, 1, 2, 3]);
+    assert!(path.is_file());
+    // With the ends only, the frames between have no network: refused, naming the state.
+    let ends = short_run(&tmp.path().join("ends"), ContactsKept::Ends);
+    let err = intruder::render::animate(
+        &ends,
+        &intruder::render::AnimateOptions {
+            out: Some(tmp.path().join("ends.gif")),
+            forces: true,
+            ..Default::default()
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("state 1") && err.contains("--contacts ends"),
+        "{err}"
+    );
+    assert!(!tmp.path().join("ends.gif").exists());
+}
