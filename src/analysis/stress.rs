@@ -210,7 +210,8 @@ pub struct JanssenFit {
 }
 
 /// Longest saturation length tried, `d_g`: a profile that stays hydrostatic over the pile
-/// fits any longer one as well, and then `K` is only bounded from above.
+/// fits any longer one as well. A fit that ends there gives an infinite saturation length
+/// and `K = 0`: the walls hold nothing up.
 pub const JANSSEN_LAMBDA_MAX: f64 = 1.0e5;
 
 /// Fits Janssen's profile `sigma_v(z) = rho_g lambda (1 - e^{-z/lambda}) + q_0 e^{-z/lambda}`
@@ -269,6 +270,19 @@ pub fn fit_janssen(points: &[(f64, f64)], rho_g: f64, width: f64, mu_w: f64) -> 
         }
     }
     let lambda = (0.5 * (a + b)).exp();
+    if lambda >= 0.99 * JANSSEN_LAMBDA_MAX {
+        // At the scan's end the profile is hydrostatic (or bends the other way): no finite
+        // saturation length, the walls hold nothing up. Its limit, sigma = rho_g z + q_0.
+        let q0 = pts.iter().map(|&(z, s)| s - rho_g * z).sum::<f64>() / pts.len() as f64;
+        let sse: f64 = pts.iter().map(|&(z, s)| (s - rho_g * z - q0).powi(2)).sum();
+        return Some(JanssenFit {
+            saturation_length: f64::INFINITY,
+            k: 0.0,
+            top_load: q0,
+            weight_density: rho_g,
+            residual_rms: (sse / pts.len() as f64).sqrt(),
+        });
+    }
     let (sse, q0) = solve(lambda);
     Some(JanssenFit {
         saturation_length: lambda,
@@ -350,6 +364,11 @@ mod tests {
         );
         assert!((f.top_load - q0).abs() < 1e-3, "{f:?}");
         assert!((f.k - 100.0 / (2.0 * 0.25 * lambda)).abs() < 1e-2, "{f:?}");
+        // A hydrostatic profile has no saturation length.
+        let flat: Vec<(f64, f64)> = (0..60).map(|i| (i as f64, rho_g * i as f64 + q0)).collect();
+        let f = fit_janssen(&flat, rho_g, 100.0, 0.25).unwrap();
+        assert_eq!((f.saturation_length, f.k), (f64::INFINITY, 0.0), "{f:?}");
+        assert!((f.top_load - q0).abs() < 1e-9, "{f:?}");
     }
 
     #[test]

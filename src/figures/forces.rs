@@ -229,6 +229,9 @@ fn draw_janssen(ensembles: &[Ensemble], w: &mut Writer) {
         let model = |z: f64| {
             fit.map_or(f64::NAN, |f| {
                 let l = f.saturation_length;
+                if l.is_infinite() {
+                    return f.weight_density * z + f.top_load;
+                }
                 let x = (-z / l).exp();
                 f.weight_density * l * (1.0 - x) + f.top_load * x
             })
@@ -257,6 +260,10 @@ fn draw_janssen(ensembles: &[Ensemble], w: &mut Writer) {
             });
         }
         let label = match fit {
+            Some(f) if f.saturation_length.is_infinite() => format!(
+                "{}: hydrostatic (no finite Janssen length)",
+                label_of(ensembles, e)
+            ),
             Some(f) => format!(
                 "{}: Janssen, λ = {} d_g",
                 label_of(ensembles, e),

@@ -1191,8 +1191,12 @@ pub fn summary(results: &Results) -> String {
             ));
             if let Some(j) = &f.janssen {
                 s.push_str(&format!(
-                    "  Janssen          saturation length {} d_g, top load {} m_g g/d_g (the lids: {:.2}); K = {} with the walls' full friction, {} as sigma_xx/sigma_yy in the bulk; mobilised wall friction {} (mu_w {:.3}); the walls' friction carries {} of the weight\n",
-                    e(&j.saturation_length),
+                    "  Janssen          saturation length {}, top load {} m_g g/d_g (the lids: {:.2}); K = {} with the walls' full friction, {} as sigma_xx/sigma_yy in the bulk; mobilised wall friction {} (mu_w {:.3}); the walls' friction carries {} of the weight\n",
+                    if j.saturation_length.value.is_infinite() {
+                        "unbounded (hydrostatic)".to_string()
+                    } else {
+                        format!("{} d_g", e(&j.saturation_length))
+                    },
                     e(&j.top_load),
                     j.lid_load,
                     e(&j.k),
