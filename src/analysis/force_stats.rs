@@ -296,8 +296,15 @@ pub fn run_forces(run: &RecordedRun) -> Option<RunForces> {
         let moments = stress_moments(network, p);
         let tip = run.steps.get(k).map_or(0.0, |r| r.tip_y);
         let cell = cell_of(run, k);
-        out.stress
-            .add(p, &moments, [0.0, tip], (cell.floor_y, cell.top_y));
+        // A bin's mean counts the states in which it lies a bin clear of the floor and the
+        // lids: the discs touching them are layered, and a bin reached only in the deepest
+        // states would average a few.
+        out.stress.add(
+            p,
+            &moments,
+            [0.0, tip],
+            (cell.floor_y + STRESS_BIN, cell.top_y - STRESS_BIN),
+        );
         if k == 0 {
             let cell = cell_of(run, 0);
             out.slices = slice_profile(

@@ -112,6 +112,13 @@ impl StressMaps {
         self.states += 1;
     }
 
+    /// Whether a bin inside the pile in `m` of the states added is measured: in at least
+    /// half of them, so that a bin the pile reaches only in the deepest states (near the
+    /// lids, in the tip's frame) does not stand for the mean of a few.
+    fn covered(&self, m: u64) -> bool {
+        m > 0 && 2 * m >= self.states as u64
+    }
+
     /// Adds another set of maps of the same bins.
     pub fn merge(&mut self, other: &StressMaps) {
         if (self.nx, self.ny) != (other.nx, other.ny) {
@@ -133,14 +140,15 @@ impl StressMaps {
 
     /// The mean stress component `component` (0: `sigma_xx`, 1: `sigma_yy`, 2: `sigma_xy`)
     /// of each bin over the states in which it lay within the pile, row-major from the
-    /// bottom; `None` for a bin never within it or that no disc centre entered.
+    /// bottom; `None` for a bin within it in fewer than half the states, or that no disc
+    /// centre entered.
     pub fn mean(&self, component: usize) -> Vec<Option<f64>> {
         let a = self.bin * self.bin;
         self.sums
             .iter()
             .zip(&self.discs)
             .zip(&self.inside)
-            .map(|((s, &n), &m)| (n > 0 && m > 0).then(|| s[component] / (a * m as f64)))
+            .map(|((s, &n), &m)| (n > 0 && self.covered(m)).then(|| s[component] / (a * m as f64)))
             .collect()
     }
 
@@ -151,7 +159,7 @@ impl StressMaps {
         (0..self.ny)
             .filter_map(|iy| {
                 let k = iy * self.nx + ix.min(self.nx - 1);
-                (self.discs[k] > 0 && self.inside[k] > 0).then(|| {
+                (self.discs[k] > 0 && self.covered(self.inside[k])).then(|| {
                     (
                         self.origin[1] + (iy as f64 + 0.5) * self.bin,
                         0.5 * (self.sums[k][0] + self.sums[k][1]) / (a * self.inside[k] as f64),
@@ -384,5 +392,10 @@ mod tests {
         assert_eq!(maps.mean(2)[3], Some(0.5));
         assert_eq!(maps.mean(1)[0], None);
         assert_eq!(maps.column_pressure(1), vec![(0.5, 1.5)]);
+        // Within the pile in 2 of 4 states: still measured; in 2 of 5, not.
+        maps.add(&pos, &[[0.0, 0.0, 0.0, 0.0]], [0.0, 0.0], (-1.0, 0.0));
+        assert_eq!(maps.mean(1)[3], Some(2.0));
+        maps.add(&pos, &[[0.0, 0.0, 0.0, 0.0]], [0.0, 0.0], (-1.0, 0.0));
+        assert_eq!(maps.mean(1)[3], None);
     }
 }

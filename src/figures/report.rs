@@ -68,7 +68,7 @@ pub fn caption(file: &str) -> Option<String> {
             return Some(format!(
                 "{t}: {what} of the Love–Weber stress (compression positive, m_g g / d_g) on \
                  2 d_g bins in the frame of the tip (tip at y = 0), the mean over every rest \
-                 state of every run, each bin over the states in which it lay within the pile."
+                 state of every run, each bin over the states in which it lay within the pile, a bin clear of the floor and the lids."
             ));
         }
     }
