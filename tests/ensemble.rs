@@ -9,7 +9,7 @@ use common::{intruder, positions, small, small_seeds};
 use intruder::input::scene::Scene;
 use intruder::output::contacts::files as force_files;
 use intruder::output::run_folder::files;
-use intruder::sim::withdrawal::{run, RunOptions, CHECKPOINT};
+use intruder::sim::withdrawal::{run, RunOptions, CHECKPOINT, CHECKPOINT_NETWORKS};
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 
@@ -243,6 +243,46 @@ fn a_damaged_checkpoint_is_refused_as_corrupt_and_the_run_starts_afresh() {
     let o = run_small(&["--quiet"], &dir).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(positions(&dir), reference(1));
+}
+
+#[test]
+fn the_checkpoints_networks_file_is_cut_to_what_its_checkpoint_saved_and_refused_when_short() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    kill_run_at(&dir, |l| l.starts_with("step 20/"), |_| true);
+    let networks = dir.join(CHECKPOINT_NETWORKS);
+    let bytes = std::fs::read(&networks).unwrap();
+    assert!(!bytes.is_empty(), "the checkpoint saved no networks");
+    // Bytes beyond the checkpoint's share, as a kill during the next append leaves them:
+    // cut off, and the run ends as an uninterrupted one.
+    let mut longer = bytes.clone();
+    longer.extend_from_slice(b"INTRNETW half an envelope");
+    std::fs::write(&networks, &longer).unwrap();
+    let saved = dir.with_extension("saved");
+    copy_folder(&dir, &saved);
+    resume(&dir);
+    assert_eq!(positions(&dir), reference(1));
+    assert!(forces(&dir) == reference_forces(1));
+    assert!(!dir.join(CHECKPOINT_NETWORKS).exists());
+    // Fewer bytes than the checkpoint's networks take: refused, naming the file.
+    let short = saved.join(CHECKPOINT_NETWORKS);
+    std::fs::write(&short, &bytes[..bytes.len() / 2]).unwrap();
+    let o = run_small(&["--resume", "--quiet"], &saved)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains(&short.display().to_string()), "{err}");
+    assert!(err.contains("truncated"), "{err}");
+    assert!(err.contains("without --resume"), "{err}");
+}
+
+fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
 }
 
 #[test]

@@ -75,6 +75,13 @@ pub const PACKING: Kind = Kind {
     name: "packing-cache entry",
 };
 
+/// The contact network of one rest state, in the file of the networks a checkpoint points
+/// into (`checkpoint-networks.bin`: one envelope per state, end to end).
+pub const NETWORK: Kind = Kind {
+    tag: *b"INTRNETW",
+    name: "contact network",
+};
+
 /// The payload in its envelope.
 pub fn seal(kind: Kind, payload: &[u8]) -> Vec<u8> {
     let mut out = Vec::with_capacity(HEADER + payload.len());
@@ -88,6 +95,12 @@ pub fn seal(kind: Kind, payload: &[u8]) -> Vec<u8> {
 
 /// The payload of an envelope of `kind`, once its length and checksum are verified.
 pub fn open(kind: Kind, bytes: &[u8]) -> Result<&[u8], SealError> {
+    open_first(kind, bytes).map(|(payload, _)| payload)
+}
+
+/// The payload of the envelope at the start of `bytes` (verified as by [`open`]) and the
+/// bytes after it: envelopes laid end to end are read one after the other.
+pub fn open_first(kind: Kind, bytes: &[u8]) -> Result<(&[u8], &[u8]), SealError> {
     if bytes.len() < 12 || bytes[..8] != kind.tag {
         return Err(SealError::NotOurs { kind: kind.name });
     }
@@ -115,7 +128,7 @@ pub fn open(kind: Kind, bytes: &[u8]) -> Result<&[u8], SealError> {
     if Sha256::digest(payload).as_slice() != &bytes[20..HEADER] {
         return Err(SealError::Corrupt);
     }
-    Ok(payload)
+    Ok((payload, &bytes[expected as usize..]))
 }
 
 #[cfg(test)]
@@ -127,6 +140,31 @@ mod tests {
         let payload: Vec<u8> = (0..1000u32).map(|i| (i * 7 % 251) as u8).collect();
         let sealed = seal(CHECKPOINT, &payload);
         assert_eq!(open(CHECKPOINT, &sealed).unwrap(), payload.as_slice());
+    }
+
+    #[test]
+    fn envelopes_end_to_end_open_one_after_the_other() {
+        let mut file = seal(NETWORK, b"state 0");
+        file.extend(seal(NETWORK, b""));
+        file.extend(seal(NETWORK, b"state 2, longer"));
+        let mut rest = &file[..];
+        let mut got = Vec::new();
+        while !rest.is_empty() {
+            let (payload, after) = open_first(NETWORK, rest).unwrap();
+            got.push(payload.to_vec());
+            rest = after;
+        }
+        assert_eq!(
+            got,
+            [b"state 0".to_vec(), vec![], b"state 2, longer".to_vec()]
+        );
+        let cut = &file[..file.len() - 3];
+        let (_, after) = open_first(NETWORK, cut).unwrap();
+        let (_, after) = open_first(NETWORK, after).unwrap();
+        assert!(matches!(
+            open_first(NETWORK, after),
+            Err(SealError::Truncated { .. })
+        ));
     }
 
     #[test]

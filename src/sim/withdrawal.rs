@@ -92,6 +92,13 @@ pub struct RunOutcome {
 /// Name of the checkpoint file in a run folder while the run is in progress.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
+/// Name of the file beside the checkpoint that holds the contact networks recorded so far:
+/// one sealed envelope per rest state, appended at each checkpoint, so that each network is
+/// written once rather than with every checkpoint. The checkpoint says how many states and
+/// bytes of it are its own; whatever lies beyond was written for a checkpoint that never
+/// came, and is cut off.
+pub const CHECKPOINT_NETWORKS: &str = "checkpoint-networks.bin";
+
 /// Everything a run in progress needs to continue exactly where it was: written to
 /// `checkpoint.bin` (atomically) as the run goes, removed when it is finished.
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -104,16 +111,34 @@ struct Checkpoint {
     rows: Vec<StepRow>,
     packing: PackingRecord,
     withdrawal_wall_time: f64,
-    forces: ForceRecord,
+    forces: CheckpointForces,
+}
+
+/// The forces of a checkpoint: the networks themselves are in [`CHECKPOINT_NETWORKS`].
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+struct CheckpointForces {
+    kept: ContactsKept,
+    loads: Vec<Loads>,
+    saved: SavedNetworks,
+}
+
+/// How much of [`CHECKPOINT_NETWORKS`] holds networks of the run: its first `states`
+/// networks, in its first `bytes` bytes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+struct SavedNetworks {
+    states: usize,
+    bytes: u64,
 }
 
 /// The forces recorded so far: which networks are kept, the network of every state
-/// (empty when not kept) and the loads of every state.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+/// (empty when not kept), the loads of every state, and how many networks the checkpoints'
+/// file holds.
+#[derive(Debug, Clone)]
 struct ForceRecord {
     kept: ContactsKept,
     networks: Vec<Vec<Contact>>,
     loads: Vec<Loads>,
+    saved: SavedNetworks,
 }
 
 /// How the packing of a run was made.
@@ -346,6 +371,7 @@ fn run_inner(
         let _ = std::fs::remove_file(folder.file(crate::output::run_folder::files::RUN));
         let _ = std::fs::remove_file(folder.file(crate::output::run_folder::files::RUN_JSON));
         let _ = std::fs::remove_file(folder.file(CHECKPOINT));
+        let _ = std::fs::remove_file(folder.file(CHECKPOINT_NETWORKS));
     }
     let checkpoint = if options.resume {
         read_checkpoint(&folder, scene)?
@@ -360,6 +386,7 @@ fn run_inner(
     withdraw(scene, options, &folder, &mut run)?;
     let info = write_run(scene, &folder, &run)?;
     let _ = std::fs::remove_file(folder.file(CHECKPOINT));
+    let _ = std::fs::remove_file(folder.file(CHECKPOINT_NETWORKS));
     Ok(RunOutcome {
         info,
         steps: run.rows,
@@ -414,6 +441,7 @@ fn from_checkpoint(
     }
     let world =
         World::restore(&c.world).map_err(|e| bad_checkpoint(&folder.file(CHECKPOINT), e))?;
+    let networks = read_networks(folder, c.forces.saved)?;
     Ok(InProgress {
         world,
         radii: c.radii,
@@ -422,7 +450,101 @@ fn from_checkpoint(
         lid_states: c.lid_states,
         rows: c.rows,
         withdrawal_wall_time: c.withdrawal_wall_time,
-        forces: c.forces,
+        forces: ForceRecord {
+            kept: c.forces.kept,
+            networks,
+            loads: c.forces.loads,
+            saved: c.forces.saved,
+        },
+    })
+}
+
+/// The networks a checkpoint saved: the first `saved.states` envelopes of
+/// [`CHECKPOINT_NETWORKS`].
+fn read_networks(folder: &RunFolder, saved: SavedNetworks) -> Result<Vec<Vec<Contact>>, RunError> {
+    if saved.states == 0 {
+        return Ok(Vec::new());
+    }
+    let path = folder.file(CHECKPOINT_NETWORKS);
+    let bytes = std::fs::read(&path).map_err(|e| {
+        bad_checkpoint(
+            &path,
+            format!("the checkpoint's networks are unreadable ({e})"),
+        )
+    })?;
+    let Some(mut rest) = bytes.get(..saved.bytes as usize) else {
+        return Err(bad_checkpoint(
+            &path,
+            format!(
+                "truncated: {} bytes, the checkpoint's {} networks take {}",
+                bytes.len(),
+                saved.states,
+                saved.bytes
+            ),
+        ));
+    };
+    let mut networks = Vec::with_capacity(saved.states);
+    while !rest.is_empty() {
+        let state = networks.len();
+        let (payload, after) = sealed::open_first(sealed::NETWORK, rest)
+            .map_err(|e| bad_checkpoint(&path, format!("state {state}: {e}")))?;
+        let network: Vec<Contact> = postcard::from_bytes(payload).map_err(|e| {
+            bad_checkpoint(
+                &path,
+                format!("state {state}: a network of another version of intruder ({e})"),
+            )
+        })?;
+        networks.push(network);
+        rest = after;
+    }
+    if networks.len() != saved.states {
+        return Err(bad_checkpoint(
+            &path,
+            format!(
+                "{} networks where the checkpoint saved {}",
+                networks.len(),
+                saved.states
+            ),
+        ));
+    }
+    Ok(networks)
+}
+
+/// Appends the networks recorded since the last checkpoint to [`CHECKPOINT_NETWORKS`]
+/// (cut first to what the last checkpoint saved), flushed to disk before the checkpoint
+/// that counts them is written.
+fn save_networks(folder: &RunFolder, f: &ForceRecord) -> Result<SavedNetworks, RunError> {
+    use std::io::{Seek, Write};
+    if f.saved.states == f.networks.len() {
+        return Ok(f.saved);
+    }
+    let path = folder.file(CHECKPOINT_NETWORKS);
+    let io = |source| {
+        RunError::Record(RecordError::Io {
+            path: path.clone(),
+            source,
+        })
+    };
+    let mut bytes = Vec::new();
+    for n in &f.networks[f.saved.states..] {
+        bytes.extend(sealed::seal(
+            sealed::NETWORK,
+            &postcard::to_stdvec(n).expect("a network always serialises"),
+        ));
+    }
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(io)?;
+    file.set_len(f.saved.bytes).map_err(io)?;
+    file.seek(std::io::SeekFrom::End(0)).map_err(io)?;
+    file.write_all(&bytes).map_err(io)?;
+    file.sync_data().map_err(io)?;
+    Ok(SavedNetworks {
+        states: f.networks.len(),
+        bytes: f.saved.bytes + bytes.len() as u64,
     })
 }
 
@@ -466,6 +588,7 @@ fn from_packing(
             kept: options.contacts,
             networks: Vec::new(),
             loads: Vec::new(),
+            saved: SavedNetworks::default(),
         },
     };
     record_forces(scene, &mut run, 0);
@@ -550,9 +673,10 @@ fn withdraw(
 fn write_checkpoint(
     scene: &Scene,
     folder: &RunFolder,
-    run: &InProgress,
+    run: &mut InProgress,
     withdrawal_wall_time: f64,
 ) -> Result<(), RunError> {
+    run.forces.saved = save_networks(folder, &run.forces)?;
     let c = Checkpoint {
         scene: scene.clone(),
         world: run.world.save(),
@@ -562,7 +686,11 @@ fn write_checkpoint(
         rows: run.rows.clone(),
         packing: run.packing,
         withdrawal_wall_time,
-        forces: run.forces.clone(),
+        forces: CheckpointForces {
+            kept: run.forces.kept,
+            loads: run.forces.loads.clone(),
+            saved: run.forces.saved,
+        },
     };
     let bytes = sealed::seal(
         sealed::CHECKPOINT,
