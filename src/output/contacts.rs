@@ -203,6 +203,17 @@ impl Networks {
         }
     }
 
+    /// Number of states.
+    pub fn states(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Appends the next state's network.
+    pub fn push(&mut self, state: &[Contact]) {
+        self.contacts.extend_from_slice(state);
+        self.offsets.push(self.contacts.len() as u64);
+    }
+
     /// Networks of the given states, one list per state.
     pub fn from_states<'a>(states: impl IntoIterator<Item = &'a [Contact]>) -> Networks {
         let mut n = Networks {

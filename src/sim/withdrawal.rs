@@ -132,11 +132,13 @@ struct SavedNetworks {
 
 /// The forces recorded so far: which networks are kept, the network of every state
 /// (empty when not kept), the loads of every state, and how many networks the checkpoints'
-/// file holds.
+/// file holds. The networks lie end to end in one array: kept as one list a state, they
+/// spread the heap under the engine's own allocations and slowed its steps by 5% at full
+/// size (docs/decisions.md, "`--contacts all` by default").
 #[derive(Debug, Clone)]
 struct ForceRecord {
     kept: ContactsKept,
-    networks: Vec<Vec<Contact>>,
+    networks: Networks,
     loads: Vec<Loads>,
     saved: SavedNetworks,
 }
@@ -461,9 +463,10 @@ fn from_checkpoint(
 
 /// The networks a checkpoint saved: the first `saved.states` envelopes of
 /// [`CHECKPOINT_NETWORKS`].
-fn read_networks(folder: &RunFolder, saved: SavedNetworks) -> Result<Vec<Vec<Contact>>, RunError> {
+fn read_networks(folder: &RunFolder, saved: SavedNetworks) -> Result<Networks, RunError> {
+    let mut networks = Networks::from_states(std::iter::empty());
     if saved.states == 0 {
-        return Ok(Vec::new());
+        return Ok(networks);
     }
     let path = folder.file(CHECKPOINT_NETWORKS);
     let bytes = std::fs::read(&path).map_err(|e| {
@@ -483,9 +486,8 @@ fn read_networks(folder: &RunFolder, saved: SavedNetworks) -> Result<Vec<Vec<Con
             ),
         ));
     };
-    let mut networks = Vec::with_capacity(saved.states);
     while !rest.is_empty() {
-        let state = networks.len();
+        let state = networks.states();
         let (payload, after) = sealed::open_first(sealed::NETWORK, rest)
             .map_err(|e| bad_checkpoint(&path, format!("state {state}: {e}")))?;
         let network: Vec<Contact> = postcard::from_bytes(payload).map_err(|e| {
@@ -494,15 +496,15 @@ fn read_networks(folder: &RunFolder, saved: SavedNetworks) -> Result<Vec<Vec<Con
                 format!("state {state}: a network of another version of intruder ({e})"),
             )
         })?;
-        networks.push(network);
+        networks.push(&network);
         rest = after;
     }
-    if networks.len() != saved.states {
+    if networks.states() != saved.states {
         return Err(bad_checkpoint(
             &path,
             format!(
                 "{} networks where the checkpoint saved {}",
-                networks.len(),
+                networks.states(),
                 saved.states
             ),
         ));
@@ -515,7 +517,7 @@ fn read_networks(folder: &RunFolder, saved: SavedNetworks) -> Result<Vec<Vec<Con
 /// that counts them is written.
 fn save_networks(folder: &RunFolder, f: &ForceRecord) -> Result<SavedNetworks, RunError> {
     use std::io::{Seek, Write};
-    if f.saved.states == f.networks.len() {
+    if f.saved.states == f.networks.states() {
         return Ok(f.saved);
     }
     let path = folder.file(CHECKPOINT_NETWORKS);
@@ -526,7 +528,8 @@ fn save_networks(folder: &RunFolder, f: &ForceRecord) -> Result<SavedNetworks, R
         })
     };
     let mut bytes = Vec::new();
-    for n in &f.networks[f.saved.states..] {
+    for k in f.saved.states..f.networks.states() {
+        let n = f.networks.state(k);
         bytes.extend(sealed::seal(
             sealed::NETWORK,
             &postcard::to_stdvec(n).expect("a network always serialises"),
@@ -543,7 +546,7 @@ fn save_networks(folder: &RunFolder, f: &ForceRecord) -> Result<SavedNetworks, R
     file.write_all(&bytes).map_err(io)?;
     file.sync_data().map_err(io)?;
     Ok(SavedNetworks {
-        states: f.networks.len(),
+        states: f.networks.states(),
         bytes: f.saved.bytes + bytes.len() as u64,
     })
 }
@@ -586,7 +589,7 @@ fn from_packing(
         withdrawal_wall_time: 0.0,
         forces: ForceRecord {
             kept: options.contacts,
-            networks: Vec::new(),
+            networks: Networks::from_states(std::iter::empty()),
             loads: Vec::new(),
             saved: SavedNetworks::default(),
         },
@@ -612,12 +615,11 @@ fn record_forces(scene: &Scene, run: &mut InProgress, step: usize) {
         cap_centre_y,
         |a, b| forces::friction_between(a, b, m.friction, m.wall_friction),
     ));
-    f.networks
-        .push(if f.kept.keeps(step, scene.intruder.steps) {
-            contacts
-        } else {
-            Vec::new()
-        });
+    if f.kept.keeps(step, scene.intruder.steps) {
+        f.networks.push(&contacts);
+    } else {
+        f.networks.push(&[]);
+    }
 }
 
 /// The withdrawal: every step not yet made, each settled to rest and recorded, with a
@@ -777,8 +779,7 @@ fn write_run(scene: &Scene, folder: &RunFolder, run: &InProgress) -> Result<RunI
             let _ = std::fs::remove_file(folder.file(name));
         }
     } else {
-        let networks = Networks::from_states(run.forces.networks.iter().map(|n| &n[..]));
-        crate::output::contacts::write_networks(&folder.dir, &networks)?;
+        crate::output::contacts::write_networks(&folder.dir, &run.forces.networks)?;
         crate::output::contacts::write_loads(&folder.dir, &run.forces.loads)?;
     }
     folder.write_radii(&run.radii)?;
