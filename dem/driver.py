@@ -242,6 +242,90 @@ class Dem:
     def write_restart(self, path):
         self.lmp.command(f"write_restart {path}")
 
+    def network(self):
+        """The contact network of the state at rest, as the project's force files hold it
+        (src/output/contacts.rs): arrays `bodies` (i32, two bodies a contact: a disc's
+        index, or FLOOR -1, LEFT_WALL -2, RIGHT_WALL -3, INTRUDER -4, lid k -5-k),
+        `points` (the contact point), `normals` (unit, from a towards b) and `forces` (the
+        normal force, positive apart, and the tangential force on b along (-n_y, n_x)),
+        forces in units of a small disc's weight.
+
+        Between two particles: LAMMPS's pair/local (the offset x_i - x_j, the normal
+        force, the tangential force on i including its dashpot and the Coulomb cap, which
+        is what the pair style applies) with property/local's atom ids, row for row; the
+        contact point is midway through the overlap. Against a wall, the floor or the
+        intruder: each wall fix's per-atom contacts (the whole force of the wall on the
+        disc, and the contact point on the wall), split along the normal from the contact
+        point to the disc's centre. A row is a contact only while the disc overlaps the
+        surface, so a disc that left a fix's band is never counted from an old row."""
+        np = self.np
+        from lammps import LMP_STYLE_ATOM, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+
+        lmp = self.lmp
+        w = self.p["weight_unit"]
+        nlocal = int(lmp.extract_global("nlocal"))
+        ids = np.array(lmp.numpy.extract_atom("id"), dtype=np.int64)[:nlocal]
+        x = np.array(lmp.numpy.extract_atom("x"))[:nlocal, :2]
+        r = np.array(lmp.numpy.extract_atom("radius"))[:nlocal]
+        top = int(ids.max()) + 1
+        pos, rad = np.zeros((top, 2)), np.zeros(top)
+        pos[ids], rad[ids] = x, r
+        body = np.full(top, -999, dtype=np.int64)
+        body[1 : self.discs + 1] = np.arange(self.discs)
+        for k, (a, b) in enumerate(self.p["lid_ids"]):
+            body[a : b + 1] = -5 - k
+        parts = []
+
+        atoms = lmp.numpy.extract_compute("contact_atoms", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
+        values = lmp.numpy.extract_compute("contact_forces", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)
+        if atoms is not None and values is not None and len(atoms):
+            atoms = np.asarray(atoms).reshape(-1, 2).astype(np.int64)
+            values = np.asarray(values).reshape(-1, 5)
+            i, j = atoms[:, 0], atoms[:, 1]
+            d = values[:, 0:2]
+            dist = np.hypot(d[:, 0], d[:, 1])
+            n = d / dist[:, None]
+            t = np.stack([-n[:, 1], n[:, 0]], axis=1)
+            f_n = values[:, 2] / w
+            f_t = (values[:, 3] * t[:, 0] + values[:, 4] * t[:, 1]) / w
+            overlap = rad[i] + rad[j] - dist
+            point = pos[j] + n * (rad[j] - overlap / 2)[:, None]
+            parts.append((np.stack([body[j], body[i]], axis=1), point, n, np.stack([f_n, f_t], axis=1)))
+
+        walls = (("walls", None), ("floor", -1), ("intruder", -4))
+        for fix, wall in walls:
+            a = lmp.numpy.extract_fix(fix, LMP_STYLE_ATOM, LMP_TYPE_ARRAY)
+            if a is None:
+                continue
+            a = np.asarray(a)[:nlocal]
+            cp = a[:, 4:6]
+            off = x - cp
+            dist = np.hypot(off[:, 0], off[:, 1])
+            touching = (a[:, 0] > 0) & (dist < r) & (dist > 0) & (ids <= self.discs)
+            if not touching.any():
+                continue
+            a, cp, off, dist = a[touching], cp[touching], off[touching], dist[touching]
+            n = off / dist[:, None]
+            t = np.stack([-n[:, 1], n[:, 0]], axis=1)
+            f = a[:, 1:3] / w
+            f_n = (f * n).sum(axis=1)
+            f_t = (f * t).sum(axis=1)
+            if wall is None:
+                walls_of = np.where(cp[:, 0] < 0, -2, -3)
+            else:
+                walls_of = np.full(len(cp), wall)
+            parts.append((np.stack([walls_of, body[ids[touching]]], axis=1), cp, n,
+                          np.stack([f_n, f_t], axis=1)))
+
+        if not parts:
+            empty = np.zeros((0, 2))
+            return (empty.astype(np.int32), empty.astype(np.float32),
+                    empty.astype(np.float32), empty.astype(np.float32))
+        return (np.concatenate([q[0] for q in parts]).astype(np.int32),
+                np.concatenate([q[1] for q in parts]).astype(np.float32),
+                np.concatenate([q[2] for q in parts]).astype(np.float32),
+                np.concatenate([q[3] for q in parts]).astype(np.float32))
+
 
 def load_parameters(export):
     path = os.path.join(export, "dem.json")
@@ -252,8 +336,8 @@ def load_parameters(export):
         fail(f"{path}: missing; make the export with `intruder export SCENE --lammps --out {export}`")
     except json.JSONDecodeError as e:
         fail(f"{path}: not the parameters of an export ({e})")
-    if p.get("format") != 1:
-        fail(f"{path}: format {p.get('format')}, this driver reads format 1; export again")
+    if p.get("format") != 2:
+        fail(f"{path}: format {p.get('format')}, this driver reads format 2; export again")
     return p
 
 
@@ -301,6 +385,70 @@ def steps_csv(rows):
             )
         )
     return "\n".join(lines) + "\n"
+
+
+LOAD_COLUMNS = [
+    "step", "contacts", "at_coulomb_limit", "intruder_fx", "intruder_fy", "tip_fx", "tip_fy",
+    "floor_normal", "floor_friction", "left_wall_normal", "left_wall_friction",
+    "right_wall_normal", "right_wall_friction",
+]
+
+# A contact is at the Coulomb limit when |f_t| >= AT_LIMIT mu f_n (analysis::forces::AT_LIMIT).
+AT_LIMIT = 0.999
+
+
+def loads(np, step, network, lids, cap_centre_y, friction, wall_friction):
+    """One row of forces.csv (output::contacts::Loads, made as analysis::forces::loads
+    makes it): what the pile exerts on each support and what holds each lid up, m_g g.
+    The DEM's Coulomb coefficients are its own: `friction` between particles (discs and
+    lid particles), `wall_friction` against the walls, the floor and the intruder."""
+    bodies, points, normals, forces = network
+    n, (f_n, f_t) = normals.astype(np.float64), forces.astype(np.float64).T
+    t = np.stack([-n[:, 1], n[:, 0]], axis=1)
+    on_b = f_n[:, None] * n + f_t[:, None] * t
+    a, b = bodies[:, 0], bodies[:, 1]
+    mu = np.where((a >= 0) & ((b >= 0) | (b <= -5)) | (b >= 0) & (a <= -5), friction, wall_friction)
+    limit = mu * f_n
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(limit > 0, np.abs(f_t) / limit, np.where(f_t == 0, 0.0, np.inf))
+    share = float((ratio >= AT_LIMIT).mean()) if len(ratio) else 0.0
+
+    def on(body_id):
+        """The force on `body_id` of each contact it is in, and the contacts' points."""
+        as_b, as_a = b == body_id, a == body_id
+        return np.concatenate([on_b[as_b], -on_b[as_a]]), np.concatenate([points[as_b], points[as_a]])
+
+    f, p = on(-4)
+    intruder = f.sum(axis=0) if len(f) else np.zeros(2)
+    tip = f[p[:, 1] >= cap_centre_y].sum(axis=0) if len(f) else np.zeros(2)
+    f, _ = on(-1)
+    floor = np.array([-f[:, 1].sum(), f[:, 0].sum()])
+    f, _ = on(-2)
+    left = np.array([-f[:, 0].sum(), -f[:, 1].sum()])
+    f, _ = on(-3)
+    right = np.array([f[:, 0].sum(), -f[:, 1].sum()])
+    lid = [float(on(-5 - k)[0][:, 1].sum()) for k in range(lids)]
+    return [step, len(bodies), share, *map(float, intruder), *map(float, tip), *map(float, floor),
+            *map(float, left), *map(float, right), *lid]
+
+
+def loads_csv(rows, lids):
+    lines = [",".join(LOAD_COLUMNS + [f"lid_{k}" for k in range(lids)])]
+    for r in rows:
+        lines.append(",".join([str(r[0]), str(r[1])] + [repr(float(v)) for v in r[2:]]))
+    return "\n".join(lines) + "\n"
+
+
+def write_networks(np, out, networks):
+    """contact_{bodies,points,normals,forces}.npy, then contact_offsets.npy (last: a folder
+    with offsets has every array), the layout of src/output/contacts.rs."""
+    offsets = np.zeros(len(networks) + 1, dtype=np.int64)
+    offsets[1:] = np.cumsum([len(n[0]) for n in networks])
+    for name, k, dtype in (("bodies", 0, np.int32), ("points", 1, np.float32),
+                           ("normals", 2, np.float32), ("forces", 3, np.float32)):
+        data = np.concatenate([n[k] for n in networks]).astype(dtype).reshape(-1, 2)
+        write_atomic(os.path.join(out, f"contact_{name}.npy"), lambda f, d=data: np.save(f, d))
+    write_atomic(os.path.join(out, "contact_offsets.npy"), lambda f: np.save(f, offsets))
 
 
 def median(values):
@@ -446,6 +594,7 @@ def main():
         n, settled, speed = dem.settle(p["max_state0_steps"], 0)
         pos, lids = dem.state()
         mx, mean = measure(np, pos, radii, 0.0, lids)
+        networks = [dem.network()]
         rows = [dict(step=0, tip_y=0.0, substeps=n, sim_time=n * dt, wall_time=time.time() - t0,
                      avalanche_size=0, settled=settled, max_overlap=mx, mean_overlap=mean,
                      rest_speed=float(speed))]
@@ -459,6 +608,7 @@ def main():
         dem = Dem(export, p, restart=ckpt["restart"], tip_y=tip)
         radii = dem.radii()
         rows, states, lid_states = ckpt["rows"], list(ckpt["positions"]), list(ckpt["lids"])
+        networks = ckpt["networks"]
         withdrawal_wall = ckpt["withdrawal_wall_time"]
         say(f"resumed from state {k} ({ckpt['restart']})")
     version = dem.version()
@@ -481,11 +631,12 @@ def main():
                          rest_speed=float(speed)))
         states.append(pos)
         lid_states.append(lids)
+        networks.append(dem.network())
         say(f"step {k}/{steps}: N_A {n_a}, {n} time steps, {rows[-1]['wall_time']:.1f} s"
             f"{'' if settled else ', UNSETTLED'}")
         stop = args.stop_after == k
         if k < steps and (stop or time.time() - last_checkpoint >= args.checkpoint_interval):
-            write_checkpoint(out, dem, fingerprint, steps, rows, states, lid_states,
+            write_checkpoint(out, dem, fingerprint, steps, rows, states, lid_states, networks,
                              withdrawal_wall + time.time() - started)
             last_checkpoint = time.time()
         if stop:
@@ -498,6 +649,11 @@ def main():
     lids_all = np.stack(lid_states).astype(np.float32).reshape(len(states), len(p["lid_ids"]))
     write_atomic(os.path.join(out, "lids.npy"), lambda f: np.save(f, lids_all))
     write_text(os.path.join(out, "steps.csv"), steps_csv(rows))
+    write_networks(np, out, networks)
+    half = p["intruder_width"] / 2
+    load_rows = [loads(np, k, networks[k], len(p["lid_ids"]), rows[k]["tip_y"] - half,
+                       p["friction"], p["wall_friction"]) for k in range(len(rows))]
+    write_text(os.path.join(out, "forces.csv"), loads_csv(load_rows, len(p["lid_ids"])))
     totals = run_totals(rows, withdrawal_wall)
     record = (export, p, totals, len(rows), len(radii), version)
     write_text(os.path.join(out, "run.json"), run_json(*record))
@@ -516,7 +672,7 @@ def checkpoint_files(out, k):
     return (os.path.join(out, f"checkpoint-{k}.restart"), os.path.join(out, f"checkpoint-{k}.npz"))
 
 
-def write_checkpoint(out, dem, fingerprint, steps, rows, states, lid_states, wall):
+def write_checkpoint(out, dem, fingerprint, steps, rows, states, lid_states, networks, wall):
     """The LAMMPS restart and the states so far under names of their own, then
     checkpoint.json naming them (renamed into place), then the older ones go."""
     import numpy as np
@@ -526,7 +682,11 @@ def write_checkpoint(out, dem, fingerprint, steps, rows, states, lid_states, wal
     tmp = restart + ".partial"
     dem.write_restart(tmp)
     os.replace(tmp, restart)
-    write_atomic(arrays, lambda f: np.savez(f, positions=np.stack(states), lids=np.stack(lid_states)))
+    counts = np.array([len(n[0]) for n in networks], dtype=np.int64)
+    joined = {f"network_{k}": np.concatenate([n[i] for n in networks]).reshape(-1, 2)
+              for i, k in enumerate(("bodies", "points", "normals", "forces"))}
+    write_atomic(arrays, lambda f: np.savez(f, positions=np.stack(states), lids=np.stack(lid_states),
+                                            network_counts=counts, **joined))
     record = dict(fingerprint=fingerprint, steps=steps, state=k, restart=os.path.basename(restart),
                   arrays=os.path.basename(arrays), rows=rows, withdrawal_wall_time=wall)
     write_text(os.path.join(out, CHECKPOINT), json.dumps(record))
@@ -548,6 +708,9 @@ def read_checkpoint(out, fingerprint, steps):
         arrays = np.load(os.path.join(out, c["arrays"]))
         c["positions"] = [a for a in arrays["positions"]]
         c["lids"] = [a for a in arrays["lids"]]
+        ends = np.concatenate([[0], np.cumsum(arrays["network_counts"])])
+        parts = [arrays[f"network_{k}"] for k in ("bodies", "points", "normals", "forces")]
+        c["networks"] = [tuple(q[ends[s]:ends[s + 1]] for q in parts) for s in range(len(ends) - 1)]
         c["restart"] = os.path.join(out, c["restart"])
     except (OSError, ValueError, KeyError) as e:
         fail(f"{path}: unreadable checkpoint ({e}); remove it to start the run afresh")

@@ -298,7 +298,7 @@ fn assert_geometry(scene: &Scene, model: &str) {
     }
     let walls = model.lines().find(|l| l.starts_with("fix walls ")).unwrap();
     assert!(
-        walls.ends_with(&format!("xplane {:?} {:?}", -hw, hw)),
+        walls.ends_with(&format!("xplane {:?} {:?} contacts", -hw, hw)),
         "{walls}"
     );
     // Floor pieces: x <= -D/2 and x >= D/2, below the floor; the slot between them.
@@ -339,6 +339,11 @@ fn assert_geometry(scene: &Scene, model: &str) {
         )
     );
     assert!(model.contains("region intruder intersect 2 bar tip"));
+    // Every wall fix gives its contacts (the force on each disc and the contact point).
+    for fix in ["fix walls ", "fix floor ", "fix intruder "] {
+        let line = model.lines().find(|l| l.starts_with(fix)).unwrap();
+        assert!(line.ends_with(" contacts"), "{line}");
+    }
     assert!(model.contains("fix discs discs nve/sphere disc") && model.contains("enforce2d"));
 }
 
@@ -406,6 +411,7 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
         assert!(row.substeps > 0 && row.sim_time > 0.0);
     }
     assert!(run.lids.iter().all(|l| l.len() == scene.lids.count));
+    assert_dem_forces(&run, &scene, settings.friction, settings.wall_friction);
     // The avalanche sizes are those of the recorded states.
     for k in 1..4 {
         let n_a = intruder::analysis::avalanche::avalanche_size(
@@ -438,6 +444,22 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
         snap.to_str().unwrap(),
     ]);
     assert!(ok && snap.is_file(), "{out}{err}");
+    for drawn in ["force_pdf.png", "intruder_load_D5.png"] {
+        assert!(
+            figs.join(drawn).is_file(),
+            "{drawn} in {:?}",
+            report.written
+        );
+    }
+    let chains = dir.path().join("chains.png");
+    let (ok, out, err) = intruder_said(&[
+        "snapshot",
+        run_dir.to_str().unwrap(),
+        "--forces",
+        "--out",
+        chains.to_str().unwrap(),
+    ]);
+    assert!(ok && chains.is_file(), "{out}{err}");
     let vtk = dir.path().join("vtk");
     let (ok, out, err) = intruder_said(&[
         "export",
@@ -448,6 +470,7 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
         "--quiet",
     ]);
     assert!(ok && vtk.join("run.pvd").is_file(), "{out}{err}");
+    assert!(vtk.join("contacts.pvd").is_file(), "{out}{err}");
     // As a reference for `compare`, the DEM run is described by its own contact model, time
     // step and rule of rest, not by the rapier solver of the scene it was exported from.
     let ensemble = dir.path().join("dem-ensemble");
@@ -463,6 +486,22 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
         dir.path().join("compare").to_str().unwrap(),
     ]);
     assert!(ok, "{out}{err}");
+    for row in [
+        "tip load, mean (m_g g)",
+        "force decay beta",
+        "K = sigma_xx / sigma_yy",
+        "sliding share",
+        "coordination Z, state 0",
+    ] {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with(row))
+            .unwrap_or_else(|| panic!("no row {row} in {out}"));
+        assert!(
+            !line[row.len()..].trim().starts_with('-'),
+            "the DEM's forces give {row}: {line}"
+        );
+    }
     let reference = out
         .lines()
         .find(|l| l.starts_with("reference: "))
@@ -496,6 +535,74 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
         dir.path().join("again").to_str().unwrap(),
     ]);
     assert!(!ok && err.contains("not a simulated run"), "{err}");
+}
+
+/// The DEM run's forces: a network at every rest state, whose loads are those of
+/// `forces.csv` (made by the driver as the project makes them, with the DEM's own Coulomb
+/// coefficients), which obeys Coulomb, balances each disc's weight within what the rule of
+/// rest leaves, and whose supports carry the pile's weight.
+fn assert_dem_forces(run: &RecordedRun, scene: &Scene, mu: f64, mu_w: f64) {
+    use intruder::analysis::forces;
+    use intruder::output::contacts::body;
+    let recorded = run.forces.as_ref().expect("the DEM run records its forces");
+    let lids = scene.lids.count;
+    let particle = |id: i32| id >= 0 || body::lid_index(id).is_some();
+    let mu_of = |a: i32, b: i32| if particle(a) && particle(b) { mu } else { mu_w };
+    let d = scene.discs.small_diameter;
+    let discs_weight: f64 = run.radii.iter().map(|&r| forces::disc_weight(r, d)).sum();
+    let lids_weight = scene.lids.weight * discs_weight;
+    let mut residuals = Vec::new();
+    for (k, loads) in recorded.loads.iter().enumerate() {
+        let net = recorded.networks.state(k);
+        assert!(
+            net.len() > run.info.discs,
+            "state {k}: {} contacts",
+            net.len()
+        );
+        let cap_centre_y = run.steps[k].tip_y - scene.intruder.width / 2.0;
+        let again = forces::loads(k, net, lids, cap_centre_y, mu_of);
+        assert_eq!(again.contacts, loads.contacts, "state {k}");
+        let pairs = [
+            (again.at_coulomb_limit, loads.at_coulomb_limit),
+            (again.intruder[1], loads.intruder[1]),
+            (again.tip[1], loads.tip[1]),
+            (again.floor[0], loads.floor[0]),
+            (again.left_wall[1], loads.left_wall[1]),
+            (again.right_wall[0], loads.right_wall[0]),
+        ];
+        for (a, b) in pairs
+            .into_iter()
+            .chain(again.lids.iter().copied().zip(loads.lids.iter().copied()))
+        {
+            assert!(
+                (a - b).abs() <= 1e-6 * (1.0 + b.abs()),
+                "state {k}: {a} against forces.csv's {b}"
+            );
+        }
+        for c in net {
+            let r = forces::coulomb_ratio(c, mu_of);
+            assert!(r <= 1.0 + 1e-4, "state {k}: {c:?} beyond Coulomb ({r})");
+        }
+        let held = loads.floor[0] + loads.left_wall[1] + loads.right_wall[1] - loads.intruder[1];
+        let pile = discs_weight + lids_weight;
+        assert!(
+            (held / pile - 1.0).abs() < 0.1,
+            "state {k}: the supports carry {held} of {pile}"
+        );
+        let on_lids: f64 = loads.lids.iter().sum();
+        assert!(
+            (on_lids / lids_weight - 1.0).abs() < 0.1,
+            "state {k}: the lids are held up by {on_lids} of {lids_weight}"
+        );
+        residuals.extend(forces::balance_residuals(net, &run.radii, d));
+    }
+    residuals.sort_by(f64::total_cmp);
+    let median = forces::quantile(&residuals, 0.5).unwrap();
+    let p99 = forces::quantile(&residuals, 0.99).unwrap();
+    assert!(
+        median < 0.1 && p99 < 0.5,
+        "balance: median {median}, p99 {p99}"
+    );
 }
 
 /// A run stopped after a checkpoint (as a kill leaves it) continues from there with the

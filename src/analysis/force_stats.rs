@@ -332,9 +332,12 @@ pub fn run_forces(run: &RecordedRun) -> Option<RunForces> {
     Some(out)
 }
 
-/// The friction coefficient between a disc and a wall, as the engine combines them (the
-/// mean of the two surfaces').
+/// The friction coefficient between a disc and a wall: as rapier combines the two surfaces'
+/// (their mean), or the DEM's own wall coefficient for a run of the DEM yardstick.
 pub fn wall_mu(run: &RecordedRun) -> f64 {
+    if let crate::output::run_folder::Source::Dem { settings, .. } = &run.info.source {
+        return settings.wall_friction;
+    }
     let m = &run.info.scene.material;
     0.5 * (m.friction + m.wall_friction)
 }

@@ -401,7 +401,7 @@ fn model_file(
     let _ = writeln!(
         s,
         "# The side walls: planes at x = +-{hw} (Coulomb {}).\n\
-         fix walls discs wall/gran {} xplane {} {}\n",
+         fix walls discs wall/gran {} xplane {} {} contacts\n",
         num(m.wall_friction),
         law(m.wall_friction),
         num(-hw),
@@ -419,7 +419,7 @@ fn model_file(
          region floor intersect 2 floor_left floor_right\n\
          region floor_band block INF INF INF {} INF INF units box\n\
          group near_floor region floor_band\n\
-         fix floor near_floor wall/gran/region {} region floor\n",
+         fix floor near_floor wall/gran/region {} region floor contacts\n",
         num(-r),
         num(floor),
         num(r),
@@ -439,7 +439,7 @@ fn model_file(
          region intruder intersect 2 bar tip\n\
          region intruder_band block {} {} INF {} INF INF units box\n\
          group near_intruder region intruder_band\n\
-         fix intruder near_intruder wall/gran/region {} region intruder\n",
+         fix intruder near_intruder wall/gran/region {} region intruder contacts\n",
         num(-r),
         num(-r),
         num(r),
@@ -467,6 +467,15 @@ fn model_file(
         );
     }
     let _ = writeln!(s, "fix flat all enforce2d\n");
+    let _ = writeln!(
+        s,
+        "# The contact network, read by the driver at each rest state: every pair in contact\n\
+         # (the two atoms; the offset x_i - x_j, the normal force, positive apart, and the\n\
+         # tangential force on i), and each wall fix's per-atom contacts (the force on the\n\
+         # disc and the contact point on the wall).\n\
+         compute contact_atoms all property/local patom1 patom2 cutoff radius\n\
+         compute contact_forces all pair/local dx dy force p1 p2 cutoff radius\n"
+    );
     let _ = writeln!(
         s,
         "# The rule of rest: a step rests when no point of any disc or lid was faster than\n\
@@ -502,6 +511,7 @@ fn parameters(
     state0: &State0,
 ) -> String {
     let cell = CellGeometry::of(scene);
+    let (m_friction, m_wall_friction) = (scene.material.friction, scene.material.wall_friction);
     let r_max = state0.radii.iter().copied().fold(0.0f32, f32::max) as f64;
     let pairs = |v: Vec<String>| format!("[{}]", v.join(", "));
     let lid_ids = pairs(
@@ -515,7 +525,7 @@ fn parameters(
             .collect(),
     );
     let fields: Vec<(&str, String)> = vec![
-        ("format", "1".into()),
+        ("format", "2".into()),
         ("scene_name", format!("{:?}", scene.name)),
         ("seed", scene.seed.to_string()),
         ("discs", state0.positions.len().to_string()),
@@ -537,6 +547,12 @@ fn parameters(
         ("max_step_steps", lp.max_step_steps.to_string()),
         ("max_state0_steps", lp.max_state0_steps.to_string()),
         ("sleep_velocity", num(scene.solver.sleep_velocity)),
+        (
+            "weight_unit",
+            num(crate::sim::world::World::weight_unit(scene)),
+        ),
+        ("friction", num(m_friction)),
+        ("wall_friction", num(m_wall_friction)),
         ("deck", format!("{:?}", files::DECK)),
         ("model", format!("{:?}", files::MODEL)),
         ("scene", format!("{:?}", files::SCENE)),

@@ -7,6 +7,7 @@
 use super::metrics;
 use super::{AccuracyError, AccuracyReport, Rung, RungReport};
 use crate::analysis::ensemble::WidthResults;
+use crate::analysis::force_stats::ForceResults;
 use crate::output::atomic::write_atomic;
 use crate::output::run_folder::RecordedRun;
 use std::fmt::Write as _;
@@ -217,6 +218,12 @@ fn z(e: &Compared, c: &Comparison, q: impl Fn(&WidthResults) -> (f64, f64)) -> S
     }
 }
 
+/// A force quantity of an ensemble, or `-` for one without forces (imported films, runs
+/// made before forces were recorded).
+fn forces(e: &Compared, q: impl Fn(&ForceResults) -> String) -> String {
+    e.results.forces.as_ref().map_or_else(|| "-".into(), q)
+}
+
 /// The quantities of each ensemble, one row per quantity and one column per ensemble:
 /// `(name, one cell per ensemble)`.
 pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
@@ -285,6 +292,98 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
         (
             "tail exponent: difference / sigma",
             cell(&|e| z(e, c, |r| (r.avalanche_tail.alpha, r.avalanche_tail.error))),
+        ),
+        (
+            "tip load, mean (m_g g)",
+            cell(&|e| forces(e, |f| pm(f.tip_load.value, f.tip_load.error, 1))),
+        ),
+        (
+            "tip load fluctuation (std / mean)",
+            cell(&|e| {
+                forces(e, |f| {
+                    pm(
+                        f.tip_load_fluctuation.value,
+                        f.tip_load_fluctuation.error,
+                        2,
+                    )
+                })
+            }),
+        ),
+        (
+            "tip load before N_A > 100 (m_g g)",
+            cell(&|e| {
+                forces(e, |f| {
+                    format!(
+                        "{} of {}",
+                        pm(
+                            f.tip_load_before_large.value,
+                            f.tip_load_before_large.error,
+                            1
+                        ),
+                        f.large_avalanches
+                    )
+                })
+            }),
+        ),
+        (
+            "force decay beta of P(f/<f>)",
+            cell(&|e| forces(e, |f| pm(f.force_decay.value, f.force_decay.error, 3))),
+        ),
+        (
+            "K = sigma_xx / sigma_yy (bulk)",
+            cell(&|e| {
+                forces(e, |f| match &f.janssen {
+                    Some(j) => pm(j.k_direct.value, j.k_direct.error, 3),
+                    None => "-".into(),
+                })
+            }),
+        ),
+        (
+            "sliding share (at the Coulomb limit)",
+            cell(&|e| {
+                forces(e, |f| {
+                    pm(f.at_coulomb_limit.value, f.at_coulomb_limit.error, 4)
+                })
+            }),
+        ),
+        (
+            "coordination Z, state 0",
+            cell(&|e| match &e.results.packing {
+                Some(p) => pm(
+                    p.initial.coordination.value,
+                    p.initial.coordination.error,
+                    3,
+                ),
+                None => "-".into(),
+            }),
+        ),
+        (
+            "balance residual / weight: median, p99",
+            cell(&|e| {
+                forces(e, |f| {
+                    format!("{:.1e}, {:.1e}", f.balance.median, f.balance.p99)
+                })
+            }),
+        ),
+        (
+            "force decay: difference / sigma",
+            cell(&|e| {
+                z(e, c, |r| {
+                    r.forces.as_ref().map_or((f64::NAN, f64::NAN), |f| {
+                        (f.force_decay.value, f.force_decay.error)
+                    })
+                })
+            }),
+        ),
+        (
+            "tip load: difference / sigma",
+            cell(&|e| {
+                z(e, c, |r| {
+                    r.forces.as_ref().map_or((f64::NAN, f64::NAN), |f| {
+                        (f.tip_load.value, f.tip_load.error)
+                    })
+                })
+            }),
         ),
         (
             "largest overlap (d_g)",
