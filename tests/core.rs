@@ -162,3 +162,59 @@ fn run_json_holds_the_record_of_run_ron() {
     assert_eq!(value["scene"]["intruder"]["width"], 5.0);
     assert_eq!(value["states"], small.run.positions.len());
 }
+
+/// `intruder run` says what state 0 is: the bulk's packing fraction, coordination,
+/// rattlers and fabric, as `figures` measures them, within the bounds of a frictional
+/// bidisperse disc packing (between random loose and random close, `Z` between the
+/// isostatic 3 of frictional discs and the 4 of frictionless ones).
+#[test]
+fn run_reports_the_packing_of_state_0() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("run");
+    let out = intruder()
+        .args([
+            "run",
+            "scenes/small.ron",
+            "--quiet",
+            "--no-figures",
+            "--out",
+        ])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.starts_with("state 0:"))
+        .unwrap_or_else(|| panic!("no state 0 line in {stdout}"));
+    let run = RecordedRun::load(&out_dir).unwrap();
+    let s = intruder::analysis::force_stats::run_structure(&run).unwrap();
+    let first = &s.states[0];
+    assert!(s.from_forces, "the recorded network gives the contacts");
+    assert!(
+        line.contains(&format!(
+            "phi {:.4}, Z {:.3}",
+            first.packing_fraction, first.coordination
+        )),
+        "{line}"
+    );
+    assert!(
+        (0.78..0.86).contains(&first.packing_fraction),
+        "phi {}",
+        first.packing_fraction
+    );
+    assert!(
+        (3.0..4.0).contains(&first.coordination),
+        "Z {}",
+        first.coordination
+    );
+    assert!(
+        stdout.contains("in the bulk (5 d_g clear of the walls, floor, lids and intruder)"),
+        "{stdout}"
+    );
+}

@@ -209,6 +209,7 @@ fn run_one(
         println!("resumed:    from state {k}");
     }
     print_summary(&outcome.info);
+    print_state0(dir)?;
     if with_figures {
         let out = dir.join("figures");
         let report = figures(
@@ -233,6 +234,40 @@ fn run_one(
             packing_settled: totals.packing_settled,
         });
     }
+    Ok(())
+}
+
+/// What state 0 is: packing fraction, coordination, rattlers and fabric in the bulk
+/// region, contacts from the recorded network (from gaps without one).
+fn print_state0(dir: &std::path::Path) -> Result<(), CliError> {
+    let run = crate::output::run_folder::RecordedRun::load(dir)?;
+    let Some(s) = crate::analysis::force_stats::run_structure(&run) else {
+        return Ok(());
+    };
+    let [first, last] = &s.states;
+    let contacts = if s.from_forces {
+        "contacts of the recorded network".to_string()
+    } else {
+        format!(
+            "contacts by a gap of {} d_g",
+            crate::analysis::packing_state::CONTACT_GAP
+        )
+    };
+    for (name, st) in [("state 0:", first), ("last:", last)] {
+        println!(
+            "{name:<11} phi {:.4}, Z {:.3} ({:.3} without rattlers), rattlers {:.2}%, fabric anisotropy {:.3}",
+            st.packing_fraction,
+            st.coordination,
+            st.coordination_without_rattlers,
+            100.0 * st.rattlers,
+            st.fabric_anisotropy
+        );
+    }
+    println!(
+        "            in the bulk ({} d_g clear of the walls, floor, lids and intruder), {} discs; {contacts}",
+        crate::analysis::packing_state::BULK_MARGIN,
+        first.discs
+    );
     Ok(())
 }
 
