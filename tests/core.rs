@@ -217,4 +217,31 @@ fn run_reports_the_packing_of_state_0() {
         stdout.contains("in the bulk (5 d_g clear of the walls, floor, lids and intruder)"),
         "{stdout}"
     );
+    // `check --packing` builds the same packing and says the same of it.
+    let out = intruder()
+        .args([
+            "check",
+            "scenes/small.ron",
+            "--packing",
+            "--no-packing-cache",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let checked = String::from_utf8_lossy(&out.stdout);
+    let line = checked
+        .lines()
+        .find(|l| l.trim_start().starts_with("state 0"))
+        .unwrap_or_else(|| panic!("no state 0 line in {checked}"));
+    assert!(
+        line.contains(&format!(
+            "phi {:.4}, Z {:.3} ({:.3} without rattlers)",
+            first.packing_fraction, first.coordination, first.coordination_without_rattlers
+        )),
+        "{line}"
+    );
 }

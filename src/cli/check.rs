@@ -11,16 +11,91 @@ use std::path::PathBuf;
 pub struct CheckArgs {
     /// The scene file (RON).
     scene: PathBuf,
+    /// Also build the scene's packing (or take it from the packing cache, as `run` does)
+    /// and say what its state 0 is: packing fraction, coordination, rattlers, fabric.
+    #[arg(long)]
+    packing: bool,
+    /// Folder of the packing cache (default: <scene output>/packings).
+    #[arg(long, requires = "packing")]
+    packings: Option<PathBuf>,
+    /// Build the packing afresh, neither reading nor writing the cache.
+    #[arg(long, requires = "packing", conflicts_with = "packings")]
+    no_packing_cache: bool,
 }
 
 /// Runs `intruder check`.
 pub fn execute(args: CheckArgs) -> Result<(), CliError> {
-    let path = args.scene;
-    let scene = Scene::load(&path)?;
+    let path = &args.scene;
+    let scene = Scene::load(path)?;
     println!("{}: valid scene `{}`", path.display(), scene.name);
     print_geometry(&scene);
     print_contacts(&scene);
     println!("  run folder   {}", scene.default_run_dir().display());
+    if args.packing {
+        print_state0(&scene, &args)?;
+    }
+    Ok(())
+}
+
+/// State 0 of the scene's packing, measured in the bulk as `figures` measures it, with the
+/// contacts of the engine's network at rest.
+fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
+    use crate::analysis::packing_state::{
+        contacts_from_network, structure, BulkRegion, Cell, Coverage, BULK_MARGIN, SAMPLE_SPACING,
+    };
+    use crate::sim::withdrawal::{state0, Progress, RunOptions};
+    use crate::sim::world::World;
+    let options = RunOptions {
+        packing_cache: if args.no_packing_cache {
+            None
+        } else {
+            Some(
+                args.packings
+                    .clone()
+                    .unwrap_or_else(|| scene.output.join("packings")),
+            )
+        },
+        progress: Progress::Bars,
+        ..RunOptions::new(scene.default_run_dir())
+    };
+    let (world, radii, settled) = state0(scene, &options)?;
+    let positions = world.disc_positions();
+    let network = world.contacts(World::weight_unit(scene));
+    let top = world
+        .lid_boxes()
+        .iter()
+        .map(|b| b[2] as f64)
+        .reduce(f64::min)
+        .unwrap_or_else(|| {
+            positions
+                .iter()
+                .zip(&radii)
+                .map(|(p, &r)| (p[1] + r) as f64)
+                .fold(f64::MIN, f64::max)
+        });
+    let cell = Cell {
+        half_width: 0.5 * scene.cell.width,
+        floor_y: -scene.intruder.tip_height,
+        top_y: top,
+        intruder_width: scene.intruder.width,
+        tip_y: world.tip_y(),
+    };
+    let normals = contacts_from_network(&network, positions.len());
+    let coverage = Coverage::new(&cell, &positions, &radii, SAMPLE_SPACING);
+    let s = structure(&BulkRegion::of(cell), &positions, &normals, &coverage);
+    println!(
+        "  state 0      phi {:.4}, Z {:.3} ({:.3} without rattlers), rattlers {:.2}%, fabric anisotropy {:.3}{}",
+        s.packing_fraction,
+        s.coordination,
+        s.coordination_without_rattlers,
+        100.0 * s.rattlers,
+        s.fabric_anisotropy,
+        if settled { "" } else { " (the deposit did NOT come to rest)" }
+    );
+    println!(
+        "               in the bulk ({BULK_MARGIN} d_g clear of the walls, floor, lids and intruder), {} discs; contacts of the engine's network",
+        s.discs
+    );
     Ok(())
 }
 

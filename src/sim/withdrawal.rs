@@ -277,6 +277,15 @@ fn packing(
     Ok((built.world, built.radii, record))
 }
 
+/// State 0 of a scene as `run` makes it: the packing from the cache when it holds this
+/// scene's, else built (and stored in the cache). Returns the world at rest, the radii and
+/// whether the deposit came to rest within its bound.
+pub fn state0(scene: &Scene, options: &RunOptions) -> Result<(World, Vec<f32>, bool), RunError> {
+    let (mut world, radii, record) = packing(scene, options)?;
+    world.apply_solver(scene);
+    Ok((world, radii, record.settled))
+}
+
 /// A packing-cache entry and its world, or why it cannot be used.
 fn cached_packing(bytes: &[u8]) -> Result<(World, CachedPacking), String> {
     let payload = sealed::open(sealed::PACKING, bytes).map_err(|e| e.to_string())?;
