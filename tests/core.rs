@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{damaged_copy, intruder, run_scene, small, small_run};
+use common::{damaged_copy, intruder, intruder_said, run_scene, small, small_run};
 use intruder::analysis::avalanche::avalanche_sizes;
 use intruder::output::run_folder::{files, RecordedRun};
 use intruder::sim::packing;
@@ -171,23 +171,15 @@ fn run_json_holds_the_record_of_run_ron() {
 fn run_reports_the_packing_of_state_0() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("run");
-    let out = intruder()
-        .args([
-            "run",
-            "scenes/small.ron",
-            "--quiet",
-            "--no-figures",
-            "--out",
-        ])
-        .arg(&out_dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&out.stdout);
+    let (ok, stdout, err) = intruder_said(&[
+        "run",
+        "scenes/small.ron",
+        "--quiet",
+        "--no-figures",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
     let line = stdout
         .lines()
         .find(|l| l.starts_with("state 0:"))
@@ -218,21 +210,13 @@ fn run_reports_the_packing_of_state_0() {
         "{stdout}"
     );
     // `check --packing` builds the same packing and says the same of it.
-    let out = intruder()
-        .args([
-            "check",
-            "scenes/small.ron",
-            "--packing",
-            "--no-packing-cache",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let checked = String::from_utf8_lossy(&out.stdout);
+    let (ok, checked, err) = intruder_said(&[
+        "check",
+        "scenes/small.ron",
+        "--packing",
+        "--no-packing-cache",
+    ]);
+    assert!(ok, "{err}");
     let line = checked
         .lines()
         .find(|l| l.trim_start().starts_with("state 0"))

@@ -46,15 +46,7 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     use crate::sim::withdrawal::{state0, Progress, RunOptions};
     use crate::sim::world::World;
     let options = RunOptions {
-        packing_cache: if args.no_packing_cache {
-            None
-        } else {
-            Some(
-                args.packings
-                    .clone()
-                    .unwrap_or_else(|| scene.output.join("packings")),
-            )
-        },
+        packing_cache: super::packing_cache(scene, args.packings.as_deref(), args.no_packing_cache),
         progress: Progress::Bars,
         ..RunOptions::new(scene.default_run_dir())
     };

@@ -97,15 +97,8 @@ fn lammps(args: ExportArgs) -> Result<(), CliError> {
     let state0 = match &args.state0 {
         Some(run) => crate::dem::state0_of_run(&scene, run).map_err(dem_error)?,
         None => {
-            let cache = if args.no_packing_cache {
-                None
-            } else {
-                Some(
-                    args.packings
-                        .clone()
-                        .unwrap_or_else(|| scene.output.join("packings")),
-                )
-            };
+            let cache =
+                super::packing_cache(&scene, args.packings.as_deref(), args.no_packing_cache);
             crate::dem::state0_of_packing(&scene, cache.as_deref(), &out, progress(args.quiet))
                 .map_err(dem_error)?
         }

@@ -98,6 +98,20 @@ fn jobs_or_cores(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
+/// The packing cache of `scene`'s runs: `--packings DIR`, none with `--no-packing-cache`,
+/// else `<scene output>/packings`.
+fn packing_cache(
+    scene: &crate::input::scene::Scene,
+    packings: Option<&std::path::Path>,
+    no_packing_cache: bool,
+) -> Option<std::path::PathBuf> {
+    if no_packing_cache {
+        None
+    } else {
+        Some(packings.map_or_else(|| scene.output.join("packings"), |p| p.to_path_buf()))
+    }
+}
+
 /// Progress bars, or nothing with `--quiet`.
 fn progress(quiet: bool) -> Progress {
     if quiet {

@@ -67,15 +67,7 @@ pub struct RunArgs {
 impl RunArgs {
     /// The packing cache of `scene`'s runs, if any.
     fn cache(&self, scene: &Scene) -> Option<PathBuf> {
-        if self.no_packing_cache {
-            None
-        } else {
-            Some(
-                self.packings
-                    .clone()
-                    .unwrap_or_else(|| scene.output.join("packings")),
-            )
-        }
+        super::packing_cache(scene, self.packings.as_deref(), self.no_packing_cache)
     }
 }
 
