@@ -132,9 +132,9 @@ struct SavedNetworks {
 
 /// The forces recorded so far: which networks are kept, the network of every state
 /// (empty when not kept), the loads of every state, and how many networks the checkpoints'
-/// file holds. The networks lie end to end in one array: kept as one list a state, they
-/// spread the heap under the engine's own allocations and slowed its steps by 5% at full
-/// size (docs/decisions.md, "`--contacts all` by default").
+/// file holds. The networks lie end to end in one array rather than one list a state, so
+/// that keeping them does not scatter allocations among the engine's (docs/decisions.md,
+/// "`--contacts all` by default").
 #[derive(Debug, Clone)]
 struct ForceRecord {
     kept: ContactsKept,
