@@ -165,19 +165,39 @@ pub struct RunStructure {
 /// The cell of rest state `k` of a run: walls, floor, the bottom of the lowest lid (or the
 /// top of the highest disc without lids), the intruder.
 pub fn cell_of(run: &RecordedRun, k: usize) -> Cell {
-    let s = &run.info.scene;
-    let top = run
-        .lids
-        .get(k)
-        .and_then(|l| l.iter().copied().map(f64::from).reduce(f64::min))
+    let empty: &[[f32; 2]] = &[];
+    state_cell(
+        &run.info.scene,
+        run.lids.get(k).map_or(&[][..], |l| &l[..]),
+        run.positions.get(k).map_or(empty, |p| &p[..]),
+        &run.radii,
+        run.steps.get(k).map_or(0.0, |r| r.tip_y),
+    )
+}
+
+/// The cell of a rest state of `scene` whose lids' bottoms are `lid_bottoms` (the pile's
+/// top is the lowest, or the top of the highest disc without lids) and whose tip is at
+/// `tip_y`.
+pub fn state_cell(
+    scene: &crate::input::scene::Scene,
+    lid_bottoms: &[f32],
+    positions: &[[f32; 2]],
+    radii: &[f32],
+    tip_y: f64,
+) -> Cell {
+    let s = scene;
+    let top = lid_bottoms
+        .iter()
+        .copied()
+        .map(f64::from)
+        .reduce(f64::min)
         .or_else(|| {
-            run.positions.get(k).and_then(|p| {
-                p.iter()
-                    .zip(&run.radii)
-                    .map(|(p, &r)| (p[1] + r) as f64)
-                    .filter(|v| v.is_finite())
-                    .reduce(f64::max)
-            })
+            positions
+                .iter()
+                .zip(radii)
+                .map(|(p, &r)| (p[1] + r) as f64)
+                .filter(|v| v.is_finite())
+                .reduce(f64::max)
         })
         .unwrap_or(s.cell.height - s.intruder.tip_height);
     Cell {
@@ -185,8 +205,20 @@ pub fn cell_of(run: &RecordedRun, k: usize) -> Cell {
         floor_y: -s.intruder.tip_height,
         top_y: top,
         intruder_width: s.intruder.width,
-        tip_y: run.steps.get(k).map_or(0.0, |r| r.tip_y),
+        tip_y,
     }
+}
+
+/// The structure of one rest state in its bulk region, with the coverage it was sampled on.
+pub fn bulk_structure(
+    cell: Cell,
+    positions: &[[f32; 2]],
+    radii: &[f32],
+    normals: &[Vec<[f64; 2]>],
+) -> (Structure, Coverage) {
+    let coverage = Coverage::new(&cell, positions, radii, SAMPLE_SPACING);
+    let s = structure(&BulkRegion::of(cell), positions, normals, &coverage);
+    (s, coverage)
 }
 
 /// The structure of state 0 and of the last state of `run`, from its recorded networks
@@ -224,8 +256,8 @@ pub fn run_structure(run: &RecordedRun) -> Option<RunStructure> {
                 contacts_from_gaps(p, &run.radii, CONTACT_GAP)
             }
         };
-        let coverage = Coverage::new(&cell, p, &run.radii, SAMPLE_SPACING);
-        states[slot] = structure(&BulkRegion::of(cell), p, &contacts, &coverage);
+        let (st, coverage) = bulk_structure(cell, p, &run.radii, &contacts);
+        states[slot] = st;
         maps[slot].add(&cell, &coverage, p, &contacts);
     }
     Some(RunStructure {

@@ -40,9 +40,8 @@ pub fn execute(args: CheckArgs) -> Result<(), CliError> {
 /// State 0 of the scene's packing, measured in the bulk as `figures` measures it, with the
 /// contacts of the engine's network at rest.
 fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
-    use crate::analysis::packing_state::{
-        contacts_from_network, structure, BulkRegion, Cell, Coverage, BULK_MARGIN, SAMPLE_SPACING,
-    };
+    use crate::analysis::force_stats::{bulk_structure, state_cell};
+    use crate::analysis::packing_state::{contacts_from_network, BULK_MARGIN};
     use crate::sim::withdrawal::{state0, Progress, RunOptions};
     use crate::sim::world::World;
     let options = RunOptions {
@@ -53,28 +52,10 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     let (world, radii, settled) = state0(scene, &options)?;
     let positions = world.disc_positions();
     let network = world.contacts(World::weight_unit(scene));
-    let top = world
-        .lid_boxes()
-        .iter()
-        .map(|b| b[2] as f64)
-        .reduce(f64::min)
-        .unwrap_or_else(|| {
-            positions
-                .iter()
-                .zip(&radii)
-                .map(|(p, &r)| (p[1] + r) as f64)
-                .fold(f64::MIN, f64::max)
-        });
-    let cell = Cell {
-        half_width: 0.5 * scene.cell.width,
-        floor_y: -scene.intruder.tip_height,
-        top_y: top,
-        intruder_width: scene.intruder.width,
-        tip_y: world.tip_y(),
-    };
+    let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();
+    let cell = state_cell(scene, &lid_bottoms, &positions, &radii, world.tip_y());
     let normals = contacts_from_network(&network, positions.len());
-    let coverage = Coverage::new(&cell, &positions, &radii, SAMPLE_SPACING);
-    let s = structure(&BulkRegion::of(cell), &positions, &normals, &coverage);
+    let (s, _) = bulk_structure(cell, &positions, &radii, &normals);
     println!(
         "  state 0      phi {:.4}, Z {:.3} ({:.3} without rattlers), rattlers {:.2}%, fabric anisotropy {:.3}{}",
         s.packing_fraction,

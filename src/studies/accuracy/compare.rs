@@ -224,6 +224,16 @@ fn forces(e: &Compared, q: impl Fn(&ForceResults) -> String) -> String {
     e.results.forces.as_ref().map_or_else(|| "-".into(), q)
 }
 
+/// A force quantity of a width's results with its error over runs, NaN without forces.
+fn force_value(
+    r: &WidthResults,
+    q: impl Fn(&ForceResults) -> &crate::analysis::force_stats::OverRuns,
+) -> (f64, f64) {
+    r.forces
+        .as_ref()
+        .map_or((f64::NAN, f64::NAN), |f| (q(f).value, q(f).error))
+}
+
 /// The quantities of each ensemble, one row per quantity and one column per ensemble:
 /// `(name, one cell per ensemble)`.
 pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
@@ -367,23 +377,11 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
         ),
         (
             "force decay: difference / sigma",
-            cell(&|e| {
-                z(e, c, |r| {
-                    r.forces.as_ref().map_or((f64::NAN, f64::NAN), |f| {
-                        (f.force_decay.value, f.force_decay.error)
-                    })
-                })
-            }),
+            cell(&|e| z(e, c, |r| force_value(r, |f| &f.force_decay))),
         ),
         (
             "tip load: difference / sigma",
-            cell(&|e| {
-                z(e, c, |r| {
-                    r.forces.as_ref().map_or((f64::NAN, f64::NAN), |f| {
-                        (f.tip_load.value, f.tip_load.error)
-                    })
-                })
-            }),
+            cell(&|e| z(e, c, |r| force_value(r, |f| &f.tip_load))),
         ),
         (
             "largest overlap (d_g)",
