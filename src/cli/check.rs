@@ -49,7 +49,7 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
         progress: Progress::Bars,
         ..RunOptions::new(scene.default_run_dir())
     };
-    let (world, radii, settled) = state0(scene, &options)?;
+    let (world, radii, made) = state0(scene, &options)?;
     let positions = world.disc_positions();
     let network = world.contacts(World::weight_unit(scene));
     let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();
@@ -63,13 +63,36 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
         s.coordination_without_rattlers,
         100.0 * s.rattlers,
         s.fabric_anisotropy,
-        if settled { "" } else { " (the deposit did NOT come to rest)" }
+        if made.settled { "" } else { " (the packing did NOT come to rest)" }
     );
     println!(
         "               in the bulk ({BULK_MARGIN} d_g clear of the walls, floor, lids and intruder), {} discs; contacts of the engine's network",
         s.discs
     );
+    println!(
+        "               made in {} substeps, {:.1} s of wall time",
+        made.substeps, made.wall_time
+    );
     Ok(())
+}
+
+/// The protocol of preparation of the scene's packing, in words.
+pub fn describe_preparation(scene: &Scene) -> String {
+    use crate::input::scene::Protocol;
+    let p = &scene.packing;
+    match p.protocol {
+        Protocol::Rain => {
+            "Rain: the discs settle under gravity with the material's friction".to_string()
+        }
+        Protocol::Deposit => format!(
+            "Deposit: the discs settle under gravity with friction {} on every contact, then again with the material's",
+            p.deposit_friction
+        ),
+        Protocol::Tilt => format!(
+            "Tilt: the lids push the discs together in the flat cell with friction {}, then the cell is raised to vertical over {} s with the material's",
+            p.deposit_friction, p.tilt_time
+        ),
+    }
 }
 
 /// The discs, cell, pile, intruder, withdrawal, lids and solver of the scene.
@@ -104,6 +127,7 @@ fn print_geometry(scene: &Scene) {
         "  lids         {} blocks weighing {} x the discs",
         scene.lids.count, scene.lids.weight
     );
+    println!("  packing      {}", describe_preparation(scene));
     let s = &scene.solver;
     println!(
         "  solver       dt {} s, {} iterations, contacts {} Hz / {} Hz (fixed), rest below {} d_g/s for {} s, at most {} substeps a step",

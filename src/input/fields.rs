@@ -88,34 +88,31 @@ pub fn parse_set(text: &str) -> Result<Axis, String> {
     })
 }
 
-/// The names of the fields of a RON struct value, for messages.
-fn field_names(map: &ron::Map) -> String {
+/// The names of the fields of a struct value, for messages.
+fn field_names(map: &serde_json::Map<String, serde_json::Value>) -> String {
     map.keys()
-        .filter_map(|k| match k {
-            Value::String(s) => Some(format!("`{s}`")),
-            _ => None,
-        })
+        .map(|k| format!("`{k}`"))
         .collect::<Vec<_>>()
         .join(", ")
 }
 
 /// The scene with the field at `path` set to the RON value `value`; refused, naming the
 /// field and the reason, when the path does not exist, the value has the wrong type, or
-/// the resulting scene fails validation.
+/// the resulting scene fails validation. The scene is walked as a JSON tree, which keeps
+/// the name of an enum's variant (`packing.protocol = Tilt`), where a RON value would not.
 pub fn set_field(scene: &Scene, path: &str, value: &str) -> Result<Scene, String> {
-    let text = ron::to_string(scene).map_err(|e| e.to_string())?;
-    let mut root: Value = ron::from_str(&text).map_err(|e| e.to_string())?;
+    use serde_json::Value as Json;
+    let mut root = serde_json::to_value(scene).map_err(|e| e.to_string())?;
     let new: Value = ron::from_str(value)
         .map_err(|e| format!("field `{path}`: `{value}` is not a RON value ({})", e.code))?;
     let mut node = &mut root;
     let mut walked = String::new();
     for part in path.split('.') {
-        let Value::Map(map) = node else {
+        let Json::Object(map) = node else {
             return Err(format!("unknown field `{path}`: `{walked}` has no fields"));
         };
         let names = field_names(map);
-        let key = Value::String(part.to_string());
-        let Some(child) = map.get_mut(&key) else {
+        let Some(child) = map.get_mut(part) else {
             return Err(format!(
                 "unknown field `{path}`: {} has the fields {names}",
                 if walked.is_empty() {
@@ -131,24 +128,20 @@ pub fn set_field(scene: &Scene, path: &str, value: &str) -> Result<Scene, String
         }
         walked.push_str(part);
     }
-    if matches!(node, Value::Map(_)) {
+    if let Json::Object(m) = node {
         return Err(format!(
             "field `{path}` is a group of fields; set one of them, e.g. `{path}.{}`",
-            match node {
-                Value::Map(m) => field_names(m)
-                    .split(", ")
-                    .next()
-                    .unwrap_or("")
-                    .trim_matches('`')
-                    .to_string(),
-                _ => String::new(),
-            }
+            m.keys().next().map(String::as_str).unwrap_or("")
         ));
     }
-    *node = new;
-    let derived: Scene = root
-        .into_rust()
-        .map_err(|e| format!("field `{path}` = {value}: {e}"))?;
+    // A bare name (`Tilt`) reads in RON as a unit value: it is the variant of an enum
+    // field, which the JSON tree holds as its name.
+    *node = match (&*node, &new) {
+        (Json::String(_), Value::Unit) => Json::String(value.trim().to_string()),
+        _ => serde_json::to_value(&new).map_err(|e| format!("field `{path}` = {value}: {e}"))?,
+    };
+    let derived: Scene =
+        serde_json::from_value(root).map_err(|e| format!("field `{path}` = {value}: {e}"))?;
     derived.validate().map_err(|e| e.to_string())?;
     Ok(derived)
 }

@@ -65,6 +65,8 @@ pub struct Scene {
     pub material: Material,
     /// The rigid-body solver and the rule of rest.
     pub solver: Solver,
+    /// How the loose deposit is made into the packing of state 0.
+    pub packing: Preparation,
     /// Folder under which runs of this scene are written, `<output>/<name>/seed-<seed>/`.
     pub output: PathBuf,
 }
@@ -173,6 +175,62 @@ pub struct Solver {
     pub packing_max_substeps: usize,
 }
 
+/// The preparation of the packing: how the discs, laid loosely in rows around the intruder,
+/// are made into the packing at rest that is state 0. Every protocol is deterministic from
+/// the seed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Preparation {
+    /// The protocol. `Rain`: the discs settle under gravity with the material's friction.
+    /// `Deposit`: they settle under gravity with `deposit_friction` on every contact, then the
+    /// material's friction is restored and the pile settles again. `Tilt` (the study's): the
+    /// cell lies flat (no gravity in its plane) and the lids, pressed with their weight, push
+    /// the discs together with `deposit_friction`; the material's friction is restored and
+    /// the cell is raised to vertical over `tilt_time`.
+    pub protocol: Protocol,
+    /// Coulomb coefficient of every contact (discs, lids, walls, floor, intruder) while the
+    /// discs are made dense, in `Deposit` and in the flat compaction of `Tilt` (0:
+    /// frictionless); not used by `Rain`.
+    pub deposit_friction: f64,
+    /// Time over which `Tilt` raises the cell from flat to vertical, s: the gravity in the
+    /// cell's plane grows as `g sin(pi t / (2 tilt_time))` while the lids' push falls so that
+    /// they always press with their weight; not used by the other protocols.
+    pub tilt_time: f64,
+}
+
+/// A protocol of preparation of the packing (see [`Preparation::protocol`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Protocol {
+    /// Settling under gravity with the material's friction.
+    #[default]
+    Rain,
+    /// Settling under gravity with `deposit_friction`, then with the material's.
+    Deposit,
+    /// Compaction by the lids with the cell flat, then raising the cell to vertical.
+    Tilt,
+}
+
+impl Protocol {
+    /// The protocol's name as a scene writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Protocol::Rain => "Rain",
+            Protocol::Deposit => "Deposit",
+            Protocol::Tilt => "Tilt",
+        }
+    }
+}
+
+impl Default for Preparation {
+    fn default() -> Self {
+        Preparation {
+            protocol: Protocol::Rain,
+            deposit_friction: 0.0,
+            tilt_time: 1.0,
+        }
+    }
+}
+
 impl Default for Scene {
     fn default() -> Self {
         Scene {
@@ -184,6 +242,7 @@ impl Default for Scene {
             lids: Lids::default(),
             material: Material::default(),
             solver: Solver::default(),
+            packing: Preparation::default(),
             output: PathBuf::from("output"),
         }
     }

@@ -3,7 +3,7 @@
 //! field and what is allowed.
 
 use super::contact_load::{ContactLoad, STRONG_CHAIN_FACTOR};
-use super::scene::{Scene, MAX_FREQUENCY_STEP};
+use super::scene::{Protocol, Scene, MAX_FREQUENCY_STEP};
 use std::fmt;
 
 /// A field outside its allowed range, before the file name is attached.
@@ -62,6 +62,7 @@ impl Scene {
         self.validate_cell_and_intruder()?;
         self.validate_lids_and_material()?;
         self.validate_solver()?;
+        self.validate_packing()?;
         self.validate_pile()?;
         self.validate_load()
     }
@@ -238,6 +239,41 @@ impl Scene {
                 "solver.packing_max_substeps",
                 s.packing_max_substeps,
                 "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The preparation of the packing: its frictions, and what its protocol needs.
+    fn validate_packing(&self) -> Result<(), Invalid> {
+        let p = &self.packing;
+        within("packing.deposit_friction", p.deposit_friction, 0.0, 10.0)?;
+        if p.protocol != Protocol::Tilt {
+            return Ok(());
+        }
+        positive("packing.tilt_time", p.tilt_time)?;
+        let substeps = (p.tilt_time / self.solver.dt).ceil();
+        if substeps > self.solver.packing_max_substeps as f64 {
+            return Err(invalid(
+                "packing.tilt_time",
+                p.tilt_time,
+                format!(
+                    "the tilt takes {substeps} substeps of solver.dt = {} s, more than \
+                     solver.packing_max_substeps = {}: shorten it or raise the bound",
+                    self.solver.dt, self.solver.packing_max_substeps
+                ),
+            ));
+        }
+        if self.lids.count == 0 || self.lids.weight <= 0.0 {
+            return Err(invalid(
+                "packing.protocol",
+                p.protocol.name(),
+                format!(
+                    "Tilt pushes the discs together with the lids while the cell lies flat, so \
+                     it needs lids with a weight (lids.count = {}, lids.weight = {}); use Rain \
+                     or Deposit for a free surface",
+                    self.lids.count, self.lids.weight
+                ),
             ));
         }
         Ok(())

@@ -1,11 +1,13 @@
-//! The packing: the seeded disc population, dropped into the cell around the intruder
-//! (already in place, tip at `y = 0`) and left to settle under the lids. Its rest is state 0.
+//! The packing: the seeded disc population, laid into the cell around the intruder (already
+//! in place, tip at `y = 0`) and made dense under the lids by the scene's protocol
+//! ([`crate::sim::protocol`]). Its rest is state 0.
 //!
 //! The deposit starts from a loose, disordered arrangement: the shuffled discs are laid in
 //! rows from the floor upward with random gaps between neighbours and a random vertical
 //! jitter, never overlapping and never inside the intruder; the lids are laid flat just
-//! above them. Gravity then packs everything into a dense random packing. The bidisperse
-//! mix (1 and 1.25 `d_g`) keeps it from crystallising. Same scene and seed, same packing.
+//! above them. The protocol then packs everything into a random packing (by gravity, or
+//! by the lids' push in a flat cell). The bidisperse mix (1 and 1.25 `d_g`) keeps it from
+//! crystallising. Same scene and seed, same packing.
 
 use crate::input::scene::Scene;
 use crate::sim::world::{areal_density, CellGeometry, DiscSpec, LidSpec, Settling, World};
@@ -131,15 +133,15 @@ pub struct Packing {
 }
 
 /// Builds the packing of a scene from its seed: population, loose deposit, lids, and the
-/// settling to rest. `on_substep(substeps, awake)` reports progress.
+/// scene's protocol of preparation ([`crate::sim::protocol`]) down to rest.
+/// `on_substep(substeps, awake)` reports progress.
 pub fn build(scene: &Scene, on_substep: impl FnMut(usize, usize)) -> Packing {
     let mut rng = StdRng::seed_from_u64(scene.seed);
     let radii = radii(scene, &mut rng);
     let (discs, top) = loose_deposit(scene, &radii, &mut rng);
     let lids = lids(scene, top + CLEARANCE);
     let mut world = World::new(scene, &discs, &lids);
-    world.wake_all();
-    let settling = world.settle(scene.solver.packing_max_substeps, on_substep);
+    let settling = crate::sim::protocol::prepare(scene, &mut world, on_substep);
     Packing {
         world,
         radii,

@@ -145,11 +145,15 @@ struct ForceRecord {
 
 /// How the packing of a run was made.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-struct PackingRecord {
-    wall_time: f64,
-    substeps: usize,
-    settled: bool,
-    rest_speed: f64,
+pub struct PackingRecord {
+    /// Wall time of its making, s (of the first making, for a packing from the cache).
+    pub wall_time: f64,
+    /// Engine substeps its protocol took.
+    pub substeps: usize,
+    /// Whether every settling of its protocol came to rest within its bound.
+    pub settled: bool,
+    /// Residual speed at the accepted rest, `d_g`/s.
+    pub rest_speed: f64,
 }
 
 /// A settled packing kept in the packing cache.
@@ -174,9 +178,29 @@ struct PackingKey<'a> {
     lids: &'a crate::input::scene::Lids,
     material: &'a crate::input::scene::Material,
     solver: crate::input::scene::Solver,
+    /// The preparation, left out for `Rain` so that its packings keep the key they had
+    /// before protocols could be chosen.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    packing: Option<crate::input::scene::Preparation>,
     intruder_version: &'a str,
     rapier2d_version: &'a str,
     rand_version: &'a str,
+}
+
+/// What of a preparation makes its packing: nothing for `Rain` (its fields do not enter),
+/// the friction for `Deposit`, the friction and the time for `Tilt`.
+fn preparation_key(
+    p: &crate::input::scene::Preparation,
+) -> Option<crate::input::scene::Preparation> {
+    use crate::input::scene::{Preparation, Protocol};
+    match p.protocol {
+        Protocol::Rain => None,
+        Protocol::Deposit => Some(Preparation {
+            tilt_time: 0.0,
+            ..p.clone()
+        }),
+        Protocol::Tilt => Some(p.clone()),
+    }
 }
 
 /// File of a scene's packing in the packing cache `dir`.
@@ -194,6 +218,7 @@ pub fn packing_cache_file(scene: &Scene, dir: &std::path::Path) -> PathBuf {
             max_substeps: 0,
             ..scene.solver.clone()
         },
+        packing: preparation_key(&scene.packing),
         intruder_version: crate::output::run_folder::INTRUDER_VERSION,
         rapier2d_version: crate::output::run_folder::RAPIER_VERSION,
         rand_version: crate::output::run_folder::RAND_VERSION,
@@ -233,7 +258,7 @@ fn packing(
     }
     let packing_bar = bar(
         options.progress,
-        scene.solver.packing_max_substeps as u64,
+        crate::sim::protocol::max_substeps(scene) as u64,
         "packing   [{bar:40}] {pos}/{len} substeps  {msg}  {elapsed_precise}",
     );
     let started = Instant::now();
@@ -279,11 +304,14 @@ fn packing(
 
 /// State 0 of a scene as `run` makes it: the packing from the cache when it holds this
 /// scene's, else built (and stored in the cache). Returns the world at rest, the radii and
-/// whether the deposit came to rest within its bound.
-pub fn state0(scene: &Scene, options: &RunOptions) -> Result<(World, Vec<f32>, bool), RunError> {
+/// how the packing was made.
+pub fn state0(
+    scene: &Scene,
+    options: &RunOptions,
+) -> Result<(World, Vec<f32>, PackingRecord), RunError> {
     let (mut world, radii, record) = packing(scene, options)?;
     world.apply_solver(scene);
-    Ok((world, radii, record.settled))
+    Ok((world, radii, record))
 }
 
 /// A packing-cache entry and its world, or why it cannot be used.

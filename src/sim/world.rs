@@ -412,6 +412,45 @@ impl World {
         }
     }
 
+    /// Sets the Coulomb coefficient of the discs' and lids' surfaces to `grains` and of the
+    /// walls', the floor's and the intruder's to `walls` (a contact takes the mean of its two
+    /// surfaces', the engine's rule), e.g. for a frictionless deposit.
+    pub fn set_friction(&mut self, grains: f64, walls: f64) {
+        let p = &mut self.physics;
+        for (_, c) in p.colliders.iter_mut() {
+            c.set_friction(walls as f32);
+        }
+        for &b in self.discs.iter().chain(self.lids.iter()) {
+            for &c in p.bodies[b].colliders() {
+                p.colliders[c].set_friction(grains as f32);
+            }
+        }
+    }
+
+    /// The scene's own Coulomb coefficients on every surface.
+    pub fn set_material_friction(&mut self, scene: &Scene) {
+        self.set_friction(scene.material.friction, scene.material.wall_friction);
+    }
+
+    /// Gravity in the plane of the cell, as a fraction of `g` (1: the cell stands vertical;
+    /// 0: it lies flat).
+    pub fn set_gravity_fraction(&mut self, fraction: f64) {
+        self.physics.gravity = Vector::new(0.0, -(GRAVITY * fraction) as f32);
+    }
+
+    /// Presses each lid down with `fraction` of its weight under the full `g`, besides the
+    /// gravity the world applies (0: no push).
+    pub fn press_lids(&mut self, fraction: f64) {
+        for &h in &self.lids {
+            let b = &mut self.physics.bodies[h];
+            let push = -(GRAVITY * fraction) as f32 * b.mass();
+            b.reset_forces(false);
+            if push != 0.0 {
+                b.add_force(Vector::new(0.0, push), true);
+            }
+        }
+    }
+
     /// Whether any disc or lid is still awake.
     pub fn any_awake(&self) -> bool {
         self.discs

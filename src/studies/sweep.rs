@@ -94,6 +94,16 @@ mod tests {
         );
         let s = set_field(&base, "material.friction", "0.2").unwrap();
         assert_eq!(s.material.friction, 0.2);
+        // An enum's variant is set by its name, and the other fields keep theirs.
+        let s = set_field(&base, "packing.protocol", "Tilt").unwrap();
+        assert_eq!(s.packing.protocol, crate::input::scene::Protocol::Tilt);
+        assert_eq!(
+            set_field(&s, "packing.tilt_time", "2")
+                .unwrap()
+                .packing
+                .protocol,
+            crate::input::scene::Protocol::Tilt
+        );
         // An integer is accepted for a real field.
         assert_eq!(
             set_field(&base, "lids.weight", "0").unwrap().lids.weight,
@@ -120,6 +130,11 @@ mod tests {
         assert!(e.contains("intruder.width") && e.contains("> 0"), "{e}");
         let e = set_field(&base, "intruder.steps", "2.5").unwrap_err();
         assert!(e.contains("intruder.steps"), "{e}");
+        let e = set_field(&base, "packing.protocol", "Shake").unwrap_err();
+        assert!(
+            e.contains("packing.protocol") && e.contains("Shake") && e.contains("`Tilt`"),
+            "{e}"
+        );
         assert!(parse_set("intruder.width").is_err());
         assert!(parse_set("intruder.width=").is_err());
     }

@@ -1,0 +1,155 @@
+//! The protocols of preparation on the small scene: each ends at rest under the full gravity
+//! with the lids pushed by nothing but their weight and the material's friction on every
+//! contact; each is the same from the same seed, bit for bit; and a frictionless deposit
+//! makes the denser, better connected packing that the field makes it for.
+
+mod common;
+
+use common::small;
+use intruder::analysis::force_stats::{bulk_structure, state_cell};
+use intruder::analysis::forces::{coulomb_ratio, disc_weight, friction_between, loads, AT_LIMIT};
+use intruder::analysis::packing_state::{contacts_from_network, Structure};
+use intruder::input::scene::{Protocol, Scene};
+use intruder::sim::withdrawal::{state0, Progress, RunOptions};
+use intruder::sim::world::World;
+
+/// Largest relative difference allowed between the pile's weight and what the supports
+/// carry, and between a lid's weight and what holds it up: the bounds of `tests/forces.rs`
+/// (the inertia the rule of rest leaves). A lid still pushed, or a gravity left below `g`,
+/// is off by its whole weight.
+const SUPPORTS: f64 = 0.2;
+/// See [`SUPPORTS`].
+const LIDS: f64 = 0.3;
+
+/// What state 0 of a protocol is: the world, the radii, the bulk's structure.
+struct Made {
+    world: World,
+    radii: Vec<f32>,
+    bulk: Structure,
+    settled: bool,
+}
+
+fn scene_of(protocol: Protocol) -> Scene {
+    let mut s = small();
+    s.packing.protocol = protocol;
+    s
+}
+
+fn make(scene: &Scene) -> Made {
+    let options = RunOptions {
+        packing_cache: None,
+        progress: Progress::Quiet,
+        ..RunOptions::new(std::env::temp_dir().join("unused"))
+    };
+    let (world, radii, record) = state0(scene, &options).unwrap();
+    let positions = world.disc_positions();
+    let network = world.contacts(World::weight_unit(scene));
+    let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();
+    let cell = state_cell(scene, &lid_bottoms, &positions, &radii, world.tip_y());
+    let normals = contacts_from_network(&network, positions.len());
+    let (bulk, _) = bulk_structure(cell, &positions, &radii, &normals);
+    Made {
+        world,
+        radii,
+        bulk,
+        settled: record.settled,
+    }
+}
+
+#[test]
+fn every_protocol_ends_at_rest_under_gravity_with_the_materials_friction() {
+    for protocol in [Protocol::Rain, Protocol::Deposit, Protocol::Tilt] {
+        let scene = scene_of(protocol);
+        let made = make(&scene);
+        assert!(
+            made.settled,
+            "{protocol:?}: the packing did not come to rest"
+        );
+        let network = made.world.contacts(World::weight_unit(&scene));
+        let m = &scene.material;
+        let mu = |a, b| friction_between(a, b, m.friction, m.wall_friction);
+        let lids = made.world.lid_boxes().len();
+        let l = loads(0, &network, lids, -scene.intruder.width / 2.0, mu);
+        let discs: f64 = made
+            .radii
+            .iter()
+            .map(|&r| disc_weight(r, scene.discs.small_diameter))
+            .sum();
+        let lid_weight = scene.lids.weight * discs / lids as f64;
+        let weight = discs + lid_weight * lids as f64;
+        let carried = l.floor[0] + l.left_wall[1] + l.right_wall[1] - l.intruder[1];
+        assert!(
+            ((carried - weight) / weight).abs() < SUPPORTS,
+            "{protocol:?}: the supports carry {carried} m_g g of a pile of {weight}"
+        );
+        for (k, &held) in l.lids.iter().enumerate() {
+            assert!(
+                ((held - lid_weight) / lid_weight).abs() < LIDS,
+                "{protocol:?}: lid {k} is held up by {held} m_g g, it weighs {lid_weight}"
+            );
+        }
+        let worst = network
+            .iter()
+            .map(|c| coulomb_ratio(c, mu))
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1.0 + 1e-4,
+            "{protocol:?}: a contact holds {worst} times the material's Coulomb bound"
+        );
+        if protocol == Protocol::Tilt {
+            // The tilt loads the pile with the material's friction on: some contacts reach
+            // its bound, which a friction left at 0 could never show.
+            let at_limit = network
+                .iter()
+                .filter(|c| c.normal_force > 0.0 && coulomb_ratio(c, mu) > AT_LIMIT)
+                .count();
+            assert!(
+                at_limit > 0,
+                "Tilt: no contact at the material's Coulomb bound"
+            );
+        }
+    }
+}
+
+#[test]
+fn every_protocol_is_the_same_from_the_same_seed() {
+    for protocol in [Protocol::Deposit, Protocol::Tilt] {
+        let scene = scene_of(protocol);
+        let a = make(&scene).world.save();
+        let b = make(&scene).world.save();
+        assert!(a == b, "{protocol:?}: two packings of one seed differ");
+    }
+}
+
+/// A frictionless deposit reaches the isostatic coordination of frictionless discs, `Z = 4`
+/// without rattlers (contacts found a little below it), and packs denser than a rain with
+/// friction, whose `Z` lies between the frictional isostatic 3 and 4.
+#[test]
+fn a_frictionless_deposit_packs_denser_and_better_connected_than_rain() {
+    let rain = make(&scene_of(Protocol::Rain)).bulk;
+    let deposit = make(&scene_of(Protocol::Deposit)).bulk;
+    eprintln!(
+        "bulk of state 0: Rain phi {:.4} Z {:.3}; Deposit phi {:.4} Z {:.3}",
+        rain.packing_fraction,
+        rain.coordination_without_rattlers,
+        deposit.packing_fraction,
+        deposit.coordination_without_rattlers
+    );
+    assert!(
+        (3.85..=4.05).contains(&deposit.coordination_without_rattlers),
+        "Deposit: Z without rattlers {}",
+        deposit.coordination_without_rattlers
+    );
+    assert!(
+        deposit.coordination_without_rattlers > rain.coordination_without_rattlers + 0.15,
+        "Z: Deposit {} against Rain {}",
+        deposit.coordination_without_rattlers,
+        rain.coordination_without_rattlers
+    );
+    assert!(
+        deposit.packing_fraction > rain.packing_fraction,
+        "phi: Deposit {} against Rain {}",
+        deposit.packing_fraction,
+        rain.packing_fraction
+    );
+}
