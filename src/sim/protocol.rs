@@ -2,13 +2,29 @@
 //! intruder, the lids flat above them) is made into the packing at rest that is state 0.
 //!
 //! Each protocol is a sequence of phases on the world: a settling to rest under some gravity
-//! and friction, or a ramp of the gravity over a set time. A protocol ends with the scene's
+//! and friction, a compaction with the friction lowered, or a ramp of the gravity over a set
+//! time.
+//!
+//! A compaction with little or no friction is not asked to rest by the scene's rule: nothing
+//! holds a frictionless disc from sliding, and at full size a frictionless pile under its
+//! load creeps on for good, a few hundred discs near the floor at 1 to 3 `d_g`/s, while its
+//! height changes by less than a thousandth (docs/decisions.md, "Protocols of
+//! preparation"). It ends at rest, or once the discs' root-mean-square speed has fallen
+//! below [`COMPACT_RMS_SPEED`] of the scene's rest speed with every lid slower than the rest
+//! speed: the field's usual end of a frictionless deposit (a kinetic energy threshold), with
+//! the lids to tell a pile that has come down from one that has not yet begun to move (a
+//! flat cell's discs start still and wait for the lids' push). The material's friction then
+//! brings the pile to rest by the scene's rule. A protocol ends with the scene's
 //! material, full gravity and no push on the lids, so the withdrawal never knows which one
 //! made its packing. To add one, add its variant to [`Protocol`], its checks to the scene's
 //! validation, and its phases here.
 
 use crate::input::scene::{Protocol, Scene};
 use crate::sim::world::{Settling, World};
+
+/// End of a compaction: the discs' root-mean-square speed below this share of
+/// `solver.sleep_velocity`.
+pub const COMPACT_RMS_SPEED: f64 = 0.5;
 
 /// The phases of a protocol so far: the substeps taken, whether every settling came to rest
 /// within its bound, and the rest speed of the last one.
@@ -31,6 +47,31 @@ impl<F: FnMut(usize, usize)> Phases<F> {
         self.substeps += s.substeps;
         self.settled &= s.settled;
         self.rest_speed = s.rest_speed;
+    }
+
+    /// Compacts the pile with the friction it has: until it rests, or until the discs' rms
+    /// speed falls below [`COMPACT_RMS_SPEED`] of the rest speed with every lid slower than
+    /// the rest speed, within `solver.packing_max_substeps` substeps.
+    fn compact(&mut self, world: &mut World, scene: &Scene) {
+        world.wake_all();
+        let still = COMPACT_RMS_SPEED * scene.solver.sleep_velocity;
+        for n in 1..=scene.solver.packing_max_substeps {
+            world.substep();
+            self.substeps += 1;
+            let at_rest = !world.any_awake();
+            if self.substeps.is_multiple_of(20) || at_rest {
+                (self.on_substep)(self.substeps, world.awake_count());
+            }
+            // The rms speed is a scan of every disc: once every 20 substeps is enough.
+            let slow = || {
+                world.max_lid_speed() < scene.solver.sleep_velocity
+                    && world.rms_disc_speed() < still
+            };
+            if at_rest || (n.is_multiple_of(20) && slow()) {
+                return;
+            }
+        }
+        self.settled = false;
     }
 
     /// Raises the cell from flat to vertical over `time`: at each substep the gravity in its
@@ -85,7 +126,7 @@ pub fn prepare(scene: &Scene, world: &mut World, on_substep: impl FnMut(usize, u
         Protocol::Rain => phases.settle(world, scene),
         Protocol::Deposit => {
             world.set_friction(p.deposit_friction, p.deposit_friction);
-            phases.settle(world, scene);
+            phases.compact(world, scene);
             world.set_material_friction(scene);
             phases.settle(world, scene);
         }
@@ -93,7 +134,7 @@ pub fn prepare(scene: &Scene, world: &mut World, on_substep: impl FnMut(usize, u
             world.set_friction(p.deposit_friction, p.deposit_friction);
             world.set_gravity_fraction(0.0);
             world.press_lids(1.0);
-            phases.settle(world, scene);
+            phases.compact(world, scene);
             world.set_material_friction(scene);
             phases.tilt(world, p.tilt_time, scene.solver.dt);
             phases.settle(world, scene);

@@ -498,6 +498,24 @@ impl World {
             .fold(0.0, f64::max)
     }
 
+    /// Largest speed of a lid, `d_g`/s (0 without lids).
+    pub fn max_lid_speed(&self) -> f64 {
+        self.lids
+            .iter()
+            .map(|&h| self.physics.bodies[h].linvel().length() as f64)
+            .fold(0.0, f64::max)
+    }
+
+    /// Root-mean-square speed of the disc centres, `d_g`/s.
+    pub fn rms_disc_speed(&self) -> f64 {
+        let sum: f64 = self
+            .discs
+            .iter()
+            .map(|&h| (self.physics.bodies[h].linvel().length() as f64).powi(2))
+            .sum();
+        (sum / self.discs.len().max(1) as f64).sqrt()
+    }
+
     /// The bodies that hold the pile awake: every disc and lid that has not yet been still
     /// for the sleep time, as (index, centre, centre speed in `d_g`/s), discs first by their
     /// index in the population, then lids numbered after the discs. Empty at rest.
