@@ -171,9 +171,9 @@ pub fn figures_of_groups(
     let results = Results {
         widths: ensembles.iter().map(|e| e.results()).collect(),
     };
-    let notes = draw_all(&ensembles, &results, map_scale, &mut writer);
+    let mut notes = draw_all(&ensembles, &results, map_scale, &mut writer);
     writer.results(&results);
-    let change_points = sweep_summaries(&roots, &results, &mut writer);
+    let change_points = sweep_summaries(&roots, &results, &mut writer, &mut notes);
     match report::write(out, &results, &ensembles, &writer.written, &skipped) {
         Ok(path) => writer.written.push(path),
         Err(e) => writer
@@ -241,11 +241,13 @@ fn read_ensembles(
 }
 
 /// The summary figures of every sweep among `roots` (a folder holding `sweep.ron`), and
-/// where each fitted quantity steps along the swept field.
+/// where each fitted quantity steps along the swept field; a sweep that cannot be drawn
+/// against its field says why in `notes`.
 fn sweep_summaries(
     roots: &[PathBuf],
     results: &Results,
     writer: &mut Writer,
+    notes: &mut Vec<String>,
 ) -> Vec<crate::figures::sweep::ChangePoint> {
     let mut change_points = Vec::new();
     for root in roots {
@@ -258,6 +260,7 @@ fn sweep_summaries(
             {
                 Ok(summary) => {
                     writer.written.extend(summary.written);
+                    notes.extend(summary.note);
                     if !summary.change_points.is_empty() {
                         writer.csv("sweep_change_points.csv", &summary.change_points);
                     }

@@ -88,6 +88,8 @@ pub struct SweepSummary {
     pub written: Vec<std::path::PathBuf>,
     /// The change point of the tail exponent, where one could be fitted.
     pub change_points: Vec<ChangePoint>,
+    /// Why nothing was drawn against the swept field, when its values are not numbers.
+    pub note: Option<String>,
 }
 
 /// Draws every fitted quantity of a sweep against the first swept field (one curve; with
@@ -112,6 +114,19 @@ pub fn summary_figures(
             continue;
         };
         rows.push((x, r));
+    }
+    if rows.is_empty() && !sweep.points.is_empty() {
+        let values: Vec<&str> = sweep.points.iter().map(|p| p.values[0].as_str()).collect();
+        return Ok(SweepSummary {
+            note: Some(format!(
+                "sweep_*.png: the swept field `{}` takes values that are not numbers \
+                 ({}); each value's ensemble has its own figures and its line in results.ron, \
+                 and `intruder compare` tabulates them side by side",
+                axis.field,
+                values.join(", ")
+            )),
+            ..SweepSummary::default()
+        });
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     type Quantity = fn(&crate::analysis::ensemble::WidthResults) -> (f64, f64);
@@ -199,5 +214,6 @@ pub fn summary_figures(
     Ok(SweepSummary {
         written,
         change_points,
+        note: None,
     })
 }

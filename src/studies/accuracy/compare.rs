@@ -6,7 +6,7 @@
 
 use super::metrics;
 use super::{AccuracyError, AccuracyReport, Rung, RungReport};
-use crate::analysis::ensemble::WidthResults;
+use crate::analysis::ensemble::{FitRegion, WidthResults};
 use crate::analysis::force_stats::ForceResults;
 use crate::output::atomic::write_atomic;
 use crate::output::run_folder::RecordedRun;
@@ -224,6 +224,37 @@ fn forces(e: &Compared, q: impl Fn(&ForceResults) -> String) -> String {
     e.results.forces.as_ref().map_or_else(|| "-".into(), q)
 }
 
+/// The fit of `region` of an ensemble, one parameter with its error over runs.
+fn region(
+    e: &Compared,
+    region: FitRegion,
+    q: impl Fn(&crate::analysis::ensemble::RegionFit) -> crate::analysis::ensemble::Measured,
+) -> String {
+    match e.results.fits.iter().find(|f| f.region == region) {
+        Some(f) => pm(q(f).value, q(f).error, 2),
+        None => "-".into(),
+    }
+}
+
+/// A structure quantity of state 0 (`initial`) or of the last state, with its error over
+/// runs, or `-` where the ensemble's structure was not measured.
+fn structure(
+    e: &Compared,
+    initial: bool,
+    q: impl Fn(
+        &crate::analysis::force_stats::StructureResults,
+    ) -> &crate::analysis::force_stats::OverRuns,
+    decimals: usize,
+) -> String {
+    match &e.results.packing {
+        Some(p) => {
+            let v = q(if initial { &p.initial } else { &p.last });
+            pm(v.value, v.error, decimals)
+        }
+        None => "-".into(),
+    }
+}
+
 /// A force quantity of a width's results with its error over runs, NaN without forces.
 fn force_value(
     r: &WidthResults,
@@ -260,6 +291,30 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
             }),
         ),
         (
+            "gamma_0, whole field (d_g)",
+            cell(&|e| region(e, FitRegion::Whole, |f| f.gamma_0)),
+        ),
+        (
+            "gamma_0, profiles (d_g)",
+            cell(&|e| region(e, FitRegion::Profiles, |f| f.gamma_0)),
+        ),
+        (
+            "gamma_0, band (d_g)",
+            cell(&|e| region(e, FitRegion::Band, |f| f.gamma_0)),
+        ),
+        (
+            "D_p, whole field (d_g)",
+            cell(&|e| region(e, FitRegion::Whole, |f| f.d_p)),
+        ),
+        (
+            "D_p, profiles (d_g)",
+            cell(&|e| region(e, FitRegion::Profiles, |f| f.d_p)),
+        ),
+        (
+            "D_p, band (d_g)",
+            cell(&|e| region(e, FitRegion::Band, |f| f.d_p)),
+        ),
+        (
             "waits above <N_A>: verdict (p)",
             cell(&|e| {
                 let w = &e.results.waiting_above_mean;
@@ -292,6 +347,52 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
             }),
         ),
         (
+            "N_A > 50 ending an arch",
+            cell(&|e| {
+                let a = &e.results.arches.above_50;
+                format!(
+                    "{} of {}",
+                    pm(a.ending_an_arch.value, a.ending_an_arch.error, 2),
+                    a.avalanches
+                )
+            }),
+        ),
+        (
+            "arch size: median (mode, range)",
+            cell(&|e| {
+                let a = &e.results.arches;
+                if a.arches == 0 {
+                    "-".into()
+                } else {
+                    format!(
+                        "{:.1} ({}, {}..{})",
+                        a.size_median, a.size_mode, a.size_min, a.size_max
+                    )
+                }
+            }),
+        ),
+        (
+            "arches; lifetime median (states)",
+            cell(&|e| {
+                let a = &e.results.arches;
+                format!(
+                    "{}; {}",
+                    a.arches,
+                    pm(a.lifetime_median.value, a.lifetime_median.error, 1)
+                )
+            }),
+        ),
+        (
+            "free space before N_A > 100: height (d_g), area (d_g^2)",
+            cell(&|e| {
+                let a = &e.results.arches.above_100;
+                format!(
+                    "{:.2}, {:.2}",
+                    a.free_space_before_median, a.free_area_before_median
+                )
+            }),
+        ),
+        (
             "gamma_0: difference / sigma",
             cell(&|e| z(e, c, |r| (r.gamma_0.value, r.gamma_0.error))),
         ),
@@ -302,6 +403,15 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
         (
             "tail exponent: difference / sigma",
             cell(&|e| z(e, c, |r| (r.avalanche_tail.alpha, r.avalanche_tail.error))),
+        ),
+        (
+            "arch share: difference / sigma",
+            cell(&|e| {
+                z(e, c, |r| {
+                    let s = &r.arches.share_of_states;
+                    (s.value, s.error)
+                })
+            }),
         ),
         (
             "tip load, mean (m_g g)",
@@ -365,6 +475,43 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
                     3,
                 ),
                 None => "-".into(),
+            }),
+        ),
+        (
+            "packing fraction, state 0 (bulk)",
+            cell(&|e| structure(e, true, |s| &s.packing_fraction, 4)),
+        ),
+        (
+            "Z without rattlers, state 0",
+            cell(&|e| structure(e, true, |s| &s.coordination_without_rattlers, 3)),
+        ),
+        (
+            "rattlers, state 0",
+            cell(&|e| structure(e, true, |s| &s.rattlers, 4)),
+        ),
+        (
+            "fabric anisotropy, state 0",
+            cell(&|e| structure(e, true, |s| &s.fabric_anisotropy, 3)),
+        ),
+        (
+            "packing fraction, last state (bulk)",
+            cell(&|e| structure(e, false, |s| &s.packing_fraction, 4)),
+        ),
+        (
+            "coordination Z, last state",
+            cell(&|e| structure(e, false, |s| &s.coordination, 3)),
+        ),
+        (
+            "packing fraction: difference / sigma",
+            cell(&|e| {
+                z(e, c, |r| {
+                    r.packing.as_ref().map_or((f64::NAN, f64::NAN), |p| {
+                        (
+                            p.initial.packing_fraction.value,
+                            p.initial.packing_fraction.error,
+                        )
+                    })
+                })
             }),
         ),
         (
