@@ -7,17 +7,18 @@
 //!
 //! A compaction with little or no friction is not asked to rest by the scene's rule: nothing
 //! holds a frictionless disc from sliding, and at full size a frictionless pile under its
-//! load creeps on for good, a few hundred discs near the floor at 1 to 3 `d_g`/s, while its
-//! height changes by less than a thousandth (docs/decisions.md, "Protocols of
+//! load creeps on for good, a few hundred discs near the floor at 1 to 5 `d_g`/s, while its
+//! height changes by about a thousandth (docs/decisions.md, "The packing's
 //! preparation"). It ends at rest, or once the discs' root-mean-square speed has fallen
 //! below [`COMPACT_RMS_SPEED`] of the scene's rest speed with every lid slower than the rest
 //! speed: the field's usual end of a frictionless deposit (a kinetic energy threshold), with
 //! the lids to tell a pile that has come down from one that has not yet begun to move (a
 //! flat cell's discs start still and wait for the lids' push). The material's friction then
-//! brings the pile to rest by the scene's rule. A protocol ends with the scene's
-//! material, full gravity and no push on the lids, so the withdrawal never knows which one
-//! made its packing. To add one, add its variant to [`Protocol`], its checks to the scene's
-//! validation, and its phases here.
+//! brings the pile to rest by the scene's rule.
+//!
+//! A protocol ends with the scene's material, full gravity and no push on the lids, so the
+//! withdrawal never knows which one made its packing. To add one, add its variant to
+//! [`Protocol`], its checks to the scene's validation, and its phases here.
 
 use crate::input::scene::{Protocol, Scene};
 use crate::sim::world::{Settling, World};
