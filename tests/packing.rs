@@ -6,10 +6,10 @@
 mod common;
 
 use common::small;
-use intruder::analysis::force_stats::{bulk_structure, state_cell};
 use intruder::analysis::forces::{coulomb_ratio, disc_weight, friction_between, loads, AT_LIMIT};
-use intruder::analysis::packing_state::{contacts_from_network, Structure};
+use intruder::analysis::packing_state::Structure;
 use intruder::input::scene::{Protocol, Scene};
+use intruder::sim::packing::bulk_structure_of;
 use intruder::sim::withdrawal::{state0, Progress, RunOptions};
 use intruder::sim::world::World;
 
@@ -42,12 +42,7 @@ fn make(scene: &Scene) -> Made {
         ..RunOptions::new(std::env::temp_dir().join("unused"))
     };
     let (world, radii, record) = state0(scene, &options).unwrap();
-    let positions = world.disc_positions();
-    let network = world.contacts(World::weight_unit(scene));
-    let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();
-    let cell = state_cell(scene, &lid_bottoms, &positions, &radii, world.tip_y());
-    let normals = contacts_from_network(&network, positions.len());
-    let (bulk, _) = bulk_structure(cell, &positions, &radii, &normals);
+    let bulk = bulk_structure_of(scene, &world, &radii);
     Made {
         world,
         radii,

@@ -40,22 +40,16 @@ pub fn execute(args: CheckArgs) -> Result<(), CliError> {
 /// State 0 of the scene's packing, measured in the bulk as `figures` measures it, with the
 /// contacts of the engine's network at rest.
 fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
-    use crate::analysis::force_stats::{bulk_structure, state_cell};
-    use crate::analysis::packing_state::{contacts_from_network, BULK_MARGIN};
+    use crate::analysis::packing_state::BULK_MARGIN;
+    use crate::sim::packing::bulk_structure_of;
     use crate::sim::withdrawal::{state0, Progress, RunOptions};
-    use crate::sim::world::World;
     let options = RunOptions {
         packing_cache: super::packing_cache(scene, args.packings.as_deref(), args.no_packing_cache),
         progress: Progress::Bars,
         ..RunOptions::new(scene.default_run_dir())
     };
     let (world, radii, made) = state0(scene, &options)?;
-    let positions = world.disc_positions();
-    let network = world.contacts(World::weight_unit(scene));
-    let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();
-    let cell = state_cell(scene, &lid_bottoms, &positions, &radii, world.tip_y());
-    let normals = contacts_from_network(&network, positions.len());
-    let (s, _) = bulk_structure(cell, &positions, &radii, &normals);
+    let s = bulk_structure_of(scene, &world, &radii);
     println!(
         "  state 0      phi {:.4}, Z {:.3} ({:.3} without rattlers), rattlers {:.2}%, fabric anisotropy {:.3}{}",
         s.packing_fraction,

@@ -221,6 +221,13 @@ impl Protocol {
     }
 }
 
+impl Preparation {
+    /// Substeps of `Tilt`'s raising of the cell at the substep `dt` (at least one).
+    pub fn tilt_substeps(&self, dt: f64) -> usize {
+        (self.tilt_time / dt).ceil().max(1.0) as usize
+    }
+}
+
 impl Default for Preparation {
     fn default() -> Self {
         Preparation {

@@ -252,8 +252,8 @@ impl Scene {
             return Ok(());
         }
         positive("packing.tilt_time", p.tilt_time)?;
-        let substeps = (p.tilt_time / self.solver.dt).ceil();
-        if substeps > self.solver.packing_max_substeps as f64 {
+        let substeps = p.tilt_substeps(self.solver.dt);
+        if substeps > self.solver.packing_max_substeps {
             return Err(invalid(
                 "packing.tilt_time",
                 p.tilt_time,

@@ -149,6 +149,24 @@ pub fn build(scene: &Scene, on_substep: impl FnMut(usize, usize)) -> Packing {
     }
 }
 
+/// The structure of the bulk of a world at rest (packing fraction, coordination, rattlers,
+/// fabric), measured as `figures` measures a recorded state: the same cell and bulk region,
+/// with the contacts of the engine's network.
+pub fn bulk_structure_of(
+    scene: &Scene,
+    world: &World,
+    radii: &[f32],
+) -> crate::analysis::packing_state::Structure {
+    use crate::analysis::force_stats::{bulk_structure, state_cell};
+    use crate::analysis::packing_state::contacts_from_network;
+    let positions = world.disc_positions();
+    let network = world.contacts(World::weight_unit(scene));
+    let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();
+    let cell = state_cell(scene, &lid_bottoms, &positions, radii, world.tip_y());
+    let normals = contacts_from_network(&network, positions.len());
+    bulk_structure(cell, &positions, radii, &normals).0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -75,11 +75,11 @@ impl<F: FnMut(usize, usize)> Phases<F> {
         self.settled = false;
     }
 
-    /// Raises the cell from flat to vertical over `time`: at each substep the gravity in its
-    /// plane is `g sin(pi t / (2 time))` and the lids are pushed with the rest of their
+    /// Raises the cell from flat to vertical over `packing.tilt_time`: at each substep the
+    /// gravity in its plane is `g sin(pi t / (2 tilt_time))` and the lids are pushed with the rest of their
     /// weight. Every body is kept awake, since a sleeping one would not feel the change.
-    fn tilt(&mut self, world: &mut World, time: f64, dt: f64) {
-        let n = tilt_substeps(time, dt);
+    fn tilt(&mut self, world: &mut World, scene: &Scene) {
+        let n = scene.packing.tilt_substeps(scene.solver.dt);
         for k in 1..=n {
             let fraction = (std::f64::consts::FRAC_PI_2 * k as f64 / n as f64).sin();
             world.set_gravity_fraction(fraction);
@@ -102,13 +102,8 @@ pub fn max_substeps(scene: &Scene) -> usize {
     match scene.packing.protocol {
         Protocol::Rain => bound,
         Protocol::Deposit => 2 * bound,
-        Protocol::Tilt => 2 * bound + tilt_substeps(scene.packing.tilt_time, scene.solver.dt),
+        Protocol::Tilt => 2 * bound + scene.packing.tilt_substeps(scene.solver.dt),
     }
-}
-
-/// Substeps of a tilt over `time` at the substep `dt`.
-fn tilt_substeps(time: f64, dt: f64) -> usize {
-    (time / dt).ceil().max(1.0) as usize
 }
 
 /// Prepares the packing of `scene` from the loose deposit in `world` by the scene's protocol,
@@ -137,7 +132,7 @@ pub fn prepare(scene: &Scene, world: &mut World, on_substep: impl FnMut(usize, u
             world.press_lids(1.0);
             phases.compact(world, scene);
             world.set_material_friction(scene);
-            phases.tilt(world, p.tilt_time, scene.solver.dt);
+            phases.tilt(world, scene);
             phases.settle(world, scene);
         }
     }
