@@ -37,7 +37,14 @@ fn ladder_shares_the_reference_packing_unless_asked_not_to() {
     for own in [false, true] {
         let dir = tempfile::tempdir().unwrap();
         let report = measure(&scene, &options(dir.path(), own)).unwrap();
-        assert_eq!(report.own_packings, own);
+        assert_eq!(
+            report
+                .packings
+                .starts_with("each setting deposited its own"),
+            own,
+            "{}",
+            report.packings
+        );
         let names: Vec<&str> = report.rungs.iter().map(|r| r.rung.name.as_str()).collect();
         assert_eq!(names, ["reference", "sleept-0.02"]);
         let reference = &report.rungs[0];
@@ -170,6 +177,15 @@ fn compare_judges_ensembles_against_a_reference() {
     let one_seed = &c.report.rungs[2];
     assert!(one_seed.errors.field > 0.0 && one_seed.errors.ks > 0.0);
     assert_eq!(c.ensembles[2].results.runs, 1);
+    assert_eq!(
+        c.report
+            .packings
+            .matches("the reference's packings, seed by seed")
+            .count(),
+        2,
+        "both candidates start from the reference's state 0: {}",
+        c.report.packings
+    );
     for (name, cells) in quantity_rows(&c) {
         assert_eq!(cells.len(), 3, "{name}");
     }

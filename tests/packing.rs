@@ -1,6 +1,6 @@
-//! The protocols of preparation on the small scene: each ends at rest under the full gravity
-//! with the lids pushed by nothing but their weight and the material's friction on every
-//! contact; each is the same from the same seed, bit for bit; and a frictionless deposit
+//! The protocols of preparation on the small scene: each ends at rest inside the cell, under
+//! the full gravity, with the lids pushed by nothing but their weight and the material's
+//! friction on every contact; each is the same from the same seed, bit for bit; and a frictionless deposit
 //! makes the denser, better connected packing that the field makes it for.
 
 mod common;
@@ -11,7 +11,7 @@ use intruder::analysis::packing_state::Structure;
 use intruder::input::scene::{Protocol, Scene};
 use intruder::sim::packing::bulk_structure_of;
 use intruder::sim::withdrawal::{state0, Progress, RunOptions};
-use intruder::sim::world::World;
+use intruder::sim::world::{CellGeometry, World};
 
 /// Largest relative difference allowed between the pile's weight and what the supports
 /// carry, and between a lid's weight and what holds it up: the bounds of `tests/forces.rs`
@@ -83,6 +83,7 @@ fn every_protocol_ends_at_rest_under_gravity_with_the_materials_friction() {
                 "{protocol:?}: lid {k} is held up by {held} m_g g, it weighs {lid_weight}"
             );
         }
+        inside_the_cell(&scene, &made, protocol);
         let worst = network
             .iter()
             .map(|c| coulomb_ratio(c, mu))
@@ -103,6 +104,42 @@ fn every_protocol_ends_at_rest_under_gravity_with_the_materials_friction() {
                 "Tilt: no contact at the material's Coulomb bound"
             );
         }
+    }
+}
+
+/// Every disc of state 0 lies in the cell: between the side walls, on or above the floor,
+/// under the lids and outside the intruder, within the contacts' overlap.
+fn inside_the_cell(scene: &Scene, made: &Made, protocol: Protocol) {
+    let cell = CellGeometry::of(scene);
+    let overlap = 0.05;
+    let lid_bottom = made
+        .world
+        .lid_boxes()
+        .iter()
+        .map(|b| b[2] as f64)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let half_d = scene.intruder.width / 2.0;
+    let cap_centre = made.world.tip_y() - half_d;
+    for (k, (p, &r)) in made
+        .world
+        .disc_positions()
+        .iter()
+        .zip(&made.radii)
+        .enumerate()
+    {
+        let (x, y, r) = (p[0] as f64, p[1] as f64, r as f64);
+        let to_intruder = (x * x + (y - cap_centre).max(0.0).powi(2)).sqrt();
+        assert!(
+            x.abs() + r <= cell.half_width + overlap
+                && y - r >= cell.floor_y - overlap
+                && y + r <= lid_bottom + overlap
+                && to_intruder >= half_d + r - overlap,
+            "{protocol:?}: disc {k} of radius {r} at ({x}, {y}) is outside the cell (half-width \
+             {}, floor {}, lids at {lid_bottom}, tip at {})",
+            cell.half_width,
+            cell.floor_y,
+            made.world.tip_y()
+        );
     }
 }
 

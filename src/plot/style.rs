@@ -644,6 +644,11 @@ pub(crate) fn legend_position(normalised: &[(f64, f64)]) -> SeriesLabelPosition 
 /// `"2.1 ± 0.1"`: the value rounded to the first significant digit of its uncertainty;
 /// without a usable uncertainty, the value with three significant digits.
 pub fn format_with_error(value: f64, error: f64) -> String {
+    // A spread below rounding (every resample the same, as when one run holds all the
+    // events) is no spread: printed as 0 at the value's own precision.
+    if error.is_finite() && value.is_finite() && error <= 1e-9 * value.abs() {
+        return format!("{} ± 0", format_with_error(value, f64::NAN));
+    }
     if error.is_finite() && error > 0.0 && value.is_finite() {
         let decimals = (-error.log10().floor()).clamp(0.0, 8.0) as usize;
         format!("{value:.decimals$} ± {error:.decimals$}")
@@ -961,6 +966,8 @@ mod tests {
         assert_eq!(format_with_error(2.134, 0.03), "2.13 ± 0.03");
         assert_eq!(format_with_error(12.6, 1.4), "13 ± 1");
         assert_eq!(format_with_error(2.134, f64::NAN), "2.13");
+        // One run holding every event: the bootstrap's spread is rounding, not an error.
+        assert_eq!(format_with_error(241.78845533721534, 3e-14), "242 ± 0");
     }
 
     #[test]

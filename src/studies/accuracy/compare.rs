@@ -50,6 +50,59 @@ fn load_runs(dir: &Path) -> Result<Vec<RecordedRun>, AccuracyError> {
         .collect()
 }
 
+/// Where an ensemble's packings came from, seen from their state 0 against the reference's
+/// run of the same seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum PackingOrigin {
+    /// State 0 is the reference's, bit for bit, for every seed.
+    Shared,
+    /// State 0 is the reference's moved by at most `largest` (`d_g`, less than a small
+    /// disc's radius) for every seed: the same packing relaxed under another contact law.
+    Relaxed { largest: f32 },
+    /// Some seed's state 0 is not the reference's.
+    Own,
+}
+
+impl PackingOrigin {
+    fn of(runs: &[RecordedRun], reference: &[RecordedRun]) -> Self {
+        let mut largest = 0.0f32;
+        for run in runs {
+            let Some(same_seed) = reference
+                .iter()
+                .find(|r| r.info.scene.seed == run.info.scene.seed)
+            else {
+                return PackingOrigin::Own;
+            };
+            let (a, b) = (&run.positions[0], &same_seed.positions[0]);
+            if a.len() != b.len() || run.radii != same_seed.radii {
+                return PackingOrigin::Own;
+            }
+            for (p, q) in a.iter().zip(b) {
+                largest = largest.max(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt());
+            }
+        }
+        let radius = (runs[0].info.scene.discs.small_diameter / 2.0) as f32;
+        if largest == 0.0 {
+            PackingOrigin::Shared
+        } else if largest < radius {
+            PackingOrigin::Relaxed { largest }
+        } else {
+            PackingOrigin::Own
+        }
+    }
+
+    fn describe(self) -> String {
+        match self {
+            PackingOrigin::Shared => "the reference's packings, seed by seed".into(),
+            PackingOrigin::Relaxed { largest } => format!(
+                "the reference's packings, seed by seed, each relaxed under the other contact law \
+                 (state 0 differs by at most {largest:.3} d_g)"
+            ),
+            PackingOrigin::Own => "its own packings (the differences include the deposit's)".into(),
+        }
+    }
+}
+
 /// What made a run, for the table.
 fn engine(run: &RecordedRun) -> String {
     if run.info.source.is_simulation() {
@@ -131,6 +184,7 @@ pub fn compare(
         .collect();
     let names = short_names(&dirs);
     let mut ensembles = Vec::new();
+    let mut origins = Vec::new();
     for (k, (dir, name)) in dirs.into_iter().zip(names).enumerate() {
         // The reference's runs and ensemble are the ones already made; a candidate's are
         // loaded and dropped in turn.
@@ -140,6 +194,10 @@ pub fn compare(
         } else {
             loaded = load_runs(dir)?;
             built = metrics::ensemble(&loaded.iter().collect::<Vec<_>>())?;
+            origins.push(format!(
+                "{name}: {}",
+                PackingOrigin::of(&loaded, &reference_runs).describe()
+            ));
             (&loaded, &built)
         };
         if e.width != reference_ensemble.width {
@@ -172,7 +230,7 @@ pub fn compare(
         seeds: reference_runs.len(),
         steps: reference_runs[0].info.states.saturating_sub(1),
         wall_time: started.elapsed().as_secs_f64(),
-        own_packings: true,
+        packings: origins.join("; "),
         reference: describe_reference(&reference_runs[0]),
     };
     std::fs::create_dir_all(out).map_err(|e| AccuracyError::Folder {

@@ -207,7 +207,7 @@ mod tests {
             seeds: 2,
             steps: 10,
             wall_time: 1.0,
-            own_packings: false,
+            packings: crate::studies::accuracy::table::packings_line(false).into(),
             reference: String::new(),
         };
         let dir = tempfile::tempdir().unwrap();

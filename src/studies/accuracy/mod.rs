@@ -127,8 +127,8 @@ pub struct AccuracyReport {
     pub steps: usize,
     /// Wall time of the whole measurement, s.
     pub wall_time: f64,
-    /// Whether each rung deposited its own packing (else all shared the reference's).
-    pub own_packings: bool,
+    /// Where each rung's packings came from, as one line of the table's notes.
+    pub packings: String,
     /// The reference's settings, as one line of the table's notes.
     pub reference: String,
 }
@@ -175,7 +175,7 @@ pub fn measure(scene: &Scene, options: &AccuracyOptions) -> Result<AccuracyRepor
         seeds: options.seeds,
         steps,
         wall_time: started.elapsed().as_secs_f64(),
-        own_packings: options.own_packings,
+        packings: table::packings_line(options.own_packings).into(),
         reference: table::describe_solver(&rungs[0].solver),
     };
     table::write_csv(&options.out.join("accuracy.csv"), &report)?;

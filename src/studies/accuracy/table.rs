@@ -185,17 +185,18 @@ fn notes(report: &AccuracyReport) -> String {
         report.wall_time
     );
     let _ = writeln!(s, "reference: {}", report.reference);
-    let _ = writeln!(
-        s,
-        "{}",
-        if report.own_packings {
-            "packings: each setting deposited its own (the errors include the deposit's)"
-        } else {
-            "packings: one per seed, deposited with the reference settings and shared (the \
-             settings differ by the withdrawal only; --own-packings to include the deposit)"
-        }
-    );
+    let _ = writeln!(s, "packings: {}", report.packings);
     s
+}
+
+/// Where a ladder's packings came from: each rung's own, or one per seed shared.
+pub fn packings_line(own_packings: bool) -> &'static str {
+    if own_packings {
+        "each setting deposited its own (the errors include the deposit's)"
+    } else {
+        "one per seed, deposited with the reference settings and shared (the settings differ \
+         by the withdrawal only; --own-packings to include the deposit)"
+    }
 }
 
 /// The settings of a rapier reference, as the notes under the table give them.
@@ -244,7 +245,7 @@ mod tests {
             seeds: 2,
             steps: 3,
             wall_time: 1.0,
-            own_packings: false,
+            packings: packings_line(false).into(),
             reference: describe_solver(&Solver::default()),
         };
         let text = table_text(&report);
@@ -277,7 +278,7 @@ mod tests {
             seeds: 4,
             steps: 160,
             wall_time: 1.0,
-            own_packings: true,
+            packings: packings_line(true).into(),
             reference: "LAMMPS".into(),
         };
         assert!(notes(&report).starts_with("4 seeds x 160 steps per rung"));
