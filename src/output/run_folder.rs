@@ -292,6 +292,33 @@ impl Source {
     }
 }
 
+/// Whether a `run.ron`'s scene has a `packing` section (every record written since scenes
+/// chose their preparation; `text` has already parsed as a [`RunInfo`]).
+fn records_a_preparation(text: &str) -> bool {
+    // The names of the structs they stand for: RON checks a struct's name where a record
+    // writes one (`Scene(...)`).
+    #[derive(Deserialize)]
+    #[serde(rename = "RunInfo")]
+    struct Record {
+        scene: RecordedScene,
+    }
+    #[derive(Deserialize)]
+    #[serde(rename = "Scene")]
+    struct RecordedScene {
+        #[serde(default)]
+        packing: Present,
+    }
+    /// Whether a field is there, whatever its value.
+    #[derive(Default)]
+    struct Present(bool);
+    impl<'de> Deserialize<'de> for Present {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            serde::de::IgnoredAny::deserialize(d).map(|_| Present(true))
+        }
+    }
+    ron::from_str::<Record>(text).is_ok_and(|r| r.scene.packing.0)
+}
+
 /// A run folder and the paths of its files.
 #[derive(Debug, Clone)]
 pub struct RunFolder {
@@ -436,7 +463,14 @@ impl RunFolder {
     pub fn read_info(&self) -> Result<RunInfo, RecordError> {
         let path = self.file(files::RUN);
         let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
-        ron::from_str(&text).map_err(|e| invalid(&path, format!("not a run record: {e}")))
+        let mut info: RunInfo =
+            ron::from_str(&text).map_err(|e| invalid(&path, format!("not a run record: {e}")))?;
+        if !records_a_preparation(&text) {
+            // Written before a scene chose its preparation: the packing was rained, whatever
+            // the default protocol is.
+            info.scene.packing.protocol = crate::input::scene::Protocol::Rain;
+        }
+        Ok(info)
     }
 
     /// Reads the per-step table.
@@ -618,6 +652,55 @@ impl RecordedRun {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A record with a `packing` section keeps its protocol; one written before scenes had
+    /// the section was rained, whatever the default protocol is.
+    #[test]
+    fn a_record_without_a_preparation_was_rained() {
+        use crate::input::scene::Protocol;
+        let mut scene = Scene::default();
+        scene.packing.protocol = Protocol::Tilt;
+        let info = RunInfo {
+            scene,
+            intruder_version: "0".into(),
+            rapier2d_version: "0".into(),
+            states: 1,
+            discs: 1,
+            totals: Totals::default(),
+            source: Source::Simulation,
+            contacts: None,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let folder = RunFolder::new(dir.path());
+        folder.write_info(&info).unwrap();
+        let read = folder.read_info().unwrap();
+        assert_eq!(read.scene.packing.protocol, info.scene.packing.protocol);
+        let text = std::fs::read_to_string(folder.file(files::RUN)).unwrap();
+        // As the DEM's driver writes it, with the scene's struct name.
+        assert!(text.contains("scene: ("), "{text}");
+        let named = text.replacen("scene: (", "scene: Scene(", 1);
+        std::fs::write(folder.file(files::RUN), &named).unwrap();
+        let read = folder.read_info().unwrap();
+        assert_eq!(read.scene.packing.protocol, info.scene.packing.protocol);
+        let mut lines = text.lines();
+        let mut older = String::new();
+        while let Some(line) = lines.next() {
+            if line.trim_start().starts_with("packing: (") {
+                let indent = line.len() - line.trim_start().len();
+                let close = format!("{}),", " ".repeat(indent));
+                lines.by_ref().find(|l| *l == close).unwrap();
+                continue;
+            }
+            older.push_str(line);
+            older.push('\n');
+        }
+        assert!(!older.contains("protocol"), "{older}");
+        std::fs::write(folder.file(files::RUN), older).unwrap();
+        assert_eq!(
+            folder.read_info().unwrap().scene.packing.protocol,
+            Protocol::Rain
+        );
+    }
 
     #[test]
     fn a_second_writer_is_refused_naming_the_folder_and_the_holder() {
