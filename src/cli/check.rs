@@ -50,6 +50,16 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     };
     let (world, radii, made) = state0(scene, &options)?;
     let s = bulk_structure_of(scene, &world, &radii);
+    let escaped = crate::sim::packing::discs_outside_the_cell(scene, &world.disc_positions());
+    let unsettled = match (made.settled, escaped.len()) {
+        (true, _) => String::new(),
+        (false, 0) => " (the packing did NOT come to rest)".into(),
+        (false, n) => format!(
+            " (the packing did NOT come to rest: {n} discs have left the cell, the first \
+             of them disc {})",
+            escaped[0]
+        ),
+    };
     println!(
         "  state 0      phi {:.4}, Z {:.3} ({:.3} without rattlers), rattlers {:.2}%, fabric anisotropy {:.3}{}",
         s.packing_fraction,
@@ -57,7 +67,7 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
         s.coordination_without_rattlers,
         100.0 * s.rattlers,
         s.fabric_anisotropy,
-        if made.settled { "" } else { " (the packing did NOT come to rest)" }
+        unsettled
     );
     println!(
         "               in the bulk ({BULK_MARGIN} d_g clear of the walls, floor, lids and intruder), {} discs; contacts of the engine's network",

@@ -149,6 +149,24 @@ pub fn build(scene: &Scene, on_substep: impl FnMut(usize, usize)) -> Packing {
     }
 }
 
+/// The discs whose centre has left the cell: beside the side walls, below the floor or
+/// above the walls' top (which rise to twice the cell's height, [`crate::sim::world`]). A
+/// disc shot out of the pile where no gravity brings it back (the flat cell of `Tilt`)
+/// falls for ever outside, and its packing never comes to rest.
+pub fn discs_outside_the_cell(scene: &Scene, positions: &[[f32; 2]]) -> Vec<usize> {
+    let cell = CellGeometry::of(scene);
+    let wall_top = cell.top_y + scene.cell.height;
+    positions
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| {
+            let (x, y) = (p[0] as f64, p[1] as f64);
+            !(x.abs() <= cell.half_width && y >= cell.floor_y && y <= wall_top)
+        })
+        .map(|(k, _)| k)
+        .collect()
+}
+
 /// The structure of the bulk of a world at rest (packing fraction, coordination, rattlers,
 /// fabric), measured as `figures` measures a recorded state: the same cell and bulk region,
 /// with the contacts of the engine's network.
@@ -171,6 +189,25 @@ pub fn bulk_structure_of(
 mod tests {
     use super::*;
     use crate::sim::contacts::{for_each_disc_pair, Boundaries};
+
+    #[test]
+    fn discs_beside_below_or_above_the_cell_have_left_it() {
+        let scene = Scene::default();
+        let cell = CellGeometry::of(&scene);
+        let (hw, floor) = (cell.half_width as f32, cell.floor_y as f32);
+        let top = (cell.top_y + scene.cell.height) as f32;
+        let positions = [
+            [0.0, floor + 1.0],
+            [hw - 0.5, 0.0],
+            [hw + 0.5, 0.0],
+            [-hw - 0.5, 0.0],
+            [0.0, floor - 0.5],
+            [0.0, top + 0.5],
+            [132.1, -5926.9],
+            [0.0, top - 0.5],
+        ];
+        assert_eq!(discs_outside_the_cell(&scene, &positions), [2, 3, 4, 5, 6]);
+    }
 
     #[test]
     fn loose_deposit_never_overlaps_and_avoids_the_intruder() {
