@@ -56,16 +56,17 @@ fn load_runs(dir: &Path) -> Result<Vec<RecordedRun>, AccuracyError> {
 enum PackingOrigin {
     /// State 0 is the reference's, bit for bit, for every seed.
     Shared,
-    /// State 0 is the reference's moved by at most `largest` (`d_g`, less than a small
-    /// disc's radius) for every seed: the same packing relaxed under another contact law.
-    Relaxed { largest: f32 },
+    /// State 0 is the reference's with 99% of the discs moved by less than a small disc's
+    /// radius for every seed: the same packings relaxed under another contact law. The
+    /// median and the 99th percentile of the displacements, `d_g`.
+    Relaxed { median: f32, p99: f32 },
     /// Some seed's state 0 is not the reference's.
     Own,
 }
 
 impl PackingOrigin {
     fn of(runs: &[RecordedRun], reference: &[RecordedRun]) -> Self {
-        let mut largest = 0.0f32;
+        let mut moved = Vec::new();
         for run in runs {
             let Some(same_seed) = reference
                 .iter()
@@ -77,15 +78,22 @@ impl PackingOrigin {
             if a.len() != b.len() || run.radii != same_seed.radii {
                 return PackingOrigin::Own;
             }
-            for (p, q) in a.iter().zip(b) {
-                largest = largest.max(((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt());
-            }
+            moved.extend(
+                a.iter()
+                    .zip(b)
+                    .map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()),
+            );
         }
+        moved.sort_by(f32::total_cmp);
+        let at = |q: f64| moved[((moved.len() - 1) as f64 * q).round() as usize];
         let radius = (runs[0].info.scene.discs.small_diameter / 2.0) as f32;
-        if largest == 0.0 {
+        if moved.is_empty() || at(1.0) == 0.0 {
             PackingOrigin::Shared
-        } else if largest < radius {
-            PackingOrigin::Relaxed { largest }
+        } else if at(0.99) < radius {
+            PackingOrigin::Relaxed {
+                median: at(0.5),
+                p99: at(0.99),
+            }
         } else {
             PackingOrigin::Own
         }
@@ -94,9 +102,10 @@ impl PackingOrigin {
     fn describe(self) -> String {
         match self {
             PackingOrigin::Shared => "the reference's packings, seed by seed".into(),
-            PackingOrigin::Relaxed { largest } => format!(
-                "the reference's packings, seed by seed, each relaxed under the other contact law \
-                 (state 0 differs by at most {largest:.3} d_g)"
+            PackingOrigin::Relaxed { median, p99 } => format!(
+                "the reference's packings, seed by seed, each relaxed under the other contact \
+                 law (state 0's discs moved by a median {median:.3} d_g, 99% of them by less \
+                 than {p99:.3})"
             ),
             PackingOrigin::Own => "its own packings (the differences include the deposit's)".into(),
         }
