@@ -1,14 +1,15 @@
 //! The motion of a pile compacted with the friction of a scene's `packing.deposit_friction`,
 //! under gravity (`Deposit`) or in the flat cell pushed by the lids (`flat`, as `Tilt`), for
 //! a set number of substeps without any end rule: every 1000 substeps, the largest and the
-//! rms disc speed, the discs not yet still, and the lids' heights. It shows the creep that
-//! a frictionless pile keeps up at full size, which is why a compaction ends on the discs'
-//! rms speed rather than at rest (`sim::protocol`, docs/decisions.md).
+//! rms disc speed, the discs not yet still, the discs that have left the cell, and the lids'
+//! heights. It shows the creep that a frictionless pile keeps up at full size, which is why a
+//! compaction ends on the discs' rms speed rather than at rest, and the discs that heavy lids
+//! push out of a flat cell (`sim::protocol`, docs/decisions.md).
 //!
 //! `cargo run --release --example compaction -- SCENE [flat] [SUBSTEPS]`
 
 use intruder::input::scene::Scene;
-use intruder::sim::packing::{lids, loose_deposit, radii};
+use intruder::sim::packing::{discs_outside_the_cell, lids, loose_deposit, radii};
 use intruder::sim::world::World;
 use rand::{rngs::StdRng, SeedableRng};
 
@@ -42,7 +43,7 @@ fn main() {
         world.press_lids(1.0);
     }
     world.wake_all();
-    println!("substeps,max_speed,rms_speed,restless,lid_bottoms");
+    println!("substeps,max_speed,rms_speed,restless,outside,lid_bottoms");
     for k in 1..=substeps {
         world.substep();
         if k % 1000 == 0 {
@@ -52,10 +53,11 @@ fn main() {
                 .map(|b| format!("{:.3}", b[2]))
                 .collect();
             println!(
-                "{k},{:.2},{:.3},{},{}",
+                "{k},{:.2},{:.3},{},{},{}",
                 world.max_speed(),
                 world.rms_disc_speed(),
                 world.restless().len(),
+                discs_outside_the_cell(&scene, &world.disc_positions()).len(),
                 lid_bottoms.join(" ")
             );
         }
