@@ -41,6 +41,9 @@ fn main() {
     if flat {
         world.set_gravity_fraction(0.0);
         world.press_lids(1.0);
+        if let Some(v) = args.iter().find_map(|a| a.strip_prefix("press=")) {
+            world.limit_lid_speed(v.parse().expect("press=SPEED, d_g/s"));
+        }
     }
     world.wake_all();
     println!("substeps,max_speed,rms_speed,restless,outside,lid_bottoms");

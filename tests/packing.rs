@@ -185,3 +185,36 @@ fn a_frictionless_deposit_packs_denser_and_better_connected_than_rain() {
         rain.packing_fraction
     );
 }
+
+/// Heavy lids (100 times the default weight, with the settings `heavy_lids_the_pile_holds`
+/// of `tests/stability.rs` gives them) come down on the loose deposit of the flat cell at the
+/// press speed and keep every disc in it; falling freely (`press_speed: inf`) they shoot
+/// discs past a lid's edge and out over the walls, where no gravity brings them back.
+#[test]
+fn heavy_lids_press_the_flat_cell_without_losing_a_disc() {
+    use intruder::sim::packing::discs_outside_the_cell;
+    let mut scene = scene_of(Protocol::Tilt);
+    scene.lids.weight *= 100.0;
+    scene.solver.dt = 0.0005;
+    scene.solver.contact_frequency = 2000.0;
+    scene.solver.static_contact_frequency = 4000.0;
+    let load = intruder::input::contact_load::ContactLoad::of(&scene);
+    scene.solver.max_corrective_velocity = 2.0 * load.min_max_corrective_velocity;
+    scene.validate().unwrap();
+    let made = make(&scene);
+    assert!(made.settled, "heavy lids: the packing did not come to rest");
+    inside_the_cell(&scene, &made, Protocol::Tilt);
+
+    scene.packing.press_speed = f64::INFINITY;
+    // Enough for the escape, which comes within 2000 substeps; such a packing never rests.
+    scene.solver.packing_max_substeps = 4000;
+    scene.validate().unwrap();
+    let made = make(&scene);
+    let lost = discs_outside_the_cell(&scene, &made.world.disc_positions());
+    assert!(
+        !made.settled && !lost.is_empty(),
+        "free-falling heavy lids: settled {}, {} discs outside the cell",
+        made.settled,
+        lost.len()
+    );
+}

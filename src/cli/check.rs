@@ -93,8 +93,8 @@ pub fn describe_preparation(scene: &Scene) -> String {
             p.deposit_friction
         ),
         Protocol::Tilt => format!(
-            "Tilt: the lids push the discs together in the flat cell with friction {}, then the cell is raised to vertical over {} s with the material's",
-            p.deposit_friction, p.tilt_time
+            "Tilt: the lids push the discs together in the flat cell with friction {}, coming down at most {} d_g/s, then the cell is raised to vertical over {} s with the material's",
+            p.deposit_friction, p.press_speed, p.tilt_time
         ),
     }
 }

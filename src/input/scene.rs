@@ -196,6 +196,11 @@ pub struct Preparation {
     /// cell's plane grows as `g sin(pi t / (2 tilt_time))` while the lids' push falls so that
     /// they always press with their weight; not used by the other protocols.
     pub tilt_time: f64,
+    /// Fastest approach of the lids in `Tilt`'s flat compaction, `d_g`/s: each lid is damped
+    /// so that its weight alone drives it no faster, as a press that comes down slowly (the
+    /// damping is gone once the pile is compact). `inf` lets the lids fall freely onto the
+    /// loose deposit; not used by the other protocols.
+    pub press_speed: f64,
 }
 
 /// A protocol of preparation of the packing (see [`Preparation::protocol`]).
@@ -234,6 +239,7 @@ impl Default for Preparation {
             protocol: Protocol::Rain,
             deposit_friction: 0.0,
             tilt_time: 1.0,
+            press_speed: 20.0,
         }
     }
 }

@@ -252,6 +252,13 @@ impl Scene {
             return Ok(());
         }
         positive("packing.tilt_time", p.tilt_time)?;
+        if p.press_speed.is_nan() || p.press_speed <= 0.0 {
+            return Err(invalid(
+                "packing.press_speed",
+                p.press_speed,
+                "must be a number > 0 (d_g/s; inf: the lids fall freely)",
+            ));
+        }
         let substeps = p.tilt_substeps(self.solver.dt);
         if substeps > self.solver.packing_max_substeps {
             return Err(invalid(

@@ -292,9 +292,11 @@ impl Source {
     }
 }
 
-/// Whether a `run.ron`'s scene has a `packing` section (every record written since scenes
-/// chose their preparation; `text` has already parsed as a [`RunInfo`]).
-fn records_a_preparation(text: &str) -> bool {
+/// What a `run.ron`'s scene says of its preparation (`text` has already parsed as a
+/// [`RunInfo`]): whether it has a `packing` section (every record written since scenes chose
+/// their preparation), and whether that section has a `press_speed` (every record written
+/// since `Tilt`'s press was damped).
+fn recorded_preparation(text: &str) -> (bool, bool) {
     // The names of the structs they stand for: RON checks a struct's name where a record
     // writes one (`Scene(...)`).
     #[derive(Deserialize)]
@@ -306,7 +308,21 @@ fn records_a_preparation(text: &str) -> bool {
     #[serde(rename = "Scene")]
     struct RecordedScene {
         #[serde(default)]
-        packing: Present,
+        packing: Section,
+    }
+    /// The `packing` section, if there is one (RON writes it without `Some`).
+    #[derive(Default)]
+    struct Section(Option<RecordedPreparation>);
+    impl<'de> Deserialize<'de> for Section {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            RecordedPreparation::deserialize(d).map(|p| Section(Some(p)))
+        }
+    }
+    #[derive(Deserialize)]
+    #[serde(rename = "Preparation")]
+    struct RecordedPreparation {
+        #[serde(default)]
+        press_speed: Present,
     }
     /// Whether a field is there, whatever its value.
     #[derive(Default)]
@@ -316,7 +332,10 @@ fn records_a_preparation(text: &str) -> bool {
             serde::de::IgnoredAny::deserialize(d).map(|_| Present(true))
         }
     }
-    ron::from_str::<Record>(text).is_ok_and(|r| r.scene.packing.0)
+    match ron::from_str::<Record>(text).map(|r| r.scene.packing.0) {
+        Ok(Some(p)) => (true, p.press_speed.0),
+        _ => (false, false),
+    }
 }
 
 /// A run folder and the paths of its files.
@@ -465,10 +484,14 @@ impl RunFolder {
         let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
         let mut info: RunInfo =
             ron::from_str(&text).map_err(|e| invalid(&path, format!("not a run record: {e}")))?;
-        if !records_a_preparation(&text) {
+        let (has_packing, has_press_speed) = recorded_preparation(&text);
+        if !has_packing {
             // Written before a scene chose its preparation: the packing was rained, whatever
             // the default protocol is.
             info.scene.packing.protocol = crate::input::scene::Protocol::Rain;
+        } else if !has_press_speed {
+            // Written before the press was damped: the lids fell freely.
+            info.scene.packing.press_speed = f64::INFINITY;
         }
         Ok(info)
     }
@@ -653,8 +676,9 @@ impl RecordedRun {
 mod tests {
     use super::*;
 
-    /// A record with a `packing` section keeps its protocol; one written before scenes had
-    /// the section was rained, whatever the default protocol is.
+    /// A record with a `packing` section keeps its protocol and press speed; one written
+    /// before the press was damped had free-falling lids, and one written before scenes had
+    /// the section was rained, whatever the defaults are.
     #[test]
     fn a_record_without_a_preparation_was_rained() {
         use crate::input::scene::Protocol;
@@ -681,7 +705,17 @@ mod tests {
         let named = text.replacen("scene: (", "scene: Scene(", 1);
         std::fs::write(folder.file(files::RUN), &named).unwrap();
         let read = folder.read_info().unwrap();
-        assert_eq!(read.scene.packing.protocol, info.scene.packing.protocol);
+        assert_eq!(read.scene.packing, info.scene.packing);
+        let undamped: String = text
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("press_speed:"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_ne!(undamped, text);
+        std::fs::write(folder.file(files::RUN), &undamped).unwrap();
+        let read = folder.read_info().unwrap();
+        assert_eq!(read.scene.packing.protocol, Protocol::Tilt);
+        assert_eq!(read.scene.packing.press_speed, f64::INFINITY);
         let mut lines = text.lines();
         let mut older = String::new();
         while let Some(line) = lines.next() {

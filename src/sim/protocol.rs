@@ -130,7 +130,9 @@ pub fn prepare(scene: &Scene, world: &mut World, on_substep: impl FnMut(usize, u
             world.set_friction(p.deposit_friction, p.deposit_friction);
             world.set_gravity_fraction(0.0);
             world.press_lids(1.0);
+            world.limit_lid_speed(p.press_speed);
             phases.compact(world, scene);
+            world.limit_lid_speed(f64::INFINITY);
             world.set_material_friction(scene);
             phases.tilt(world, scene);
             phases.settle(world, scene);

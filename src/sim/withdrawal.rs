@@ -188,7 +188,7 @@ struct PackingKey<'a> {
 }
 
 /// What of a preparation makes its packing: nothing for `Rain` (its fields do not enter),
-/// the friction for `Deposit`, the friction and the time for `Tilt`.
+/// the friction for `Deposit`, the friction, the time and the press speed for `Tilt`.
 fn preparation_key(
     p: &crate::input::scene::Preparation,
 ) -> Option<crate::input::scene::Preparation> {
@@ -197,6 +197,7 @@ fn preparation_key(
         Protocol::Rain => None,
         Protocol::Deposit => Some(Preparation {
             tilt_time: 0.0,
+            press_speed: 0.0,
             ..p.clone()
         }),
         Protocol::Tilt => Some(p.clone()),

@@ -451,6 +451,20 @@ impl World {
         }
     }
 
+    /// Damps each lid's motion so that, pushed by its weight and nothing else, it moves no
+    /// faster than `speed` (`d_g`/s): a linear damping of `g / speed` per second. An infinite
+    /// `speed` removes the damping.
+    pub fn limit_lid_speed(&mut self, speed: f64) {
+        let damping = if speed.is_finite() {
+            GRAVITY / speed
+        } else {
+            0.0
+        };
+        for &h in &self.lids {
+            self.physics.bodies[h].set_linear_damping(damping as f32);
+        }
+    }
+
     /// Whether any disc or lid is still awake.
     pub fn any_awake(&self) -> bool {
         self.discs
