@@ -11,7 +11,7 @@ use intruder::analysis::packing_state::Structure;
 use intruder::input::scene::{Protocol, Scene};
 use intruder::sim::packing::bulk_structure_of;
 use intruder::sim::withdrawal::{state0, Progress, RunOptions};
-use intruder::sim::world::{CellGeometry, World};
+use intruder::sim::world::World;
 
 /// Largest relative difference allowed between the pile's weight and what the supports
 /// carry, and between a lid's weight and what holds it up: the bounds of `tests/forces.rs`
@@ -108,39 +108,17 @@ fn every_protocol_ends_at_rest_under_gravity_with_the_materials_friction() {
 }
 
 /// Every disc of state 0 lies in the cell: between the side walls, on or above the floor,
-/// under the lids and outside the intruder, within the contacts' overlap.
+/// under the lids and outside the intruder, within the contacts' overlap (0.05 `d_g`).
 fn inside_the_cell(scene: &Scene, made: &Made, protocol: Protocol) {
-    let cell = CellGeometry::of(scene);
-    let overlap = 0.05;
-    let lid_bottom = made
-        .world
-        .lid_boxes()
-        .iter()
-        .map(|b| b[2] as f64)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let half_d = scene.intruder.width / 2.0;
-    let cap_centre = made.world.tip_y() - half_d;
-    for (k, (p, &r)) in made
-        .world
-        .disc_positions()
-        .iter()
-        .zip(&made.radii)
-        .enumerate()
-    {
-        let (x, y, r) = (p[0] as f64, p[1] as f64, r as f64);
-        let to_intruder = (x * x + (y - cap_centre).max(0.0).powi(2)).sqrt();
-        assert!(
-            x.abs() + r <= cell.half_width + overlap
-                && y - r >= cell.floor_y - overlap
-                && y + r <= lid_bottom + overlap
-                && to_intruder >= half_d + r - overlap,
-            "{protocol:?}: disc {k} of radius {r} at ({x}, {y}) is outside the cell (half-width \
-             {}, floor {}, lids at {lid_bottom}, tip at {})",
-            cell.half_width,
-            cell.floor_y,
-            made.world.tip_y()
-        );
-    }
+    let bounds = made.world.boundaries(scene);
+    let label = format!("{protocol:?}, state 0");
+    common::assert_inside(
+        &made.world.disc_positions(),
+        &made.radii,
+        &bounds,
+        0.05,
+        &label,
+    );
 }
 
 #[test]

@@ -59,32 +59,9 @@ fn withdraw(scene: &Scene) -> (Vec<f32>, Vec<State>) {
     (packing.radii, states)
 }
 
-/// No NaN, no disc pushed into or through a wall, the floor, the intruder or a lid, none
-/// escaped above the lids.
+/// Every disc of `s` inside the cell (`common::assert_inside`, to [`THROUGH`]).
 fn assert_contained(radii: &[f32], s: &State, label: &str) {
-    let lid_top = s
-        .lid_bottoms
-        .iter()
-        .copied()
-        .fold(f32::NEG_INFINITY, f32::max);
-    for (i, (p, &r)) in s.positions.iter().zip(radii).enumerate() {
-        assert!(
-            p[0].is_finite() && p[1].is_finite(),
-            "{label}: disc {i} at {p:?}"
-        );
-        let o = s.bounds.overlap(*p, r);
-        assert!(
-            o < THROUGH,
-            "{label}: disc {i} at {p:?} (r {r}) is {o} d_g into a boundary (tip at {})",
-            s.tip_y
-        );
-        if lid_top.is_finite() {
-            assert!(
-                p[1] - r <= lid_top + THROUGH,
-                "{label}: disc {i} at {p:?} escaped above the lids"
-            );
-        }
-    }
+    common::assert_inside(&s.positions, radii, &s.bounds, THROUGH, label);
 }
 
 /// Heavy lids (100 times the default weight, 25 times the weight of the pile): the pile

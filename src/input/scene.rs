@@ -207,11 +207,12 @@ pub struct Preparation {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Protocol {
     /// Settling under gravity with the material's friction.
-    #[default]
     Rain,
     /// Settling under gravity with `deposit_friction`, then with the material's.
     Deposit,
-    /// Compaction by the lids with the cell flat, then raising the cell to vertical.
+    /// Compaction by the lids with the cell flat, then raising the cell to vertical: the
+    /// study's preparation, and the default.
+    #[default]
     Tilt,
 }
 
@@ -236,10 +237,10 @@ impl Preparation {
 impl Default for Preparation {
     fn default() -> Self {
         Preparation {
-            protocol: Protocol::Rain,
+            protocol: Protocol::Tilt,
             deposit_friction: 0.0,
             tilt_time: 1.0,
-            press_speed: 20.0,
+            press_speed: 10.0,
         }
     }
 }

@@ -276,9 +276,9 @@ impl Scene {
                 "packing.protocol",
                 p.protocol.name(),
                 format!(
-                    "Tilt pushes the discs together with the lids while the cell lies flat, so \
-                     it needs lids with a weight (lids.count = {}, lids.weight = {}); use Rain \
-                     or Deposit for a free surface",
+                    "Tilt (the default) pushes the discs together with the lids while the cell \
+                     lies flat, so it needs lids with a weight (lids.count = {}, lids.weight = \
+                     {}); choose packing: (protocol: Rain) or Deposit for a free surface",
                     self.lids.count, self.lids.weight
                 ),
             ));

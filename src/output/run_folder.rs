@@ -706,6 +706,16 @@ mod tests {
         std::fs::write(folder.file(files::RUN), &named).unwrap();
         let read = folder.read_info().unwrap();
         assert_eq!(read.scene.packing, info.scene.packing);
+        // As the DEM's driver writes it, every struct named (the scene as `export` wrote it).
+        let named =
+            ron::ser::to_string_pretty(&info, ron::ser::PrettyConfig::default().struct_names(true))
+                .unwrap();
+        assert!(named.contains("packing: Preparation("), "{named}");
+        std::fs::write(folder.file(files::RUN), &named).unwrap();
+        assert_eq!(
+            folder.read_info().unwrap().scene.packing,
+            info.scene.packing
+        );
         let undamped: String = text
             .lines()
             .filter(|l| !l.trim_start().starts_with("press_speed:"))

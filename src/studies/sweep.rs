@@ -95,20 +95,26 @@ mod tests {
         let s = set_field(&base, "material.friction", "0.2").unwrap();
         assert_eq!(s.material.friction, 0.2);
         // An enum's variant is set by its name, and the other fields keep theirs.
-        let s = set_field(&base, "packing.protocol", "Tilt").unwrap();
-        assert_eq!(s.packing.protocol, crate::input::scene::Protocol::Tilt);
+        let s = set_field(&base, "packing.protocol", "Deposit").unwrap();
+        assert_eq!(s.packing.protocol, crate::input::scene::Protocol::Deposit);
         assert_eq!(
-            set_field(&s, "packing.tilt_time", "2")
+            set_field(&s, "packing.deposit_friction", "0.1")
                 .unwrap()
                 .packing
                 .protocol,
-            crate::input::scene::Protocol::Tilt
+            crate::input::scene::Protocol::Deposit
         );
         // An integer is accepted for a real field.
         assert_eq!(
-            set_field(&base, "lids.weight", "0").unwrap().lids.weight,
+            set_field(&base, "material.friction", "0")
+                .unwrap()
+                .material
+                .friction,
             0.0
         );
+        // Weightless lids cannot press the discs together for the default `Tilt`.
+        let weightless = set_field(&base, "lids.weight", "0").unwrap_err();
+        assert!(weightless.contains("packing.protocol"), "{weightless}");
         // A value that the contacts could not hold is refused, naming the solver field.
         let heavy = set_field(&base, "lids.weight", "25").unwrap_err();
         assert!(heavy.contains("solver.max_corrective_velocity"), "{heavy}");

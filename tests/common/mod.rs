@@ -10,6 +10,7 @@ use intruder::figures::{figures, FiguresError, FiguresReport};
 use intruder::input::scene::Scene;
 use intruder::output::run_folder::{files, RecordedRun};
 use intruder::plot::map::MapScale;
+use intruder::sim::contacts::Boundaries;
 use intruder::sim::withdrawal::{run, RunOptions};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -130,4 +131,41 @@ pub fn intruder_said(args: &[&str]) -> (bool, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// No NaN, no disc pressed more than `tolerance` (`d_g`) into or through a wall, the floor,
+/// the intruder or a lid, and none above the lids: every disc of a rest state inside the cell.
+pub fn assert_inside(
+    positions: &[[f32; 2]],
+    radii: &[f32],
+    bounds: &Boundaries,
+    tolerance: f32,
+    label: &str,
+) {
+    let lid_top = bounds
+        .lids
+        .iter()
+        .map(|b| b[2])
+        .fold(f32::NEG_INFINITY, f32::max);
+    for (i, (p, &r)) in positions.iter().zip(radii).enumerate() {
+        assert!(
+            p[0].is_finite() && p[1].is_finite(),
+            "{label}: disc {i} at {p:?}"
+        );
+        let o = bounds.overlap(*p, r);
+        assert!(
+            o < tolerance,
+            "{label}: disc {i} at {p:?} (r {r}) is {o} d_g into a boundary (half-width {}, \
+             floor {}, tip at {})",
+            bounds.half_width,
+            bounds.floor_y,
+            bounds.tip_y
+        );
+        if lid_top.is_finite() {
+            assert!(
+                p[1] + r <= lid_top + tolerance,
+                "{label}: disc {i} at {p:?} (r {r}) lies above the lids' bottom {lid_top}"
+            );
+        }
+    }
 }
