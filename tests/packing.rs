@@ -196,3 +196,42 @@ fn heavy_lids_press_the_flat_cell_without_losing_a_disc() {
         lost.len()
     );
 }
+
+/// A run whose packing lost discs says so, naming the first: the heavy lids falling freely
+/// (as above), with one step.
+#[test]
+fn a_run_whose_packing_lost_discs_names_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("heavy-free-fall.ron");
+    std::fs::write(
+        &scene,
+        r#"Scene(
+    name: "heavy-free-fall",
+    discs: (count: 500),
+    cell: (width: 30.0, height: 30.0),
+    intruder: (width: 5.0, tip_height: 8.0, steps: 1),
+    lids: (count: 2, weight: 25.0),
+    packing: (protocol: Tilt, press_speed: inf),
+    solver: (dt: 0.0005, contact_frequency: 2000.0, static_contact_frequency: 4000.0,
+             max_corrective_velocity: 297.24435042319044, max_substeps: 2000,
+             packing_max_substeps: 4000),
+)"#,
+    )
+    .unwrap();
+    let out = dir.path().join("runs");
+    let (ok, _, stderr) = common::intruder_said(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-figures",
+        "--no-packing-cache",
+    ]);
+    assert!(!ok, "{stderr}");
+    assert!(
+        stderr.contains("(and the packing) did not reach rest")
+            && stderr.contains("discs of state 0 have left the cell, the first of them disc"),
+        "{stderr}"
+    );
+}

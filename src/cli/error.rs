@@ -65,9 +65,16 @@ pub enum CliError {
     /// A lone run whose steps (or packing) did not all reach rest.
     #[error(
         "{}: {unsettled} of {steps} steps (and {} packing) did not reach rest within \
-         solver.max_substeps; see steps.csv",
+         solver.max_substeps{}; see steps.csv",
         dir.display(),
-        if *packing_settled { "not the" } else { "the" }
+        if *packing_settled { "not the" } else { "the" },
+        match escaped.first() {
+            None => String::new(),
+            Some(first) => format!(
+                "; {} discs of state 0 have left the cell, the first of them disc {first}",
+                escaped.len()
+            ),
+        }
     )]
     Unsettled {
         /// The run folder.
@@ -78,6 +85,8 @@ pub enum CliError {
         steps: usize,
         /// Whether the packing reached rest.
         packing_settled: bool,
+        /// The discs of state 0 outside the cell (by their index), if any.
+        escaped: Vec<usize>,
     },
     /// Runs of an ensemble or a sweep failed (each was reported as it ended).
     #[error("{failed} of {total} runs failed (see above)")]
@@ -112,6 +121,7 @@ mod tests {
             unsettled: 2,
             steps: 40,
             packing_settled,
+            escaped: vec![],
         };
         assert_eq!(
             unsettled(true).to_string(),
@@ -119,6 +129,19 @@ mod tests {
              solver.max_substeps; see steps.csv"
         );
         assert!(unsettled(false).to_string().contains("(and the packing)"));
+        let lost = CliError::Unsettled {
+            dir: "out/small/seed-1".into(),
+            unsettled: 2,
+            steps: 40,
+            packing_settled: false,
+            escaped: vec![438, 440],
+        };
+        assert!(
+            lost.to_string().contains(
+                "max_substeps; 2 discs of state 0 have left the cell, the first of them disc 438; see"
+            ),
+            "{lost}"
+        );
         let failed = CliError::RunsFailed {
             failed: 1,
             total: 4,

@@ -219,11 +219,21 @@ fn run_one(
     }
     let totals = &outcome.info.totals;
     if totals.unsettled_steps > 0 || !totals.packing_settled {
+        // A packing that did not rest may have lost discs out of the cell: name them.
+        let escaped = match totals.packing_settled {
+            true => Vec::new(),
+            false => crate::output::run_folder::RecordedRun::load(&dir)
+                .ok()
+                .and_then(|r| r.positions.first().cloned())
+                .map(|p| crate::sim::packing::discs_outside_the_cell(scene, &p))
+                .unwrap_or_default(),
+        };
         return Err(CliError::Unsettled {
             dir: dir.clone(),
             unsettled: totals.unsettled_steps,
             steps: scene.intruder.steps,
             packing_settled: totals.packing_settled,
+            escaped,
         });
     }
     Ok(())
