@@ -222,7 +222,7 @@ fn run_one(
         // A packing that did not rest may have lost discs out of the cell: name them.
         let escaped = match totals.packing_settled {
             true => Vec::new(),
-            false => crate::output::run_folder::RecordedRun::load(&dir)
+            false => crate::output::run_folder::RecordedRun::load(dir)
                 .ok()
                 .and_then(|r| r.positions.first().cloned())
                 .map(|p| crate::sim::packing::discs_outside_the_cell(scene, &p))
