@@ -51,14 +51,13 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     let (world, radii, made) = state0(scene, &options)?;
     let s = bulk_structure_of(scene, &world, &radii);
     let escaped = crate::sim::packing::discs_outside_the_cell(scene, &world.disc_positions());
-    let unsettled = match (made.settled, escaped.len()) {
+    let unsettled = match (
+        made.settled,
+        crate::sim::packing::lost_discs_in_words(&escaped),
+    ) {
         (true, _) => String::new(),
-        (false, 0) => " (the packing did NOT come to rest)".into(),
-        (false, n) => format!(
-            " (the packing did NOT come to rest: {n} discs have left the cell, the first \
-             of them disc {})",
-            escaped[0]
-        ),
+        (false, None) => " (the packing did NOT come to rest)".into(),
+        (false, Some(words)) => format!(" (the packing did NOT come to rest: {words})"),
     };
     println!(
         "  state 0      phi {:.4}, Z {:.3} ({:.3} without rattlers), rattlers {:.2}%, fabric anisotropy {:.3}{}",

@@ -68,13 +68,9 @@ pub enum CliError {
          solver.max_substeps{}; see steps.csv",
         dir.display(),
         if *packing_settled { "not the" } else { "the" },
-        match escaped.first() {
-            None => String::new(),
-            Some(first) => format!(
-                "; {} discs of state 0 have left the cell, the first of them disc {first}",
-                escaped.len()
-            ),
-        }
+        crate::sim::packing::lost_discs_in_words(escaped)
+            .map(|words| format!("; {words}"))
+            .unwrap_or_default()
     )]
     Unsettled {
         /// The run folder.

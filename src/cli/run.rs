@@ -222,9 +222,10 @@ fn run_one(
         // A packing that did not rest may have lost discs out of the cell: name them.
         let escaped = match totals.packing_settled {
             true => Vec::new(),
-            false => crate::output::run_folder::RecordedRun::load(dir)
+            false => crate::output::run_folder::RunFolder::new(dir)
+                .read_positions()
                 .ok()
-                .and_then(|r| r.positions.first().cloned())
+                .and_then(|states| states.into_iter().next())
                 .map(|p| crate::sim::packing::discs_outside_the_cell(scene, &p))
                 .unwrap_or_default(),
         };

@@ -21,7 +21,10 @@ pub fn field_label(field: &str) -> String {
         "discs.density" => "kg/m³",
         "solver.dt" | "solver.sleep_time" => "s",
         "solver.contact_frequency" | "solver.static_contact_frequency" => "Hz",
-        "solver.sleep_velocity" | "solver.max_corrective_velocity" => "d_g/s",
+        "solver.sleep_velocity" | "solver.max_corrective_velocity" | "packing.press_speed" => {
+            "d_g/s"
+        }
+        "packing.tilt_time" => "s",
         _ => return field.to_string(),
     };
     format!("{field} ({unit})")
@@ -105,17 +108,11 @@ pub fn summary_figures(
     let Some(axis) = sweep.axes.first() else {
         return Ok(SweepSummary::default());
     };
-    let mut rows: Vec<(f64, &crate::analysis::ensemble::WidthResults)> = Vec::new();
-    for p in &sweep.points {
-        let Some(r) = results.widths.iter().find(|r| r.scene == p.scene) else {
-            continue;
-        };
-        let Ok(x) = p.values[0].parse::<f64>() else {
-            continue;
-        };
-        rows.push((x, r));
-    }
-    if rows.is_empty() && !sweep.points.is_empty() {
+    let numbers = sweep
+        .points
+        .iter()
+        .any(|p| p.values[0].parse::<f64>().is_ok());
+    if !numbers && !sweep.points.is_empty() {
         let values: Vec<&str> = sweep.points.iter().map(|p| p.values[0].as_str()).collect();
         return Ok(SweepSummary {
             note: Some(format!(
@@ -127,6 +124,16 @@ pub fn summary_figures(
             )),
             ..SweepSummary::default()
         });
+    }
+    let mut rows: Vec<(f64, &crate::analysis::ensemble::WidthResults)> = Vec::new();
+    for p in &sweep.points {
+        let Some(r) = results.widths.iter().find(|r| r.scene == p.scene) else {
+            continue;
+        };
+        let Ok(x) = p.values[0].parse::<f64>() else {
+            continue;
+        };
+        rows.push((x, r));
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     type Quantity = fn(&crate::analysis::ensemble::WidthResults) -> (f64, f64);
@@ -216,4 +223,59 @@ pub fn summary_figures(
         change_points,
         note: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::sweep_record::{Axis, Point};
+
+    fn sweep_of(field: &str, values: &[&str]) -> Sweep {
+        Sweep {
+            base: "d10".into(),
+            axes: vec![Axis {
+                field: field.into(),
+                values: values.iter().map(|v| v.to_string()).collect(),
+            }],
+            points: values
+                .iter()
+                .map(|v| Point {
+                    scene: format!("d10-{v}"),
+                    values: vec![v.to_string()],
+                })
+                .collect(),
+        }
+    }
+
+    /// A sweep over protocols has nothing to draw against: `figures` says why, naming the
+    /// field and its values. A numeric sweep whose runs all failed is not said to be one.
+    #[test]
+    fn a_sweep_of_words_is_said_to_have_no_axis() {
+        let out = tempfile::tempdir().unwrap();
+        let none = Results { widths: vec![] };
+        let words = sweep_of("packing.protocol", &["Rain", "Tilt"]);
+        let summary = summary_figures(&words, &none, out.path()).unwrap();
+        let note = summary
+            .note
+            .expect("a note for values that are not numbers");
+        assert!(
+            note.contains("`packing.protocol`") && note.contains("(Rain, Tilt)"),
+            "{note}"
+        );
+        assert!(summary.written.is_empty());
+        let numbers = sweep_of("packing.press_speed", &["5", "10"]);
+        let summary = summary_figures(&numbers, &none, out.path()).unwrap();
+        assert_eq!(summary.note, None);
+        assert!(summary.written.is_empty());
+    }
+
+    #[test]
+    fn the_packing_fields_have_their_units() {
+        assert_eq!(
+            field_label("packing.press_speed"),
+            "packing.press_speed (d_g/s)"
+        );
+        assert_eq!(field_label("packing.tilt_time"), "packing.tilt_time (s)");
+        assert_eq!(field_label("packing.protocol"), "packing.protocol");
+    }
 }

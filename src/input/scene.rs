@@ -19,7 +19,9 @@ use std::path::{Path, PathBuf};
 
 /// Packing fraction assumed for a settled bidisperse 2D packing, used only to predict the
 /// height of the pile before it is built (for `check` and for the "too many discs" test).
-/// A random dense packing of bidisperse discs sits near 0.82–0.84; 0.82 is the cautious end.
+/// A random dense packing of bidisperse discs sits near 0.82–0.84; 0.82 is the cautious end:
+/// the default `Tilt` packings, 0.837 in the bulk, stand 1% lower than it predicts (52.8
+/// against 53.4 d_g at D = 10), the looser layers along the walls and floor included.
 pub const EXPECTED_PACKING_FRACTION: f64 = 0.82;
 
 /// Standard gravity in the scene's units, `d_g`/s² (9.81 m/s² over `d_g` = 4 mm).

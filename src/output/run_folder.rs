@@ -680,7 +680,7 @@ mod tests {
     /// before the press was damped had free-falling lids, and one written before scenes had
     /// the section was rained, whatever the defaults are.
     #[test]
-    fn a_record_without_a_preparation_was_rained() {
+    fn a_record_reads_with_the_preparation_it_was_made_with() {
         use crate::input::scene::Protocol;
         let mut scene = Scene::default();
         scene.packing.protocol = Protocol::Tilt;

@@ -167,6 +167,16 @@ pub fn discs_outside_the_cell(scene: &Scene, positions: &[[f32; 2]]) -> Vec<usiz
         .collect()
 }
 
+/// The discs of state 0 outside the cell, said in words ("N discs of state 0 have left the
+/// cell, the first of them disc K"), or `None` when every disc is inside.
+pub fn lost_discs_in_words(escaped: &[usize]) -> Option<String> {
+    let first = escaped.first()?;
+    Some(format!(
+        "{} discs of state 0 have left the cell, the first of them disc {first}",
+        escaped.len()
+    ))
+}
+
 /// The structure of the bulk of a world at rest (packing fraction, coordination, rattlers,
 /// fabric), measured as `figures` measures a recorded state: the same cell and bulk region,
 /// with the contacts of the engine's network.
