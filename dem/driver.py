@@ -13,7 +13,8 @@ The loop, for k = 1 .. steps: the intruder's tip moves down by one step at const
 point of any disc or lid faster than the scene's sleep velocity in enough consecutive
 windows to cover the sleep time) or until the scene's bound in simulated time, which records
 the step as unsettled; the rest state is then recorded. State 0 is the exported state
-settled by the same rule before the first step.
+settled by the same rule before the first step, and until every lid is held up by its weight
+within LID_BALANCE.
 
 The run folder is the one `intruder run` writes (positions.npy, radii.npy, lids.npy,
 steps.csv, run.json, then run.ron last), lengths in d_g, so `intruder figures`, `snapshot`, `export --vtk`
@@ -32,6 +33,9 @@ import sys
 import time
 
 CHECKPOINT = "checkpoint.json"
+# How far a lid's load may stray from its weight at the DEM's state 0: rapier's rest states
+# hold a lid within 0.2% (median) to 1.2% (p90) of its weight at D = 2.5.
+LID_BALANCE = 0.01
 LOCK = ".lock"
 
 
@@ -168,6 +172,7 @@ class Dem:
         self.discs = p["discs"]
         self.lid_first = [a for a, _ in p["lid_ids"]]
         self.window_time = p["window"] * p["dt"]
+        self.weights = None
 
     def version(self):
         return str(self.lmp.version())
@@ -198,10 +203,15 @@ class Dem:
             self.lmp.command(f"group {group} clear")
             self.lmp.command(f"group {group} region {region}")
 
-    def settle(self, max_steps, moving_until):
+    def settle(self, max_steps, moving_until, lids_balanced=False):
         """Runs windows until the rule of rest holds or `max_steps` time steps have passed.
         Windows before `moving_until` (a time step: the end of the tip's move) do not
-        count towards rest. Returns (time steps, settled, centre speed at the end)."""
+        count towards rest. With `lids_balanced`, rest also needs every lid to be held up
+        by its weight within LID_BALANCE: the exported pile sinks into its DEM overlaps at
+        once, and its lids ride it down and bounce on it with a period longer than the
+        sleep time at speeds below the sleep velocity, so the speed rule alone can stop at
+        a turning point where they are held by 0.87 to 1.14 of their weight (docs/dem.md).
+        Returns (time steps, settled, centre speed at the end)."""
         p = self.p
         still = 0
         taken = 0
@@ -214,10 +224,28 @@ class Dem:
                 still += 1
             else:
                 still = 0
-            if still >= p["windows_needed"]:
+            if still >= p["windows_needed"] and (not lids_balanced or self.lids_at_rest()):
                 return taken, True, self.lmp.extract_compute("fastest_centre", 0, 0)
             if taken >= max_steps:
                 return taken, False, self.lmp.extract_compute("fastest_centre", 0, 0)
+
+    def lid_weights(self):
+        """Each lid's weight in units of a small disc's (the discs share one density, so a
+        small disc is the lightest disc)."""
+        np = self.np
+        ids = np.array(self.lmp.numpy.extract_atom("id"), dtype=np.int64)
+        m = np.array(self.lmp.numpy.extract_atom("rmass"))[: len(ids)]
+        small = m[(ids >= 1) & (ids <= self.discs)].min()
+        return [m[(ids >= a) & (ids <= b)].sum() / small for a, b in self.p["lid_ids"]]
+
+    def lids_at_rest(self):
+        """Whether the network holds every lid up by its weight within LID_BALANCE."""
+        if not self.p["lid_ids"]:
+            return True
+        if self.weights is None:
+            self.weights = self.lid_weights()
+        held = loads(self.np, 0, self.network(), len(self.weights), 0.0, 0.0, 0.0)[-len(self.weights):]
+        return all(abs(h / w - 1) <= LID_BALANCE for h, w in zip(held, self.weights))
 
     def state(self):
         """Disc centres (f32, the population's order) and lid bottoms (f32), d_g."""
@@ -591,7 +619,7 @@ def main():
         dem = Dem(export, p)
         radii = dem.radii()
         t0 = time.time()
-        n, settled, speed = dem.settle(p["max_state0_steps"], 0)
+        n, settled, speed = dem.settle(p["max_state0_steps"], 0, lids_balanced=True)
         pos, lids = dem.state()
         mx, mean = measure(np, pos, radii, 0.0, lids)
         networks = [dem.network()]

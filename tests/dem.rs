@@ -21,8 +21,8 @@ fn dem_python() -> PathBuf {
     common::python::pinned_python()
 }
 
-/// The small scene (rained, as `scenes/small.ron`) with distinct friction against discs and
-/// against walls, so the deck's two coefficients can be told apart.
+/// The small scene, prepared by the default protocol, with distinct friction against discs
+/// and against walls, so the deck's two coefficients can be told apart.
 const SCENE: &str = r#"Scene(
     name: "small-dem",
     seed: 3,
@@ -31,7 +31,6 @@ const SCENE: &str = r#"Scene(
     intruder: (width: 5.0, tip_height: 8.0, steps: 48),
     lids: (count: 2),
     material: (friction: 0.13, wall_friction: 0.11),
-    packing: (protocol: Rain),
 )"#;
 
 /// The scene, written into `dir`, and its path.
