@@ -244,7 +244,10 @@ class Dem:
             return True
         if self.weights is None:
             self.weights = self.lid_weights()
-        held = loads(self.np, 0, self.network(), len(self.weights), 0.0, 0.0, 0.0)[-len(self.weights):]
+        p = self.p
+        row = loads(self.np, 0, self.network(), len(self.weights), -p["intruder_width"] / 2,
+                    p["friction"], p["wall_friction"])
+        held = row[-len(self.weights):]
         return all(abs(h / w - 1) <= LID_BALANCE for h, w in zip(held, self.weights))
 
     def state(self):

@@ -992,6 +992,11 @@ pub struct WaitingResult {
 }
 
 impl WaitingResult {
+    /// The verdict as a reader says it: "exponential", "power law" or "undetermined".
+    pub fn verdict_in_words(&self) -> String {
+        self.preferred.replace('_', " ")
+    }
+
     /// The verdict on `w` at the significance level `significance`.
     pub fn new(w: &WaitingAnalysis, significance: f64) -> Self {
         let threshold = match w.threshold {
@@ -1200,6 +1205,25 @@ pub struct Results {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `figures`, its report and `compare` say a verdict in the same words.
+    #[test]
+    fn a_verdict_is_said_in_words() {
+        let w = |preferred: &str| WaitingResult {
+            threshold: 50.0,
+            count: 10,
+            preferred: preferred.into(),
+            leaning: preferred.into(),
+            log_likelihood_ratio: 0.0,
+            p_value: 0.5,
+            significance: 0.1,
+            mean: 1.0,
+            power_law_alpha: f64::NAN,
+        };
+        assert_eq!(w("power_law").verdict_in_words(), "power law");
+        assert_eq!(w("exponential").verdict_in_words(), "exponential");
+        assert_eq!(w("undetermined").verdict_in_words(), "undetermined");
+    }
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
 

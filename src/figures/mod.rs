@@ -881,9 +881,9 @@ fn draw_waiting(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
 /// A waiting-time verdict with its p-value, as said in legends and the summary.
 fn verdict(r: &crate::analysis::ensemble::WaitingResult) -> String {
     if r.p_value.is_finite() {
-        format!("{} (p = {:.2})", r.preferred.replace('_', " "), r.p_value)
+        format!("{} (p = {:.2})", r.verdict_in_words(), r.p_value)
     } else {
-        r.preferred.replace('_', " ")
+        r.verdict_in_words()
     }
 }
 

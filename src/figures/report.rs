@@ -293,11 +293,7 @@ fn waiting(w: &WidthResults, above_50: bool) -> String {
     } else {
         String::new()
     };
-    format!(
-        "{} ({} waits{p})",
-        escape(&r.preferred.replace('_', " ")),
-        r.count
-    )
+    format!("{} ({} waits{p})", escape(&r.verdict_in_words()), r.count)
 }
 
 fn measured(m: &Measured, decimals: usize) -> String {

@@ -385,14 +385,14 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
             "waits above <N_A>: verdict (p)",
             cell(&|e| {
                 let w = &e.results.waiting_above_mean;
-                format!("{} ({:.3})", w.preferred.replace('_', " "), w.p_value)
+                format!("{} ({:.3})", w.verdict_in_words(), w.p_value)
             }),
         ),
         (
             "waits above 50: verdict (p)",
             cell(&|e| {
                 let w = &e.results.waiting_above_50;
-                format!("{} ({:.3})", w.preferred.replace('_', " "), w.p_value)
+                format!("{} ({:.3})", w.verdict_in_words(), w.p_value)
             }),
         ),
         (
