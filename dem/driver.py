@@ -169,6 +169,8 @@ class Dem:
         finally:
             os.chdir(cwd)
         self.set_tip(tip_y, tip_y, 0)
+        # The deck sorted the band with the tip at its start; a resumed run's tip is lower.
+        self.sort_intruder_band()
         self.discs = p["discs"]
         self.lid_first = [a for a, _ in p["lid_ids"]]
         self.window_time = p["window"] * p["dt"]
@@ -202,6 +204,16 @@ class Dem:
         for group, region in (("near_floor", "floor_band"), ("near_intruder", "intruder_band")):
             self.lmp.command(f"group {group} clear")
             self.lmp.command(f"group {group} region {region}")
+        self.sort_intruder_band()
+
+    def sort_intruder_band(self):
+        """The bar's fix takes the discs of the intruder's band whose centre lies below the
+        tip's centre, the tip's fix the others (the deck's comment on the intruder)."""
+        for group, how in (("below_tip", "region below_tip"),
+                           ("near_bar", "intersect near_intruder below_tip"),
+                           ("near_tip", "subtract near_intruder near_bar")):
+            self.lmp.command(f"group {group} clear")
+            self.lmp.command(f"group {group} {how}")
 
     def settle(self, max_steps, moving_until, lids_balanced=False):
         """Runs windows until the rule of rest holds or `max_steps` time steps have passed.
@@ -323,8 +335,13 @@ class Dem:
             point = pos[j] + n * (rad[j] - overlap / 2)[:, None]
             parts.append((np.stack([body[j], body[i]], axis=1), point, n, np.stack([f_n, f_t], axis=1)))
 
-        walls = (("walls", None), ("floor", -1), ("intruder", -4))
-        for fix, wall in walls:
+        # The intruder's two fixes: a disc counts with the one whose part of the surface its
+        # centre faces (below the tip's centre: the bar), as the bands sorted it.
+        centre = float(lmp.extract_variable("tip_y")) - self.p["intruder_width"] / 2
+        below = x[:, 1] <= centre
+        walls = (("walls", None, True), ("floor", -1, True), ("intruder_bar", -4, below),
+                 ("intruder_tip", -4, ~below))
+        for fix, wall, faces in walls:
             a = lmp.numpy.extract_fix(fix, LMP_STYLE_ATOM, LMP_TYPE_ARRAY)
             if a is None:
                 continue
@@ -332,7 +349,7 @@ class Dem:
             cp = a[:, 4:6]
             off = x - cp
             dist = np.hypot(off[:, 0], off[:, 1])
-            touching = (a[:, 0] > 0) & (dist < r) & (dist > 0) & (ids <= self.discs)
+            touching = (a[:, 0] > 0) & (dist < r) & (dist > 0) & (ids <= self.discs) & faces
             if not touching.any():
                 continue
             a, cp, off, dist = a[touching], cp[touching], off[touching], dist[touching]

@@ -291,7 +291,8 @@ fn assert_geometry(scene: &Scene, model: &str) {
     for prefix in [
         "fix walls discs wall/gran hooke/history ",
         "fix floor near_floor wall/gran/region hooke/history ",
-        "fix intruder near_intruder wall/gran/region hooke/history ",
+        "fix intruder_bar near_bar wall/gran/region hooke/history ",
+        "fix intruder_tip near_tip wall/gran/region hooke/history ",
     ] {
         let law = wall_law(prefix);
         assert_eq!(&law[..5], &[kn, kt, gn, gt, m.wall_friction], "{prefix}");
@@ -338,9 +339,46 @@ fn assert_geometry(scene: &Scene, model: &str) {
             -r
         )
     );
-    assert!(model.contains("region intruder intersect 2 bar tip"));
+    // Each moving wall is a fix on a region that moves itself: LAMMPS gives a wall fix the
+    // wall's velocity (into the dashpots and the tangential springs) only from the motion
+    // of the fix's own region, and an intersection of moving regions has none, so a wall
+    // over one would slide past the discs without dragging them.
+    for (fix, region) in [("fix intruder_bar ", "bar"), ("fix intruder_tip ", "tip")] {
+        let line = model.lines().find(|l| l.starts_with(fix)).unwrap();
+        assert!(
+            line.ends_with(&format!(" region {region} contacts")),
+            "{line}"
+        );
+        let region = model
+            .lines()
+            .find(|l| l.starts_with(&format!("region {region} ")))
+            .unwrap();
+        assert!(region.contains(" move NULL v_tip_y NULL"), "{region}");
+    }
+    assert!(
+        !model.contains(" intersect 2 bar tip"),
+        "no wall over an intersection"
+    );
+    // The discs below the tip's centre face the bar's sides, the others its cap.
+    assert_eq!(
+        model
+            .lines()
+            .find(|l| l.starts_with("region below_tip "))
+            .unwrap(),
+        format!(
+            "region below_tip block INF INF INF {:?} INF INF units box move NULL v_tip_y NULL",
+            -r
+        )
+    );
+    assert!(model.contains("group near_bar intersect near_intruder below_tip\n"));
+    assert!(model.contains("group near_tip subtract near_intruder near_bar\n"));
     // Every wall fix gives its contacts (the force on each disc and the contact point).
-    for fix in ["fix walls ", "fix floor ", "fix intruder "] {
+    for fix in [
+        "fix walls ",
+        "fix floor ",
+        "fix intruder_bar ",
+        "fix intruder_tip ",
+    ] {
         let line = model.lines().find(|l| l.starts_with(fix)).unwrap();
         assert!(line.ends_with(" contacts"), "{line}");
     }

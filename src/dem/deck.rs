@@ -17,8 +17,9 @@
 //! from the intruder's axis, `y` up from the tip's initial height): side walls at `x =
 //! +-W/2` (`fix wall/gran`, planes), the floor at `y = -tip_height` in two pieces that leave
 //! the slot `|x| < D/2` (two blocks, `fix wall/gran/region`), the intruder as a moving
-//! granular wall region (a block `|x| <= D/2` below the centre of the tip's half-disc,
-//! and that half-disc's cylinder; its displacement is the variable `tip_y`), the lids as
+//! granular wall of two regions (a block `|x| <= D/2` below the centre of the tip's
+//! half-disc, and that half-disc's cylinder, each its own fix; their displacement is the
+//! variable `tip_y`), the lids as
 //! rigid bodies of particles (`fix rigid`, vertical force only, no torque). Every file is
 //! written under a temporary name and renamed into place.
 
@@ -427,29 +428,42 @@ fn model_file(
         num(floor + r_max + BAND_MARGIN),
         law(m.wall_friction)
     );
+    // Two primitive regions, each moved by tip_y, each with its own fix: LAMMPS gives a
+    // wall fix the wall's velocity only from the motion of the fix's own region, and an
+    // intersection of moving regions has none of its own (Region::velocity_contact), so
+    // one wall over `intersect 2 bar tip` moves without dragging the discs by friction.
+    // The discs are split by the height of their centre against the tip's centre, where
+    // the stadium's side meets its cap: below it a disc's nearest point of the intruder
+    // lies on a straight side, above it on the cap. A wall fix takes no dynamic group, so
+    // the driver sorts them with the bands, every window; within a window the tip moves
+    // at most 0.03 d_g, and a disc it passes meets the bar's top corner instead of the
+    // cap, which lies within 0.03^2 / D of it there (4e-4 d_g at D = 2.5).
     let _ = writeln!(
         s,
-        "# The intruder: a moving granular wall region, the bar |x| <= {r} below the centre\n\
-         # (0, {}) of its round tip and the tip's cylinder of radius {r}; the whole moves\n\
-         # down by the variable tip_y (the tip's height, 0 at the start), which the driver\n\
-         # sets at every step. The band near_intruder holds the discs that can reach it.\n\
+        "# The intruder: the bar |x| <= {r} below the centre (0, {c}) of its round tip, and\n\
+         # the tip's cylinder of radius {r}; both move down by the variable tip_y (the tip's\n\
+         # height, 0 at the start), which the driver sets at every step. The band\n\
+         # near_intruder holds the discs that can reach it: those whose centre lies below\n\
+         # the tip's centre touch the bar's sides (near_bar), the others the tip (near_tip),\n\
+         # sorted again with the bands.\n\
          variable tip_y equal 0.0\n\
-         region bar block {} {} INF {} INF INF units box move NULL v_tip_y NULL side out\n\
-         region tip cylinder z 0 {} {} INF INF units box move NULL v_tip_y NULL side out\n\
-         region intruder intersect 2 bar tip\n\
+         region bar block {} {r} INF {c} INF INF units box move NULL v_tip_y NULL side out\n\
+         region tip cylinder z 0 {c} {r} INF INF units box move NULL v_tip_y NULL side out\n\
+         region below_tip block INF INF INF {c} INF INF units box move NULL v_tip_y NULL\n\
          region intruder_band block {} {} INF {} INF INF units box\n\
          group near_intruder region intruder_band\n\
-         fix intruder near_intruder wall/gran/region {} region intruder contacts\n",
+         group below_tip region below_tip\n\
+         group near_bar intersect near_intruder below_tip\n\
+         group near_tip subtract near_intruder near_bar\n\
+         fix intruder_bar near_bar wall/gran/region {law} region bar contacts\n\
+         fix intruder_tip near_tip wall/gran/region {law} region tip contacts\n",
         num(-r),
-        num(-r),
-        num(r),
-        num(-r),
-        num(-r),
-        num(r),
         num(-(r + r_max + BAND_MARGIN)),
         num(r + r_max + BAND_MARGIN),
         num(r_max + BAND_MARGIN),
-        law(m.wall_friction)
+        r = num(r),
+        c = num(-r),
+        law = law(m.wall_friction)
     );
     let _ = writeln!(
         s,
@@ -584,7 +598,7 @@ fn settings(scene: &Scene, model: &Model, lp: &Loop, state0: &State0) -> DemSett
         dt: model.dt,
         friction: scene.material.friction,
         wall_friction: scene.material.wall_friction,
-        intruder: "moving granular wall region (fix wall/gran/region): bar and round tip".into(),
+        intruder: "moving granular wall regions (fix wall/gran/region): the bar's sides and the round tip, one fix each".into(),
         move_time: lp.move_steps as f64 * model.dt,
         lids: "rigid bodies of one row of particles (fix rigid), vertical force only".into(),
         lid_particle_radius: LID_PARTICLE_RADIUS,
