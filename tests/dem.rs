@@ -675,3 +675,69 @@ fn a_stopped_dem_run_resumes_from_its_checkpoint() {
     let first_substeps = format!("\"substeps\": {}", run.steps[1].substeps);
     assert!(rows.contains(&first_substeps), "{first_substeps} in {rows}");
 }
+
+/// Runs the deck halfway through the tip's first move and prints the bar's total normal
+/// force on the discs touching its sides and its total friction on them along `y`
+/// (`m_g g`), from the intruder's wall fixes.
+const BAR_DRAG: &str = r#"
+import json, os, sys
+sys.path.insert(0, "dem")
+import driver
+driver.ensure_mpi_library_path()
+import numpy as np
+from lammps import lammps, LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+export = sys.argv[1]
+p = json.load(open(os.path.join(export, "dem.json")))
+os.chdir(export)
+lmp = lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+lmp.file(p["deck"])
+n = p["move_steps"]
+lmp.command(f'variable tip_y equal "-{p["step"]!r}*ternary(step<{n},step/{n},1)"')
+lmp.command(f"run {n // 2}")
+r = p["intruder_width"] / 2
+normal = friction = 0.0
+for fix in ("intruder_bar", "intruder_tip"):
+    a = np.asarray(lmp.numpy.extract_fix(fix, LMP_STYLE_ATOM, LMP_TYPE_ARRAY))
+    side = (a[:, 0] > 0) & (np.abs(np.abs(a[:, 4]) - r) < 1e-9)
+    normal += np.abs(a[side, 1]).sum()
+    friction += a[side, 2].sum()
+print(normal / p["weight_unit"], friction / p["weight_unit"])
+"#;
+
+/// While the intruder is withdrawn its bar slides down past the discs beside it, so their
+/// contacts slide and the bar's friction drags them down at the Coulomb limit: `-mu_w`
+/// times the normal force. (A wall fix over an intersection of moving regions moves with
+/// zero velocity in LAMMPS's contact law, and its friction on them pointed up.)
+#[test]
+fn the_withdrawn_bar_drags_the_discs_beside_it_at_the_coulomb_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scene, scene_path) = scene_in(dir.path());
+    let deck = dir.path().join("deck");
+    export(&scene_path, &deck, &["--no-packing-cache"]);
+    let script = dir.path().join("bar_drag.py");
+    std::fs::write(&script, BAR_DRAG).unwrap();
+    let out = Command::new(dem_python())
+        .current_dir(ROOT)
+        .arg(&script)
+        .arg(&deck)
+        .output()
+        .expect("python starts");
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Vec<f64> = said
+        .split_whitespace()
+        .map(|w| w.parse().unwrap())
+        .collect();
+    let (normal, friction) = (v[0], v[1]);
+    let mu_w = scene.material.wall_friction;
+    assert!(normal > 10.0, "the discs press on the bar: {normal} m_g g");
+    assert!(
+        (friction + mu_w * normal).abs() <= 0.01 * mu_w * normal,
+        "friction {friction} m_g g on the discs against -mu_w f_n = {}",
+        -mu_w * normal
+    );
+}
