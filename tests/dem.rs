@@ -527,7 +527,8 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
     for row in [
         "tip load, mean (m_g g)",
         "force decay beta",
-        "K = sigma_xx / sigma_yy",
+        "K = sigma_xx / sigma_yy (bulk), state 0",
+        "K = sigma_xx / sigma_yy (bulk), last state",
         "sliding share",
         "coordination Z, state 0",
     ] {

@@ -376,6 +376,12 @@ fn figures_report_the_forces_and_draw_them() {
     let j = f.janssen.as_ref().expect("Janssen");
     eprintln!("{j:?}");
     assert!(j.k.value > 0.0 && j.k_direct.value > 0.0, "{j:?}");
+    // The stress ratio of the last state too: a pile at rest carries both stresses, in a
+    // ratio of order one.
+    assert!(
+        j.k_direct_last.value > 0.2 && j.k_direct_last.value < 1.5,
+        "{j:?}"
+    );
     let p = w.packing.as_ref().expect("packing results");
     assert!(p.contacts_from_forces);
     for st in [&p.initial, &p.last] {

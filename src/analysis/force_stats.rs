@@ -147,6 +147,8 @@ pub struct RunForces {
     pub janssen: Option<JanssenFit>,
     /// `sigma_xx / sigma_yy` of state 0's bulk region, the direct measure of `K`.
     pub k_direct: f64,
+    /// The same in the last state, after the withdrawal under the engine's own contacts.
+    pub k_direct_last: f64,
 }
 
 /// The structure of the first and last rest state of one run.
@@ -305,7 +307,9 @@ pub fn run_forces(run: &RecordedRun) -> Option<RunForces> {
         tip_depth: f64::NAN,
         janssen: None,
         k_direct: f64::NAN,
+        k_direct_last: f64::NAN,
     };
+    let last = run.positions.len().saturating_sub(1);
     for l in &forces.loads {
         out.intruder_load.push(-l.intruder[1]);
         out.tip_load.push(-l.tip[1]);
@@ -350,18 +354,26 @@ pub fn run_forces(run: &RecordedRun) -> Option<RunForces> {
             );
             out.tip_depth = cell.top_y - cell.tip_y;
             out.janssen = janssen_of(&out.slices, out.tip_depth, s.cell.width, wall_mu(run));
-            let region = BulkRegion::of(cell);
-            let (mut sxx, mut syy) = (0.0, 0.0);
-            for (q, m) in p.iter().zip(&moments) {
-                if region.contains(q[0] as f64, q[1] as f64) {
-                    sxx += m[0];
-                    syy += m[3];
-                }
-            }
-            out.k_direct = sxx / syy;
+            out.k_direct = bulk_stress_ratio(BulkRegion::of(cell), p, &moments);
+        }
+        if k == last && k > 0 {
+            out.k_direct_last = bulk_stress_ratio(BulkRegion::of(cell), p, &moments);
         }
     }
     Some(out)
+}
+
+/// `sigma_xx / sigma_yy` of the discs whose centre lies in `region`, from their stress
+/// moments.
+fn bulk_stress_ratio(region: BulkRegion, positions: &[[f32; 2]], moments: &[[f64; 4]]) -> f64 {
+    let (mut sxx, mut syy) = (0.0, 0.0);
+    for (q, m) in positions.iter().zip(moments) {
+        if region.contains(q[0] as f64, q[1] as f64) {
+            sxx += m[0];
+            syy += m[3];
+        }
+    }
+    sxx / syy
 }
 
 /// The friction coefficient between a disc and a wall: as rapier combines the two surfaces'
@@ -435,6 +447,14 @@ pub struct OverRuns {
 }
 
 impl OverRuns {
+    /// A quantity that was not measured.
+    pub fn unmeasured() -> Self {
+        OverRuns {
+            value: f64::NAN,
+            error: f64::NAN,
+        }
+    }
+
     fn of(n_runs: usize, bootstrap: usize, statistic: impl Fn(&[usize]) -> Option<f64>) -> Self {
         let all: Vec<usize> = (0..n_runs).collect();
         OverRuns {
@@ -491,6 +511,9 @@ pub struct JanssenResults {
     pub wall_mu: f64,
     /// `sigma_xx / sigma_yy` in the bulk region of state 0: `K` measured directly.
     pub k_direct: OverRuns,
+    /// The same in the last state (NaN in results written before it was measured).
+    #[serde(default = "OverRuns::unmeasured")]
+    pub k_direct_last: OverRuns,
     /// Share of the weight of discs and lids that the walls' friction carries, mean over
     /// states.
     pub wall_friction_share: OverRuns,
@@ -705,6 +728,9 @@ pub fn force_results(
             k_direct: OverRuns::of(n, bootstrap, |d| {
                 mean(d.iter().map(|&i| runs[i].0.k_direct))
             }),
+            k_direct_last: OverRuns::of(n, bootstrap, |d| {
+                mean(d.iter().map(|&i| runs[i].0.k_direct_last))
+            }),
             wall_friction_share: OverRuns::of(n, bootstrap, |d| {
                 pooled_mean(d, &|f| &f.wall_friction_share)
             }),
@@ -847,6 +873,7 @@ mod tests {
             tip_depth: f64::NAN,
             janssen: None,
             k_direct: f64::NAN,
+            k_direct_last: f64::NAN,
         };
         let r = force_results(&[(&f, &sizes[..]), (&f, &sizes[..])], 0.0, 1.0, 0.1, 20).unwrap();
         let at = |lag: i32| r.drop_correlation.iter().find(|c| c.0 == lag).unwrap().1;

@@ -1194,7 +1194,7 @@ pub fn summary(results: &Results) -> String {
             ));
             if let Some(j) = &f.janssen {
                 s.push_str(&format!(
-                    "  Janssen          saturation length {}, top load {} m_g g/d_g (the lids: {:.2}); K = {} with the walls' full friction, {} as sigma_xx/sigma_yy in the bulk; mobilised wall friction {} (mu_w {:.3}); the walls' friction carries {} of the weight\n",
+                    "  Janssen          saturation length {}, top load {} m_g g/d_g (the lids: {:.2}); K = {} with the walls' full friction, {} as sigma_xx/sigma_yy in the bulk ({} in the last state); mobilised wall friction {} (mu_w {:.3}); the walls' friction carries {} of the weight\n",
                     if j.saturation_length.value.is_infinite() {
                         "unbounded (hydrostatic)".to_string()
                     } else {
@@ -1204,6 +1204,7 @@ pub fn summary(results: &Results) -> String {
                     j.lid_load,
                     e(&j.k),
                     e(&j.k_direct),
+                    e(&j.k_direct_last),
                     e(&j.mobilised_wall_friction),
                     j.wall_mu,
                     e(&j.wall_friction_share),

@@ -517,10 +517,19 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
             cell(&|e| forces(e, |f| pm(f.force_decay.value, f.force_decay.error, 3))),
         ),
         (
-            "K = sigma_xx / sigma_yy (bulk)",
+            "K = sigma_xx / sigma_yy (bulk), state 0",
             cell(&|e| {
                 forces(e, |f| match &f.janssen {
                     Some(j) => pm(j.k_direct.value, j.k_direct.error, 3),
+                    None => "-".into(),
+                })
+            }),
+        ),
+        (
+            "K = sigma_xx / sigma_yy (bulk), last state",
+            cell(&|e| {
+                forces(e, |f| match &f.janssen {
+                    Some(j) => pm(j.k_direct_last.value, j.k_direct_last.error, 3),
                     None => "-".into(),
                 })
             }),
