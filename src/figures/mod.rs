@@ -1062,6 +1062,45 @@ fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
     }
 }
 
+/// The summary's line of the intruder's load: its mean, the tip's share and fluctuation,
+/// the tip load before the avalanches with `N_A > 100` against other steps, and the
+/// correlation of the load's drop with `N_A`.
+fn intruder_load_line(f: &crate::analysis::force_stats::ForceResults) -> String {
+    let e = |m: &crate::analysis::force_stats::OverRuns| {
+        crate::plot::style::format_with_error(m.value, m.error)
+    };
+    let before_large = if f.large_avalanches == 0 {
+        format!(
+            "tip load {} before every step (no avalanche with N_A > 100)",
+            e(&f.tip_load_before_other)
+        )
+    } else {
+        format!(
+            "tip load before N_A > 100 {} against {} before other steps ({} {})",
+            e(&f.tip_load_before_large),
+            e(&f.tip_load_before_other),
+            f.large_avalanches,
+            if f.large_avalanches == 1 {
+                "avalanche"
+            } else {
+                "avalanches"
+            },
+        )
+    };
+    format!(
+        "  forces           {} {}; load on the intruder {} m_g g, on the tip {} m_g g (fluctuation {}); {before_large}; drop-N_A correlation at lag 0 {}\n",
+        f.runs,
+        if f.runs == 1 { "run" } else { "runs" },
+        e(&f.intruder_load),
+        e(&f.tip_load),
+        e(&f.tip_load_fluctuation),
+        f.drop_correlation
+            .iter()
+            .find(|c| c.0 == 0)
+            .map_or("-".into(), |c| crate::plot::style::format_with_error(c.1, c.2)),
+    )
+}
+
 /// A value with its error over runs (and, where given, the fit's own error), as the
 /// summary prints it; with one run there is no error over runs, and it says so.
 fn with_errors(value: f64, over_runs: f64, fit: Option<f64>) -> String {
@@ -1169,20 +1208,7 @@ pub fn summary(results: &Results) -> String {
             let e = |m: &crate::analysis::force_stats::OverRuns| {
                 crate::plot::style::format_with_error(m.value, m.error)
             };
-            s.push_str(&format!(
-                "  forces           {} runs; load on the intruder {} m_g g, on the tip {} m_g g (fluctuation {}); tip load before N_A > 100 {} against {} before other steps ({} avalanches); drop-N_A correlation at lag 0 {}\n",
-                f.runs,
-                e(&f.intruder_load),
-                e(&f.tip_load),
-                e(&f.tip_load_fluctuation),
-                e(&f.tip_load_before_large),
-                e(&f.tip_load_before_other),
-                f.large_avalanches,
-                f.drop_correlation
-                    .iter()
-                    .find(|c| c.0 == 0)
-                    .map_or("-".into(), |c| crate::plot::style::format_with_error(c.1, c.2)),
-            ));
+            s.push_str(&intruder_load_line(f));
             s.push_str(&format!(
                 "  forces           f/<f> tail decay beta = {}; at the Coulomb limit {}; balance residual median {:.1e}, p99 {:.1e}, max {:.2}; supports within {:.1e}\n",
                 e(&f.force_decay),
@@ -1230,4 +1256,60 @@ pub fn summary(results: &Results) -> String {
     }
     s.push_str("  (* the headline fit region)\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::force_stats::{Balance, ForceResults, OverRuns};
+
+    fn forces(runs: usize, large_avalanches: usize) -> ForceResults {
+        let m = |value| OverRuns { value, error: 1.0 };
+        ForceResults {
+            runs,
+            intruder_load: m(190.0),
+            tip_load: m(228.0),
+            tip_load_fluctuation: m(0.357),
+            tip_load_before_large: if large_avalanches == 0 {
+                OverRuns::unmeasured()
+            } else {
+                m(347.0)
+            },
+            tip_load_before_other: m(245.0),
+            large_avalanches,
+            drop_correlation: vec![(0, -0.25, 0.03)],
+            force_decay: m(1.4),
+            at_coulomb_limit: m(0.02),
+            balance: Balance {
+                median: 0.01,
+                p99: 0.07,
+                max: 1.5,
+                supports_error: 0.03,
+            },
+            janssen: None,
+        }
+    }
+
+    #[test]
+    fn a_run_without_a_large_avalanche_has_no_tip_load_before_one() {
+        let line = intruder_load_line(&forces(1, 0));
+        assert!(line.contains("  forces           1 run;"), "{line}");
+        assert!(
+            line.contains("tip load 245 ± 1 before every step (no avalanche with N_A > 100)"),
+            "{line}"
+        );
+        assert!(!line.contains("NaN"), "{line}");
+    }
+
+    #[test]
+    fn the_tip_load_before_large_avalanches_is_set_against_other_steps() {
+        let line = intruder_load_line(&forces(8, 1));
+        assert!(line.contains("8 runs;"), "{line}");
+        assert!(
+            line.contains("tip load before N_A > 100 347 ± 1 against 245 ± 1 before other steps (1 avalanche)"),
+            "{line}"
+        );
+        let line = intruder_load_line(&forces(8, 6));
+        assert!(line.contains("(6 avalanches)"), "{line}");
+    }
 }

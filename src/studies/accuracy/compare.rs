@@ -500,6 +500,9 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
             "tip load before N_A > 100 (m_g g)",
             cell(&|e| {
                 forces(e, |f| {
+                    if f.large_avalanches == 0 {
+                        return "none".into();
+                    }
                     format!(
                         "{} of {}",
                         pm(
