@@ -3,10 +3,14 @@
 For each class of contact (disc-disc, disc-side wall, disc-floor, the intruder's bar, its
 round tip) in state 0, in the middle state and in the last state of every run: the median
 of |f_t| / (mu f_n) (0: no friction, 1: at the Coulomb limit) and the share of contacts
-below 0.01 of the limit, with mu the contact's coefficient as the engine combines the two
-surfaces' (the mean). For the bar (the intruder's contacts below the centre of its cap)
-also its horizontal load, and the vertical force of its friction on the intruder over every
-state (+ up: the discs hold the intruder up). Means over runs, with their standard errors (over the runs that have such contacts).
+below 0.01 of the limit, with mu the contact's coefficient as the engine has it (rapier:
+the mean of the two surfaces'; the DEM: `wall_friction` against a wall, the floor or the
+intruder). For the bar (the intruder's contacts below the centre of its cap) also its
+horizontal load, and the vertical force of its friction on the intruder over every state
+(+ up: the discs hold the intruder up). And how far the discs are from balance when their
+friction forces are left out: the median of |net force| / weight over the discs of a
+state. Means over runs, with their standard errors (over
+the runs that have such contacts).
 
     .venv-dem/bin/python studies/friction-at-rest/friction_at_rest.py R4000/d2.5 DEM/d2.5
 """
@@ -22,8 +26,9 @@ FLOOR, LEFT, RIGHT, INTRUDER = -1, -2, -3, -4
 
 
 def run_numbers(run: Path) -> dict[str, float]:
-    scene = json.loads((run / "run.json").read_text())["scene"]
-    material = scene["material"]
+    info = json.loads((run / "run.json").read_text())
+    scene, material = info["scene"], info["scene"]["material"]
+    dem = isinstance(info.get("source"), dict) and "Dem" in info["source"]
     cap_centre = scene["intruder"]["width"] / 2
     with open(run / "steps.csv", newline="") as f:
         tip_y = np.array([float(r["tip_y"]) for r in csv.DictReader(f)])
@@ -37,11 +42,12 @@ def run_numbers(run: Path) -> dict[str, float]:
 
     between_discs = (bodies >= 0).all(axis=1)
     lid = (bodies <= -5).any(axis=1)
-    mu = np.where(
-        between_discs | lid,
-        material["friction"],
-        0.5 * (material["friction"] + material["wall_friction"]),
-    )
+    # rapier gives a contact the mean of its two surfaces' coefficients; the DEM gives one
+    # with a wall, the floor or the intruder the material's wall_friction.
+    against_surface = 0.5 * (material["friction"] + material["wall_friction"])
+    if dem:
+        against_surface = material["wall_friction"]
+    mu = np.where(between_discs | lid, material["friction"], against_surface)
     used = np.abs(f_t) / (mu * np.maximum(f_n, 1e-12))
     on_intruder = (bodies == INTRUDER).any(axis=1)
     bar = on_intruder & (points[:, 1] < tip_y[state] - cap_centre)
@@ -56,8 +62,25 @@ def run_numbers(run: Path) -> dict[str, float]:
     for name, k in [("state 0", 0), ("middle", states // 2), ("last", states - 1)]:
         for cls, sel in classes.items():
             u = used[sel & (state == k)]
-            out[f"{cls}, {name}: median"] = np.median(u) if len(u) else np.nan
-            out[f"{cls}, {name}: below 0.01"] = (u < 0.01).mean() if len(u) else np.nan
+            out[f"{cls}, {name}: median share of the limit used"] = np.median(u) if len(u) else np.nan
+            out[f"{cls}, {name}: share of contacts below 0.01 of it"] = (u < 0.01).mean() if len(u) else np.nan
+
+    # How far each disc is from balance with its contacts' normal forces alone: 0 where
+    # friction is not needed to hold it.
+    weight = (2 * np.load(run / "radii.npy").astype(np.float64)) ** 2  # m_g g
+    tangents = np.stack([-normals[:, 1], normals[:, 0]], axis=1)
+    for name, k in [("state 0", 0), ("middle", states // 2), ("last", states - 1)]:
+        for label, friction in [("every force", 1.0), ("normal forces alone", 0.0)]:
+            rows = slice(offsets[k], offsets[k + 1])
+            push = f_n[rows, None] * normals[rows] + friction * f_t[rows, None] * tangents[rows]
+            net = np.zeros((len(weight), 2))
+            net[:, 1] = -weight
+            for side, sign in [(1, 1.0), (0, -1.0)]:
+                disc = bodies[rows, side] >= 0
+                np.add.at(net, bodies[rows, side][disc], sign * push[disc])
+            out[f"balance with {label}, {name}: median residual / weight"] = np.median(
+                np.linalg.norm(net, axis=1) / weight
+            )
 
     n, fn, ft = normals[bar], f_n[bar], f_t[bar]
     t = np.stack([-n[:, 1], n[:, 0]], axis=1)
@@ -80,4 +103,4 @@ for root in map(Path, sys.argv[1:]):
         err = a.std(ddof=1) / np.sqrt(len(a)) if len(a) > 1 else float("nan")
         missing = len(rows) - len(a)
         without = f" ({missing} run{'' if missing == 1 else 's'} without such contacts)" if len(a) < len(rows) else ""
-        print(f"  {key:48s} {a.mean() if len(a) else np.nan:9.4g} ± {err:.2g}{without}")
+        print(f"  {key:66s} {a.mean() if len(a) else np.nan:9.4g} ± {err:.2g}{without}")
