@@ -7,7 +7,8 @@ below 0.01 of the limit, with mu the contact's coefficient as the engine has it 
 the mean of the two surfaces'; the DEM: `wall_friction` against a wall, the floor or the
 intruder). For the bar (the intruder's contacts below the centre of its cap) also its
 horizontal load, and the vertical force of its friction on the intruder over every state
-(+ up: the discs hold the intruder up). And how far the discs are from balance when their
+(+ up: the discs hold the intruder up), and the shares of its contacts at the limit and
+holding the intruder up. And how far the discs are from balance when their
 friction forces are left out: the median of |net force| / weight over the discs of a
 state. Means over runs, with their standard errors (over
 the runs that have such contacts).
@@ -89,7 +90,9 @@ def run_numbers(run: Path) -> dict[str, float]:
     normal_part, friction_part = fn[:, None] * n * sign, ft[:, None] * t * sign
     out["bar: horizontal load (m_g g)"] = np.abs(normal_part[:, 0] + friction_part[:, 0]).sum() / states
     out["bar: friction on the intruder, + up (m_g g)"] = (normal_part[:, 1] + friction_part[:, 1]).sum() / states
-    out["bar: median |f_t| / (mu f_n), every state"] = np.median(used[bar])
+    out["bar: median share of the limit used, every state"] = np.median(used[bar])
+    out["bar: share of contacts at the limit (0.999), every state"] = (used[bar] >= 0.999).mean()
+    out["bar: share of contacts holding the intruder up"] = (friction_part[:, 1] > 0).mean()
     return out
 
 
