@@ -6,12 +6,11 @@ of |f_t| / (mu f_n) (0: no friction, 1: at the Coulomb limit) and the share of c
 below 0.01 of the limit, with mu the contact's coefficient as the engine has it (rapier:
 the mean of the two surfaces'; the DEM: `wall_friction` against a wall, the floor or the
 intruder). For the bar (the intruder's contacts below the centre of its cap) also its
-horizontal load, and the vertical force of its friction on the intruder over every state
-(+ up: the discs hold the intruder up), and the shares of its contacts at the limit and
-holding the intruder up. And how far the discs are from balance when their
-friction forces are left out: the median of |net force| / weight over the discs of a
-state. Means over runs, with their standard errors (over
-the runs that have such contacts).
+horizontal load, the vertical force of its friction on the intruder over every state (+ up:
+the discs hold the intruder up), and the shares of its contacts at the limit and holding
+the intruder up. And how far the discs are from balance when their friction forces are
+left out: the median of |net force| / weight over the discs of a state. Means over runs,
+with their standard errors (over the runs that have such contacts).
 
     .venv-dem/bin/python studies/friction-at-rest/friction_at_rest.py R4000/d2.5 DEM/d2.5
 """
