@@ -5,6 +5,7 @@ use crate::analysis::ensemble::AnalysisOptions;
 use crate::figures::figures;
 use crate::input::scene::Scene;
 use crate::output::run_folder::RunInfo;
+use crate::plot::style::plural;
 use crate::sim::withdrawal::{run, Progress, RunOptions};
 use crate::studies::batch::{self, BatchOptions};
 use clap::Args;
@@ -164,15 +165,6 @@ fn ensemble(args: &RunArgs, scenes: &[Scene]) -> Result<(), CliError> {
         });
     }
     Ok(())
-}
-
-/// The plural ending for `n` things.
-fn plural(n: usize) -> &'static str {
-    if n == 1 {
-        ""
-    } else {
-        "s"
-    }
 }
 
 /// One run with its summary and, unless told otherwise, its figures.

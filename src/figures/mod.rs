@@ -1062,13 +1062,16 @@ fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
     }
 }
 
+/// A force quantity with its error over runs, as the summary prints it.
+fn over_runs(m: &crate::analysis::force_stats::OverRuns) -> String {
+    crate::plot::style::format_with_error(m.value, m.error)
+}
+
 /// The summary's line of the intruder's load: its mean, the tip's share and fluctuation,
 /// the tip load before the avalanches with `N_A > 100` against other steps, and the
 /// correlation of the load's drop with `N_A`.
 fn intruder_load_line(f: &crate::analysis::force_stats::ForceResults) -> String {
-    let e = |m: &crate::analysis::force_stats::OverRuns| {
-        crate::plot::style::format_with_error(m.value, m.error)
-    };
+    let e = over_runs;
     let before_large = if f.large_avalanches == 0 {
         format!(
             "tip load {} before every step (no avalanche with N_A > 100)",
@@ -1076,21 +1079,17 @@ fn intruder_load_line(f: &crate::analysis::force_stats::ForceResults) -> String 
         )
     } else {
         format!(
-            "tip load before N_A > 100 {} against {} before other steps ({} {})",
+            "tip load before N_A > 100 {} against {} before other steps ({} avalanche{})",
             e(&f.tip_load_before_large),
             e(&f.tip_load_before_other),
             f.large_avalanches,
-            if f.large_avalanches == 1 {
-                "avalanche"
-            } else {
-                "avalanches"
-            },
+            crate::plot::style::plural(f.large_avalanches),
         )
     };
     format!(
-        "  forces           {} {}; load on the intruder {} m_g g, on the tip {} m_g g (fluctuation {}); {before_large}; drop-N_A correlation at lag 0 {}\n",
+        "  forces           {} run{}; load on the intruder {} m_g g, on the tip {} m_g g (fluctuation {}); {before_large}; drop-N_A correlation at lag 0 {}\n",
         f.runs,
-        if f.runs == 1 { "run" } else { "runs" },
+        crate::plot::style::plural(f.runs),
         e(&f.intruder_load),
         e(&f.tip_load),
         e(&f.tip_load_fluctuation),
@@ -1205,9 +1204,7 @@ pub fn summary(results: &Results) -> String {
             ));
         }
         if let Some(f) = &r.forces {
-            let e = |m: &crate::analysis::force_stats::OverRuns| {
-                crate::plot::style::format_with_error(m.value, m.error)
-            };
+            let e = over_runs;
             s.push_str(&intruder_load_line(f));
             s.push_str(&format!(
                 "  forces           f/<f> tail decay beta = {}; at the Coulomb limit {}; balance residual median {:.1e}, p99 {:.1e}, max {:.2}; supports within {:.1e}\n",
@@ -1238,9 +1235,7 @@ pub fn summary(results: &Results) -> String {
             }
         }
         if let Some(p) = &r.packing {
-            let e = |m: &crate::analysis::force_stats::OverRuns| {
-                crate::plot::style::format_with_error(m.value, m.error)
-            };
+            let e = over_runs;
             for (name, st) in [("state 0", &p.initial), ("last state", &p.last)] {
                 s.push_str(&format!(
                     "  packing          {name}: phi = {}, Z = {} ({} without rattlers), rattlers {}, fabric anisotropy {}{}\n",

@@ -641,6 +641,15 @@ pub(crate) fn legend_position(normalised: &[(f64, f64)]) -> SeriesLabelPosition 
     best.1
 }
 
+/// The plural ending for `n` things: "" for one, "s" otherwise.
+pub fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
 /// `"2.1 ± 0.1"`: the value rounded to the first significant digit of its uncertainty;
 /// without a usable uncertainty, the value with three significant digits.
 pub fn format_with_error(value: f64, error: f64) -> String {
