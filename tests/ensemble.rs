@@ -233,14 +233,19 @@ fn a_damaged_checkpoint_is_refused_as_corrupt_and_the_run_starts_afresh() {
     assert!(!o.status.success());
     assert!(err.contains(&checkpoint.display().to_string()), "{err}");
     assert!(err.contains("corrupt"), "{err}");
-    assert!(err.contains("without --resume"), "{err}");
+    assert!(err.contains("with --force instead of --resume"), "{err}");
     // Cut short: said so, with the lengths.
     std::fs::write(&checkpoint, &bytes[..middle]).unwrap();
     let o = run_small(&["--resume", "--quiet"], &dir).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains(&format!("truncated: {middle} bytes")), "{err}");
-    // As the message says: without --resume the run starts afresh, to the same end.
+    // Without either flag it is refused too: a checkpoint is never dropped unasked.
     let o = run_small(&["--quiet"], &dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("a checkpoint that cannot be read"), "{err}");
+    // As the message says: with --force the run starts afresh, to the same end.
+    let o = run_small(&["--force", "--quiet"], &dir).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(positions(&dir), reference(1));
 }
@@ -274,7 +279,41 @@ fn the_checkpoints_networks_file_is_cut_to_what_its_checkpoint_saved_and_refused
     assert!(!o.status.success());
     assert!(err.contains(&short.display().to_string()), "{err}");
     assert!(err.contains("truncated"), "{err}");
-    assert!(err.contains("without --resume"), "{err}");
+    assert!(err.contains("with --force instead of --resume"), "{err}");
+}
+
+/// An interrupted run's checkpoint is progress: `run` without `--resume` or `--force`
+/// refuses to throw it away, saying which state it holds, and leaves it as it was; a
+/// checkpoint of another seed is refused the same way. `--resume` then ends as an
+/// uninterrupted run.
+#[test]
+fn a_checkpoint_is_kept_unless_resume_or_force_says_what_to_do_with_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    kill_run_at(&dir, |l| l.starts_with("step 20/"), |_| true);
+    let checkpoint = dir.join(CHECKPOINT);
+    let before = std::fs::read(&checkpoint).unwrap();
+    let o = run_small(&["--quiet"], &dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "the checkpoint was dropped: {err}");
+    assert!(
+        err.contains(&checkpoint.display().to_string())
+            && err.contains("interrupted run of this scene at state")
+            && err.contains("of 48")
+            && err.contains("--resume")
+            && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&checkpoint).unwrap(), before);
+    let o = run_small(&["--seed", "2", "--quiet"], &dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("of another scene (or seed)"), "{err}");
+    assert_eq!(std::fs::read(&checkpoint).unwrap(), before);
+    resume(&dir);
+    assert_eq!(positions(&dir), reference(1));
 }
 
 fn copy_folder(from: &Path, to: &Path) {
@@ -327,4 +366,173 @@ fn a_truncated_packing_cache_entry_is_named_and_rebuilt() {
     // Rebuilt whole: the next run reads it without a word.
     let o = run_cached(&tmp.path().join("c"));
     assert!(!String::from_utf8_lossy(&o.stderr).contains("unreadable"));
+}
+
+/// The small scene whose two steps never rest (one substep each): its runs fail fast, once
+/// the packing is made.
+fn restless_scene(dir: &Path) -> PathBuf {
+    let path = dir.join("restless.ron");
+    std::fs::write(
+        &path,
+        "Scene(name: \"restless\", discs: (count: 500), cell: (width: 30.0, height: 30.0), \
+         intruder: (width: 5.0, tip_height: 8.0, steps: 2), lids: (count: 2), \
+         packing: (protocol: Rain), solver: (max_substeps: 1))",
+    )
+    .unwrap();
+    path
+}
+
+/// With its output in a log (no terminal), an ensemble says how every run ended and why
+/// each failure failed, one plain line a run, as `sweep` does; `--jobs` beyond the cores is
+/// brought down to them, saying so.
+#[test]
+fn without_a_terminal_every_run_says_how_it_ended_and_why() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = restless_scene(tmp.path());
+    let out = tmp.path().join("ens");
+    let o = intruder()
+        .arg("run")
+        .arg(&scene)
+        .args([
+            "--seeds",
+            "1..2",
+            "--jobs",
+            "100000",
+            "--no-figures",
+            "--no-packing-cache",
+            "--out",
+        ])
+        .arg(&out)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::piped())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    assert!(
+        err.contains(&format!("--jobs 100000: this machine has {cores} core"))
+            && err.contains(&format!("running {cores} at a time")),
+        "{err}"
+    );
+    for seed in [1, 2] {
+        let dir = out.join(format!("restless/seed-{seed}"));
+        let line = err
+            .lines()
+            .find(|l| l.starts_with("FAILED") && l.contains(&dir.display().to_string()))
+            .unwrap_or_else(|| panic!("no line for seed {seed}:\n{err}"));
+        assert!(line.contains("2 unsettled steps (allowed 0)"), "{line}");
+    }
+    // A sweep reports its runs the same way.
+    let o = intruder()
+        .arg("sweep")
+        .arg(&scene)
+        .args([
+            "--set",
+            "intruder.width=4",
+            "--seeds",
+            "1",
+            "--bootstrap",
+            "10",
+            "--out",
+        ])
+        .arg(tmp.path().join("sweep"))
+        .stderr(Stdio::piped())
+        .stdout(Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("FAILED") && l.contains("unsettled steps")),
+        "{err}"
+    );
+}
+
+/// A kill as the run's files are renamed into place leaves a temporary file; a kill while
+/// the run's own figures are drawn leaves some of them and no report. `--resume` removes the
+/// temporaries, draws what is missing, and leaves no `.lock` in a finished run.
+#[test]
+fn a_resume_finishes_what_a_kill_left_half_done() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let o = intruder()
+        .args(["run", "scenes/small.ron", "--quiet", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !dir.join(".lock").exists(),
+        "a finished run keeps its .lock"
+    );
+    // What a kill leaves: a temporary beside radii.npy, the figures without their report.
+    let leftover = dir.join(".radii.npy.Xy12Zq.npy");
+    std::fs::write(&leftover, b"half").unwrap();
+    let figures = dir.join("figures");
+    let drawn = std::fs::read_dir(&figures).unwrap().count();
+    std::fs::remove_file(figures.join("index.html")).unwrap();
+    std::fs::remove_file(figures.join("profile_y3.png")).unwrap();
+    let half_figure = figures.join(".profile_y3.png.Ab34Cd.png");
+    std::fs::write(&half_figure, b"half").unwrap();
+    let o = intruder()
+        .args(["run", "scenes/small.ron", "--resume", "--quiet", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("figures were incomplete"), "{said}");
+    assert!(!leftover.exists() && !half_figure.exists());
+    assert!(figures.join("index.html").is_file() && figures.join("profile_y3.png").is_file());
+    assert_eq!(std::fs::read_dir(&figures).unwrap().count(), drawn);
+    assert!(!dir.join(".lock").exists());
+    // Finished and whole: nothing to do.
+    let o = intruder()
+        .args(["run", "scenes/small.ron", "--resume", "--quiet", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&o.stdout).contains("nothing to do"));
+}
+
+/// Every file a run writes is as readable as the umask allows, for colleagues on a cluster:
+/// under umask 022 the run's files, its figures and the packing cache are readable by all.
+#[cfg(unix)]
+#[test]
+fn a_runs_files_are_readable_as_the_umask_allows() {
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("ens");
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "umask 022 && exec {} run scenes/small.ron --seeds 1 --quiet --out {}",
+            env!("CARGO_BIN_EXE_intruder"),
+            dir.display()
+        ))
+        .current_dir(common::ROOT)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    fn walk(d: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            if e.path().is_dir() {
+                walk(&e.path(), out);
+            } else {
+                out.push(e.path());
+            }
+        }
+    }
+    let mut all = Vec::new();
+    walk(&dir, &mut all);
+    assert!(all.iter().any(|p| p.ends_with("index.html")));
+    assert!(
+        all.iter().any(|p| p.starts_with(dir.join("packings"))),
+        "{all:?}"
+    );
+    for p in all {
+        let mode = std::fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644, "{}: mode {mode:o}", p.display());
+    }
 }

@@ -185,3 +185,99 @@ fn a_fixed_tail_cut_off_is_used_for_the_exponent() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--tail-from 0"));
 }
+
+/// Values no run can have are refused by every reader, naming the file, the state and the
+/// disc: an infinite position, a negative radius; a `run.json` that is missing, cut short
+/// or of another run beside a good `run.ron`.
+#[test]
+fn values_no_run_can_have_are_refused_naming_the_file_state_and_disc() {
+    use intruder::output::run_folder::{files, RecordedRun, RunFolder};
+    let good = &small_seeds().runs[0];
+    let tmp = tempfile::tempdir().unwrap();
+    let copy = |name: &str| {
+        let dir = tmp.path().join(name);
+        whole_copy(good, &dir);
+        dir
+    };
+    let refusal = |dir: &std::path::Path| RecordedRun::load(dir).unwrap_err().to_string();
+    let inf = copy("inf");
+    let folder = RunFolder::new(&inf);
+    let mut positions = folder.read_positions().unwrap();
+    positions[3][7][0] = f32::INFINITY;
+    folder.write_positions(&positions).unwrap();
+    let e = refusal(&inf);
+    assert!(
+        e.contains("positions.npy") && e.contains("state 3, disc 7: (inf,") && e.contains("finite"),
+        "{e}"
+    );
+    let negative = copy("negative");
+    let folder = RunFolder::new(&negative);
+    let mut radii = folder.read_radii().unwrap();
+    radii[2] = -0.5;
+    folder.write_radii(&radii).unwrap();
+    let e = refusal(&negative);
+    assert!(
+        e.contains("radii.npy") && e.contains("disc 2: radius -0.5"),
+        "{e}"
+    );
+    let no_json = copy("no-json");
+    std::fs::remove_file(no_json.join(files::RUN_JSON)).unwrap();
+    assert!(refusal(&no_json).contains("run.json"));
+    let cut_json = copy("cut-json");
+    let json = std::fs::read(cut_json.join(files::RUN_JSON)).unwrap();
+    std::fs::write(cut_json.join(files::RUN_JSON), &json[..json.len() / 2]).unwrap();
+    let e = refusal(&cut_json);
+    assert!(
+        e.contains("run.json") && e.contains("not the run's record"),
+        "{e}"
+    );
+    let other_json = copy("other-json");
+    std::fs::copy(
+        small_seeds().runs[1].join(files::RUN_JSON),
+        other_json.join(files::RUN_JSON),
+    )
+    .unwrap();
+    let e = refusal(&other_json);
+    assert!(e.contains("run.json") && e.contains("seed 2"), "{e}");
+    // `figures` over the infinite one alone gives the cause, not just that it failed.
+    let out = tempfile::tempdir().unwrap();
+    let e = figures_of(std::slice::from_ref(&inf), out.path(), options())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("state 3, disc 7"), "{e}");
+}
+
+/// An ensemble's folder holding a run that was begun and not finished: `figures` says it
+/// skipped it, and analyses the rest.
+#[test]
+fn an_unfinished_run_in_an_ensemble_is_said_to_be_skipped() {
+    let root = tempfile::tempdir().unwrap();
+    let done = root.path().join("small/seed-1");
+    whole_copy(&small_seeds().runs[0], &done);
+    let begun = root.path().join("small/seed-2");
+    std::fs::create_dir_all(&begun).unwrap();
+    std::fs::write(begun.join("checkpoint.bin"), b"a run in progress").unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let report = figures_of(&[root.path().to_owned()], out.path(), options()).unwrap();
+    assert_eq!(report.unfinished, vec![begun.clone()]);
+    assert_eq!(report.results.widths[0].runs, 1);
+    let o = common::intruder()
+        .args(["figures", "--quiet", "--bootstrap", "20", "--out"])
+        .arg(out.path())
+        .arg(root.path())
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        said.contains(&format!("skipped: {}: not finished", begun.display())),
+        "{said}"
+    );
+}
+
+/// A copy of the run folder `from` in `to`: its files and its force files.
+fn whole_copy(from: &std::path::Path, to: &std::path::Path) {
+    damaged_copy(from, to, |len| len);
+    for f in intruder::output::contacts::files::ALL {
+        std::fs::copy(from.join(f), to.join(f)).unwrap();
+    }
+}

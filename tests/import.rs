@@ -607,6 +607,15 @@ fn malformed_tables_are_refused_naming_the_file_the_line_and_the_column() {
         e.contains("tracks.csv:3: column `particle`") && e.contains("twice"),
         "{e}"
     );
+    // A position beyond any image: refused, where f32 would have stored it as inf.
+    let e = refusal(
+        &SMALL_TABLE.replace("3,101.0,70.0", "3,101.0,1e300"),
+        SMALL_CAL,
+    );
+    assert!(
+        e.contains("tracks.csv:5: column `x`: `1e300` px: outside any image"),
+        "{e}"
+    );
     // `sizes: Threshold` needs the size column.
     let no_size = SMALL_TABLE.replace(",size,", ",rg,");
     let e = refusal(&no_size, SMALL_CAL);
@@ -658,6 +667,20 @@ fn bad_calibrations_are_refused_naming_the_file_and_the_field() {
         &SMALL_CAL.replace("sizes", "rest_frames: Every(every: 1, first: 7), sizes"),
     );
     assert!(e.contains("field `rest_frames.first` = 7"), "{e}");
+    // One frame far beyond the others, every frame a rest frame: the first missing frame
+    // is named, without listing the nine quadrillion frames between.
+    let far = SMALL_TABLE.replace(
+        "5,102.0,70.0,1,11.0,0,1,1,0,2,2",
+        "5,102.0,70.0,1,11.0,0,1,1,0,8999999999999999,2",
+    );
+    let e = refusal(
+        &far,
+        &SMALL_CAL.replace("sizes", "rest_frames: Every(every: 1, first: 0), sizes"),
+    );
+    assert!(
+        e.contains("field `rest_frames` = 3: frame 3 is not in the tracks"),
+        "{e}"
+    );
     let e = refusal(
         SMALL_TABLE,
         &SMALL_CAL.replace("sizes", "tip_heights: List([0, -1]), sizes"),

@@ -52,6 +52,7 @@ pub struct AccuracyArgs {
 
 /// Runs `intruder accuracy`.
 pub fn execute(args: AccuracyArgs) -> Result<(), CliError> {
+    super::folder_option("--out", args.out.as_deref())?;
     let scene = Scene::load(&args.scene)?;
     let out = args
         .out

@@ -30,6 +30,12 @@ pub fn execute(args: CheckArgs) -> Result<(), CliError> {
     println!("{}: valid scene `{}`", path.display(), scene.name);
     print_geometry(&scene);
     print_contacts(&scene);
+    let need = crate::input::validate::Footprint::of(&scene);
+    println!(
+        "  a run needs  about {} of disk (every contact network kept; --contacts ends or none for less) and {} of memory",
+        crate::input::validate::bytes_in_words(need.disk),
+        crate::input::validate::bytes_in_words(need.memory)
+    );
     println!("  run folder   {}", scene.default_run_dir().display());
     if args.packing {
         print_state0(&scene, &args)?;
@@ -44,7 +50,12 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     use crate::sim::packing::bulk_structure_of;
     use crate::sim::withdrawal::{state0, Progress, RunOptions};
     let options = RunOptions {
-        packing_cache: super::packing_cache(scene, args.packings.as_deref(), args.no_packing_cache),
+        packing_cache: super::packing_cache(
+            scene,
+            args.packings.as_deref(),
+            args.no_packing_cache,
+            None,
+        ),
         progress: Progress::Bars,
         ..RunOptions::new(scene.default_run_dir())
     };
@@ -92,7 +103,7 @@ pub fn describe_preparation(scene: &Scene) -> String {
             p.deposit_friction
         ),
         Protocol::Tilt => format!(
-            "Tilt: the lids push the discs together in the flat cell with friction {}, coming down at most {} d_g/s, then the cell is raised to vertical over {} s with the material's",
+            "Tilt: the lids push the discs together in the flat cell with friction {}, coming down at most {} d_g/s, then the cell is raised to vertical over {} s with the material's friction",
             p.deposit_friction, p.press_speed, p.tilt_time
         ),
     }

@@ -22,6 +22,7 @@ pub struct CompareArgs {
 
 /// Runs `intruder compare`.
 pub fn execute(args: CompareArgs) -> Result<(), CliError> {
+    super::folder_option("--out", Some(&args.out))?;
     let comparison = compare(&args.reference, &args.ensembles, &args.out)?;
     print!("{}", comparison_text(&comparison));
     println!(

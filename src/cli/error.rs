@@ -95,6 +95,26 @@ pub enum CliError {
     /// Runs that `figures` skipped (each was reported).
     #[error("{0} run(s) could not be analysed (see above); the others were")]
     Unanalysed(usize),
+    /// Two runs of one ensemble would write the same run folder.
+    #[error("{first} and {second} would both run into {}: give one of them another name", .dir.display())]
+    Clash {
+        /// What makes the first run (its scene file, or the sweep's value).
+        first: String,
+        /// What makes the second.
+        second: String,
+        /// The run folder they share.
+        dir: PathBuf,
+    },
+    /// An option's path that is not what the option needs (`--out FILE`).
+    #[error("{option} {}: {reason}", .path.display())]
+    Path {
+        /// The option, e.g. `--out`.
+        option: &'static str,
+        /// The path as given.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A message from a layer that reports errors as text (the fit region of `figures`).
     #[error("{0}")]
     Message(String),

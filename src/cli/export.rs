@@ -8,13 +8,14 @@ use crate::render;
 use clap::Args;
 use std::path::{Path, PathBuf};
 
-/// The options of `intruder export`.
+/// The options of `intruder export`: one of `--vtk` and `--lammps`.
 #[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("format").required(true).args(["vtk", "lammps"])))]
 pub struct ExportArgs {
     /// The run folder (--vtk), or the scene file (--lammps).
     input: PathBuf,
     /// Write VTK XML files of the run's states.
-    #[arg(long, required_unless_present = "lammps", conflicts_with = "lammps")]
+    #[arg(long, conflicts_with = "lammps")]
     vtk: bool,
     /// Write the scene as a LAMMPS deck and data file (the DEM yardstick, docs/dem.md), to
     /// be run by dem/driver.py.
@@ -43,6 +44,8 @@ pub struct ExportArgs {
 
 /// Runs `intruder export`.
 pub fn execute(args: ExportArgs) -> Result<(), CliError> {
+    super::folder_option("--out", args.out.as_deref())?;
+    super::folder_option("--packings", args.packings.as_deref())?;
     if args.lammps {
         lammps(args)
     } else {
@@ -97,8 +100,13 @@ fn lammps(args: ExportArgs) -> Result<(), CliError> {
     let state0 = match &args.state0 {
         Some(run) => crate::dem::state0_of_run(&scene, run).map_err(dem_error)?,
         None => {
-            let cache =
-                super::packing_cache(&scene, args.packings.as_deref(), args.no_packing_cache);
+            let cache = super::packing_cache(
+                &scene,
+                args.packings.as_deref(),
+                args.no_packing_cache,
+                Some(&super::above(&out)),
+            );
+            eprintln!("{}", super::cache_in_words(cache.as_deref()));
             crate::dem::state0_of_packing(&scene, cache.as_deref(), &out, progress(args.quiet))
                 .map_err(dem_error)?
         }

@@ -118,6 +118,7 @@ impl FiguresArgs {
 
 /// Runs `intruder figures`.
 pub fn execute(args: FiguresArgs) -> Result<(), CliError> {
+    super::folder_option("--out", Some(&args.out))?;
     let options = args.analysis()?;
     let map_scale = if args.map_scale == "p99" {
         MapScale::Percentile99
@@ -160,6 +161,9 @@ pub fn execute(args: FiguresArgs) -> Result<(), CliError> {
 /// where the files went.
 pub(super) fn print_report(report: &FiguresReport, out: &Path) {
     print!("{}", summary(&report.results));
+    for u in &report.unfinished {
+        println!("skipped: {}: not finished", u.display());
+    }
     for n in &report.notes {
         println!("left out: {n}");
     }

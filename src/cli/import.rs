@@ -40,6 +40,16 @@ pub struct ImportArgs {
 
 /// Runs `intruder import`.
 pub fn execute(args: ImportArgs) -> Result<(), CliError> {
+    super::folder_option("--out", Some(&args.out))?;
+    if args.tracks.is_dir() {
+        return Err(CliError::Path {
+            option: "TRACKS",
+            path: args.tracks.clone(),
+            reason:
+                "is a folder; give the tracks file (trackpy's linked table, written with to_csv)"
+                    .into(),
+        });
+    }
     let scene = Scene::load(&args.scene)?;
     let options = ImportOptions {
         interpolate_gaps: args.interpolate_gaps,

@@ -93,22 +93,69 @@ fn execute(command: Command) -> Result<(), CliError> {
     }
 }
 
-/// `--jobs`, or the number of cores.
+/// `--jobs`, or the number of cores; at most the cores, saying so when `--jobs` asked for
+/// more (each run is single-threaded and takes a core: more at a time only share them).
 fn jobs_or_cores(jobs: Option<usize>) -> usize {
-    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match jobs {
+        Some(j) if j > cores => {
+            eprintln!(
+                "--jobs {j}: this machine has {cores} core{}; running {cores} at a time",
+                crate::plot::style::plural(cores)
+            );
+            cores
+        }
+        Some(j) => j,
+        None => cores,
+    }
 }
 
 /// The packing cache of `scene`'s runs: `--packings DIR`, none with `--no-packing-cache`,
+/// else `packings/` in the folder that holds the runs, `below` (the ensemble's `--out`, or
+/// the folder above a lone run's `--out`: nothing is written outside what `--out` names),
 /// else `<scene output>/packings`.
 fn packing_cache(
     scene: &crate::input::scene::Scene,
     packings: Option<&std::path::Path>,
     no_packing_cache: bool,
+    below: Option<&std::path::Path>,
 ) -> Option<std::path::PathBuf> {
     if no_packing_cache {
-        None
-    } else {
-        Some(packings.map_or_else(|| scene.output.join("packings"), |p| p.to_path_buf()))
+        return None;
+    }
+    Some(match (packings, below) {
+        (Some(p), _) => p.to_path_buf(),
+        (None, Some(root)) => root.join("packings"),
+        (None, None) => scene.output.join("packings"),
+    })
+}
+
+/// The folder above a lone run folder `--out DIR` (where its packing cache goes).
+fn above(dir: &std::path::Path) -> std::path::PathBuf {
+    match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    }
+}
+
+/// Where the packing cache is, in words, for a run's first lines.
+fn cache_in_words(cache: Option<&std::path::Path>) -> String {
+    match cache {
+        Some(c) => format!("packing cache {}", c.display()),
+        None => "no packing cache".to_string(),
+    }
+}
+
+/// Refuses a folder option (`--out DIR`, `--packings DIR`) that names an existing file,
+/// before any work starts: the system's own "File exists" would not say which option.
+fn folder_option(option: &'static str, path: Option<&std::path::Path>) -> Result<(), CliError> {
+    match path {
+        Some(p) if p.exists() && !p.is_dir() => Err(CliError::Path {
+            option,
+            path: p.to_path_buf(),
+            reason: "is a file, and this option names a folder".into(),
+        }),
+        _ => Ok(()),
     }
 }
 

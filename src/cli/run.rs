@@ -1,8 +1,6 @@
 //! `intruder run`: one run with its summary and figures, or an ensemble of runs.
 
 use super::{jobs_or_cores, progress, values, CliError};
-use crate::analysis::ensemble::AnalysisOptions;
-use crate::figures::figures;
 use crate::input::scene::Scene;
 use crate::output::run_folder::RunInfo;
 use crate::plot::style::plural;
@@ -25,7 +23,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "A..B", value_parser = values::seed_range)]
     seeds: Option<RangeInclusive<u64>>,
     /// Runs at a time (default: the number of cores); each run is single-threaded.
-    #[arg(long, short = 'j')]
+    #[arg(long, short = 'j', value_parser = values::jobs)]
     jobs: Option<usize>,
     /// One run: the run folder itself (default <scene output>/<name>/seed-<seed>).
     /// An ensemble: the folder under which each run goes to <name>/seed-<seed>
@@ -66,14 +64,16 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
-    /// The packing cache of `scene`'s runs, if any.
-    fn cache(&self, scene: &Scene) -> Option<PathBuf> {
-        super::packing_cache(scene, self.packings.as_deref(), self.no_packing_cache)
+    /// The packing cache of `scene`'s runs, if any, beside the runs under `root`.
+    fn cache(&self, scene: &Scene, root: Option<&std::path::Path>) -> Option<PathBuf> {
+        super::packing_cache(scene, self.packings.as_deref(), self.no_packing_cache, root)
     }
 }
 
 /// Runs `intruder run`.
 pub fn execute(args: RunArgs) -> Result<(), CliError> {
+    super::folder_option("--out", args.out.as_deref())?;
+    super::folder_option("--packings", args.packings.as_deref())?;
     let mut scenes = Vec::new();
     for path in &args.scenes {
         scenes.push(Scene::load(path)?);
@@ -102,7 +102,7 @@ fn single(args: &RunArgs, mut scene: Scene) -> Result<(), CliError> {
     let options = RunOptions {
         force: args.force,
         resume: args.resume,
-        packing_cache: args.cache(&scene),
+        packing_cache: args.cache(&scene, args.out.as_deref().map(super::above).as_deref()),
         checkpoint_interval: args.checkpoint_interval,
         contacts: args.contacts,
         progress: if args.log {
@@ -123,20 +123,39 @@ fn ensemble(args: &RunArgs, scenes: &[Scene]) -> Result<(), CliError> {
         (None, None) => Vec::new(),
     };
     let mut jobs = Vec::new();
-    for scene in scenes {
+    let mut made_by = Vec::new();
+    for (scene, path) in scenes.iter().zip(&args.scenes) {
         let root = args.out.clone().unwrap_or_else(|| scene.output.clone());
         let seeds = if seeds.is_empty() {
             vec![scene.seed]
         } else {
             seeds.clone()
         };
-        jobs.extend(batch::jobs(std::slice::from_ref(scene), &seeds, &root));
+        let of_scene = batch::jobs(std::slice::from_ref(scene), &seeds, &root);
+        made_by.extend(of_scene.iter().map(|j| {
+            format!(
+                "{} (name `{}`, seed {})",
+                path.display(),
+                j.scene.name,
+                j.scene.seed
+            )
+        }));
+        jobs.extend(of_scene);
+    }
+    if let Some((a, b)) = batch::clash(&jobs) {
+        return Err(CliError::Clash {
+            first: made_by[a].clone(),
+            second: made_by[b].clone(),
+            dir: jobs[a].dir.clone(),
+        });
     }
     let options = BatchOptions {
         jobs: jobs_or_cores(args.jobs),
         force: args.force,
         resume: args.resume,
-        packing_cache: scenes.first().and_then(|s| args.cache(s)),
+        packing_cache: scenes
+            .first()
+            .and_then(|s| args.cache(s, args.out.as_deref())),
         max_unsettled: args.max_unsettled,
         figures: !args.no_figures,
         progress: !args.quiet && !args.log,
@@ -144,12 +163,13 @@ fn ensemble(args: &RunArgs, scenes: &[Scene]) -> Result<(), CliError> {
     };
     let per_scene = jobs.len() / scenes.len().max(1);
     eprintln!(
-        "{} runs ({} scene{} x {per_scene} seed{}), {} at a time",
+        "{} runs ({} scene{} x {per_scene} seed{}), {} at a time; {}",
         jobs.len(),
         scenes.len(),
         plural(scenes.len()),
         plural(per_scene),
-        options.jobs
+        options.jobs,
+        super::cache_in_words(options.packing_cache.as_deref())
     );
     let results = batch::run_all(&jobs, &options);
     let failed = results.iter().filter(|r| r.outcome.is_err()).count();
@@ -176,16 +196,27 @@ fn run_one(
 ) -> Result<(), CliError> {
     let dir = &options.dir;
     eprintln!(
-        "{}: {} discs, D = {} d_g, {} steps, seed {} -> {}",
+        "{}: {} discs, D = {} d_g, {} steps, seed {} -> {}; {}",
         scene.name,
         scene.discs.count,
         scene.intruder.width,
         scene.intruder.steps,
         scene.seed,
-        dir.display()
+        dir.display(),
+        super::cache_in_words(options.packing_cache.as_deref())
     );
     let outcome = run(scene, options)?;
     if outcome.already_finished {
+        if with_figures && !batch::run_figures_complete(dir) {
+            let report = batch::run_figures(dir, !quiet)?;
+            println!(
+                "{}: already finished; its figures were incomplete: {} files drawn in {}",
+                dir.display(),
+                report.written.len(),
+                dir.join(batch::RUN_FIGURES).display()
+            );
+            return Ok(());
+        }
         println!("{}: already finished, nothing to do", dir.display());
         return Ok(());
     }
@@ -195,14 +226,8 @@ fn run_one(
     print_summary(&outcome.info);
     print_state0(dir)?;
     if with_figures {
-        let out = dir.join("figures");
-        let report = figures(
-            std::slice::from_ref(dir),
-            &out,
-            AnalysisOptions::default(),
-            crate::plot::map::MapScale::default(),
-            !quiet,
-        )?;
+        let out = dir.join(batch::RUN_FIGURES);
+        let report = batch::run_figures(dir, !quiet)?;
         println!(
             "figures:    {} files in {}",
             report.written.len(),

@@ -28,7 +28,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "A..B", default_value = "1..4", value_parser = values::seed_range)]
     seeds: RangeInclusive<u64>,
     /// Runs at a time (default: the number of cores).
-    #[arg(long, short = 'j')]
+    #[arg(long, short = 'j', value_parser = values::jobs)]
     jobs: Option<usize>,
     /// The sweep folder (default: <scene output>/sweep-<scene name>).
     #[arg(long)]
@@ -49,6 +49,7 @@ pub struct SweepArgs {
 
 /// Runs `intruder sweep`.
 pub fn execute(args: SweepArgs) -> Result<(), CliError> {
+    super::folder_option("--out", args.out.as_deref())?;
     let base = Scene::load(&args.scene)?;
     // Every derived scene is validated before anything runs.
     let (sweep, scenes) =

@@ -40,6 +40,19 @@ pub fn seed_range(text: &str) -> Result<RangeInclusive<u64>, String> {
     Ok(first..=last)
 }
 
+/// `--jobs J`: runs at a time, at least 1 (more than the cores is brought down to them when
+/// the ensemble starts, [`crate::cli`]).
+pub fn jobs(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => Err("0 runs at a time would never start one: at least 1".into()),
+        Ok(j) => Ok(j),
+        Err(_) => Err(format!(
+            "`{}` is not a number of runs at a time (a whole number >= 1)",
+            text.trim()
+        )),
+    }
+}
+
 /// `--set FIELD=V1,V2,...`: a swept field and its values, split on the commas outside
 /// brackets (see [`crate::input::fields::parse_set`]).
 pub fn axis(text: &str) -> Result<Axis, String> {

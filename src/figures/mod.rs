@@ -31,6 +31,24 @@ pub enum FiguresError {
     /// No finished run under the given folders.
     #[error("no finished run (a folder with {}) under {}", files::RUN, .0)]
     NoRuns(String),
+    /// A folder given to `figures` does not exist.
+    #[error("{}: no such folder", .0.display())]
+    Missing(PathBuf),
+    /// A folder given to `figures` (in a group, with its label) holds no finished run.
+    #[error("{}{}: holds no finished run (a folder with {}){}", .path.display(),
+        .label.as_ref().map(|l| format!(" (--group {l})")).unwrap_or_default(), files::RUN,
+        if .unfinished.is_empty() { String::new() } else { format!("; not finished: {}", .unfinished.join(", ")) })]
+    Empty {
+        /// The folder.
+        path: PathBuf,
+        /// Its group's label, if it was given with one.
+        label: Option<String>,
+        /// The run folders under it that are not finished.
+        unfinished: Vec<String>,
+    },
+    /// Every run found could not be read: each with its cause.
+    #[error("every run found was unreadable:\n  {}", .0.join("\n  "))]
+    Unreadable(Vec<String>),
     /// The output could not be written.
     #[error("{0}")]
     Write(String),
@@ -45,6 +63,8 @@ pub struct FiguresReport {
     pub written: Vec<PathBuf>,
     /// Runs that could not be analysed, with the reason (naming the file).
     pub skipped: Vec<String>,
+    /// Run folders found begun and not finished, left out.
+    pub unfinished: Vec<PathBuf>,
     /// What was left out of the figures and why, one line each (e.g. the force figures of
     /// runs without force files).
     pub notes: Vec<String>,
@@ -54,9 +74,40 @@ pub struct FiguresReport {
 
 /// Finished run folders under `roots` (a root may itself be a run), sorted.
 pub fn find_runs(roots: &[PathBuf]) -> Vec<PathBuf> {
-    fn walk(dir: &Path, out: &mut Vec<PathBuf>, depth: usize) {
+    find_run_folders(roots).finished
+}
+
+/// The run folders under some folders: finished ones, and those a run has begun and not
+/// finished (a checkpoint, a lock or some of a run's files, but no `run.ron`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunFolders {
+    /// Finished runs, sorted.
+    pub finished: Vec<PathBuf>,
+    /// Runs begun and not finished, sorted.
+    pub unfinished: Vec<PathBuf>,
+}
+
+/// Whether `dir` holds the beginnings of a run without its `run.ron`.
+fn begun(dir: &Path) -> bool {
+    [
+        crate::sim::withdrawal::CHECKPOINT,
+        crate::output::run_folder::LOCK,
+        files::POSITIONS,
+        files::STEPS,
+    ]
+    .iter()
+    .any(|f| dir.join(f).exists())
+}
+
+/// The finished and unfinished run folders under `roots` (a root may itself be a run).
+pub fn find_run_folders(roots: &[PathBuf]) -> RunFolders {
+    fn walk(dir: &Path, out: &mut RunFolders, depth: usize) {
         if dir.join(files::RUN).is_file() {
-            out.push(dir.to_owned());
+            out.finished.push(dir.to_owned());
+            return;
+        }
+        if begun(dir) {
+            out.unfinished.push(dir.to_owned());
             return;
         }
         if depth == 0 {
@@ -74,12 +125,14 @@ pub fn find_runs(roots: &[PathBuf]) -> Vec<PathBuf> {
             }
         }
     }
-    let mut out = Vec::new();
+    let mut out = RunFolders::default();
     for r in roots {
         walk(r, &mut out, 6);
     }
-    out.sort();
-    out.dedup();
+    for list in [&mut out.finished, &mut out.unfinished] {
+        list.sort();
+        list.dedup();
+    }
     out
 }
 
@@ -142,24 +195,37 @@ pub fn figures_of_groups(
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let runs: Vec<(Option<String>, PathBuf)> = groups
-        .iter()
-        .flat_map(|g| {
-            find_runs(&g.roots)
-                .into_iter()
-                .map(|r| (g.label.clone(), r))
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    // Every folder given must exist and hold a run: a misspelt path is an error, not a
+    // group that silently drops out of the figures.
+    let mut runs: Vec<(Option<String>, PathBuf)> = Vec::new();
+    let mut unfinished = Vec::new();
+    for g in groups {
+        for root in &g.roots {
+            if !root.exists() {
+                return Err(FiguresError::Missing(root.clone()));
+            }
+            let found = find_run_folders(std::slice::from_ref(root));
+            if found.finished.is_empty() {
+                return Err(FiguresError::Empty {
+                    path: root.clone(),
+                    label: g.label.clone(),
+                    unfinished: found
+                        .unfinished
+                        .iter()
+                        .map(|d| d.display().to_string())
+                        .collect(),
+                });
+            }
+            runs.extend(found.finished.into_iter().map(|r| (g.label.clone(), r)));
+            unfinished.extend(found.unfinished);
+        }
+    }
     if runs.is_empty() {
         return Err(FiguresError::NoRuns(named()));
     }
     let (ensembles, skipped) = read_ensembles(&runs, options, progress);
     if ensembles.is_empty() {
-        return Err(FiguresError::NoRuns(format!(
-            "{} (every run found was unreadable)",
-            named()
-        )));
+        return Err(FiguresError::Unreadable(skipped));
     }
     std::fs::create_dir_all(out)
         .map_err(|e| FiguresError::Write(format!("{}: {e}", out.display())))?;
@@ -187,6 +253,7 @@ pub fn figures_of_groups(
         results,
         written: writer.written,
         skipped,
+        unfinished,
         notes,
         change_points,
     })

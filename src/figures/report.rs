@@ -157,6 +157,9 @@ fn tag_label(tag: &str) -> String {
         .join(", ")
 }
 
+/// The report's file name, written last of a `figures` pass.
+pub const INDEX: &str = "index.html";
+
 /// Writes `index.html` into `out` from the results, the ensembles they came from and the
 /// files written beside it (in the order written), and returns its path.
 pub fn write(
@@ -166,7 +169,7 @@ pub fn write(
     written: &[PathBuf],
     skipped: &[String],
 ) -> Result<PathBuf, crate::output::atomic::WriteError> {
-    let path = out.join("index.html");
+    let path = out.join(INDEX);
     let html = page(results, ensembles, written, skipped);
     crate::output::atomic::write_atomic(&path, |w| std::io::Write::write_all(w, html.as_bytes()))?;
     Ok(path)

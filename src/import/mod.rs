@@ -341,21 +341,24 @@ fn rest_frames(c: &Calibration, path: &Path, t: &Tracks) -> Result<Vec<u64>, Imp
         RestFrames::All => Ok(t.frames.clone()),
         RestFrames::Every { every, first, last } => {
             let last = last.unwrap_or(hi);
-            let frames: Vec<u64> = (*first..=last).step_by(*every as usize).collect();
-            if frames.is_empty() {
+            if last < *first {
                 return Err(missing("rest_frames.first", *first));
             }
-            match frames.iter().find(|f| !present(f)) {
-                Some(&f) => Err(missing(
-                    if f == *first {
-                        "rest_frames.first"
-                    } else {
-                        "rest_frames"
-                    },
-                    f,
-                )),
-                None => Ok(frames),
+            // Every rest frame must be in the tracks, so there are no more of them than the
+            // tracks have frames: walking one past that finds the first missing frame
+            // without ever listing a range of a billion frames.
+            let mut frames = Vec::new();
+            for f in (*first..=last).step_by(*every as usize) {
+                if !present(&f) {
+                    let field = match f == *first {
+                        true => "rest_frames.first",
+                        false => "rest_frames",
+                    };
+                    return Err(missing(field, f));
+                }
+                frames.push(f);
             }
+            Ok(frames)
         }
         RestFrames::List(frames) => match frames.iter().find(|f| !present(f)) {
             Some(&f) => Err(missing("rest_frames", f)),

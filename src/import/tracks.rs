@@ -203,16 +203,22 @@ impl Field<'_> {
             .map_err(|_| self.refuse(&format!("`{}` is not a number", self.text)))
     }
 
-    /// A finite number: a detection's position.
+    /// A finite number within any image: a detection's position.
     fn position(&self) -> Result<f64, ImportError> {
         let v = self.number()?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
+        if !v.is_finite() {
             Err(self.refuse(&format!(
                 "`{}`: every detection needs a finite position (px)",
                 self.text
             )))
+        } else if v.abs() > MAX_PIXEL {
+            Err(self.refuse(&format!(
+                "`{}` px: outside any image (positions lie within {} px of its corner)",
+                self.text,
+                crate::input::validate::number(MAX_PIXEL)
+            )))
+        } else {
+            Ok(v)
         }
     }
 
@@ -227,6 +233,10 @@ impl Field<'_> {
         }
     }
 }
+
+/// Largest pixel coordinate a detection may have: no camera's image is ten million pixels
+/// on a side.
+pub const MAX_PIXEL: f64 = 1e7;
 
 /// A csv error (unequal rows, bad UTF-8, I/O) naming the file and the line.
 fn csv_error(path: &Path, e: &csv::Error) -> ImportError {

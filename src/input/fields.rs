@@ -136,12 +136,30 @@ pub fn set_field(scene: &Scene, path: &str, value: &str) -> Result<Scene, String
     }
     // A bare name (`Tilt`) reads in RON as a unit value: it is the variant of an enum
     // field, which the JSON tree holds as its name.
+    let expected = match &*node {
+        Json::Number(_) => "a number",
+        Json::Bool(_) => "true or false",
+        Json::String(_) => "one of the field's names",
+        Json::Array(_) => "a tuple of numbers, e.g. (10, 7)",
+        _ => "a value of the field's type",
+    };
+    let wrong = |e: &dyn std::fmt::Display| match expected {
+        "a number" => format!("field `{path}` = {value}: {e}"),
+        _ => format!("field `{path}` = {value}: expected {expected} ({e})"),
+    };
     *node = match (&*node, &new) {
         (Json::String(_), Value::Unit) => Json::String(value.trim().to_string()),
-        _ => serde_json::to_value(&new).map_err(|e| format!("field `{path}` = {value}: {e}"))?,
+        (Json::Number(_), Value::Number(_)) | (Json::Array(_), Value::Seq(_)) => {
+            serde_json::to_value(&new).map_err(|e| wrong(&e))?
+        }
+        (Json::Number(_), _) => {
+            return Err(format!(
+                "field `{path}` = {value}: `{value}` is not a number"
+            ))
+        }
+        _ => serde_json::to_value(&new).map_err(|e| wrong(&e))?,
     };
-    let derived: Scene =
-        serde_json::from_value(root).map_err(|e| format!("field `{path}` = {value}: {e}"))?;
+    let derived: Scene = serde_json::from_value(root).map_err(|e| wrong(&e))?;
     derived.validate().map_err(|e| e.to_string())?;
     Ok(derived)
 }

@@ -54,6 +54,7 @@ pub struct Scene {
     /// Name of the scene; the default run folder is `<output>/<name>/seed-<seed>`.
     pub name: String,
     /// Seed of the packing: the same scene and seed give the same packing and run, bit for bit.
+    #[serde(deserialize_with = "whole::number")]
     pub seed: u64,
     /// The disc population.
     pub discs: Discs,
@@ -78,6 +79,7 @@ pub struct Scene {
 #[serde(deny_unknown_fields, default)]
 pub struct Discs {
     /// Total number of discs.
+    #[serde(deserialize_with = "whole::number")]
     pub count: usize,
     /// Diameter of the small discs, `d_g` (1 by definition of the unit in the study).
     pub small_diameter: f64,
@@ -112,6 +114,7 @@ pub struct Intruder {
     /// Downward displacement of the tip per quasistatic step, `d_g` (`1/16` in the study).
     pub step: f64,
     /// Number of quasistatic steps (160 in the study: a withdrawal of 10 `d_g`).
+    #[serde(deserialize_with = "whole::number")]
     pub steps: usize,
 }
 
@@ -121,6 +124,7 @@ pub struct Intruder {
 #[serde(deny_unknown_fields, default)]
 pub struct Lids {
     /// Number of blocks across the cell (0: a free surface).
+    #[serde(deserialize_with = "whole::number")]
     pub count: usize,
     /// Total weight of all the blocks, as a multiple of the total weight of the discs.
     pub weight: f64,
@@ -149,6 +153,7 @@ pub struct Solver {
     /// two contact frequencies, the stability limit of the contact springs.
     pub dt: f64,
     /// Solver iterations per substep.
+    #[serde(deserialize_with = "whole::number")]
     pub iterations: usize,
     /// Natural frequency of the contact constraint between a disc and a body the engine
     /// moves (another disc, a lid, the intruder), Hz: the contact stiffness. The grain time
@@ -172,8 +177,10 @@ pub struct Solver {
     pub sleep_time: f64,
     /// Largest number of substeps one quasistatic step may take to come to rest; a step that
     /// reaches it is recorded as unsettled.
+    #[serde(deserialize_with = "whole::number")]
     pub max_substeps: usize,
     /// Largest number of substeps the deposit of the packing may take to come to rest.
+    #[serde(deserialize_with = "whole::number")]
     pub packing_max_substeps: usize,
 }
 
@@ -329,6 +336,66 @@ impl Default for Solver {
             sleep_time: 0.005,
             max_substeps: 16000,
             packing_max_substeps: 80000,
+        }
+    }
+}
+
+/// Counts (discs, steps, lids, iterations, bounds, the seed) read as whole numbers: a
+/// fraction or a negative number is refused as such, where the RON parser alone would
+/// stop at the decimal point with "Expected comma".
+mod whole {
+    use serde::de::{self, Deserializer, Visitor};
+
+    /// A whole number `>= 0` that fits `T`.
+    pub fn number<'de, D, T>(d: D) -> Result<T, D::Error>
+    where
+        D: Deserializer<'de>,
+        T: TryFrom<u64>,
+    {
+        let n = d.deserialize_any(Whole)?;
+        T::try_from(n).map_err(|_| de::Error::custom(format!("{n} is too large for this count")))
+    }
+
+    struct Whole;
+
+    impl Visitor<'_> for Whole {
+        type Value = u64;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a whole number >= 0")
+        }
+
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<u64, E> {
+            u64::try_from(v)
+                .map_err(|_| E::custom(format!("expected a whole number >= 0, found {v}")))
+        }
+
+        fn visit_u128<E: de::Error>(self, v: u128) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| E::custom(format!("{v} is too large for this count")))
+        }
+
+        fn visit_i128<E: de::Error>(self, v: i128) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| {
+                E::custom(format!(
+                    "expected a whole number >= 0 that fits 64 bits, found {v}"
+                ))
+            })
+        }
+
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<u64, E> {
+            // 5500.0 is a whole number; 500.5 and 1e300 are not counts.
+            if v.fract() == 0.0 && (0.0..=9.007e15).contains(&v) {
+                Ok(v as u64)
+            } else {
+                Err(E::custom(format!(
+                    "expected a whole number >= 0, found {}",
+                    super::super::validate::number(v)
+                )))
+            }
         }
     }
 }

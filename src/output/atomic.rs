@@ -34,14 +34,65 @@ fn temporary_beside(path: &Path) -> Result<tempfile::NamedTempFile, WriteError> 
         .extension()
         .map(|e| format!(".{}", e.to_string_lossy()))
         .unwrap_or_default();
-    tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(&suffix)
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(&suffix);
+    // A temporary file is made for its owner alone; the file it becomes is made as any
+    // other tool makes one, readable as the umask allows (colleagues on a cluster).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder
         .tempfile_in(folder_of(path))
         .map_err(|source| WriteError {
             path: path.to_owned(),
             source,
         })
+}
+
+/// Length of the random part of a temporary file's name (tempfile's default).
+const RANDOM_LENGTH: usize = 6;
+
+/// Whether `name` is that of a temporary file of [`write_atomic`]: `.NAME.XXXXXX.EXT` for
+/// the file `NAME` (whose extension is `EXT`), or `.NAME.XXXXXX` for one without.
+pub fn is_temporary(name: &str) -> bool {
+    let Some(rest) = name.strip_prefix('.') else {
+        return false;
+    };
+    let random_then = |body: &str| -> Option<bool> {
+        let (target, random) = body.rsplit_once('.')?;
+        Some(
+            !target.is_empty()
+                && random.len() == RANDOM_LENGTH
+                && random.chars().all(|c| c.is_ascii_alphanumeric()),
+        )
+    };
+    // With an extension: the part before it ends in the same extension.
+    if let Some((body, ext)) = rest.rsplit_once('.') {
+        if let Some((target, _)) = body.rsplit_once('.') {
+            if target.ends_with(&format!(".{ext}")) && random_then(body) == Some(true) {
+                return true;
+            }
+        }
+    }
+    random_then(rest) == Some(true)
+}
+
+/// Removes the temporary files that a killed writer left in `dir` (never a finished file):
+/// call it only while no other process writes there (holding the run folder's lock).
+/// Returns how many were removed.
+pub fn remove_temporaries(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .filter(|e| is_temporary(&e.file_name().to_string_lossy()))
+        .filter(|e| std::fs::remove_file(e.path()).is_ok())
+        .count()
 }
 
 /// Flushes the temporary file to disk and renames it to `path`.
@@ -113,6 +164,57 @@ mod tests {
         assert!(err.to_string().contains("disk full"), "{err}");
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "x,y\n1,2\n");
         assert_eq!(leftovers(dir.path()), vec!["a.csv".to_string()]);
+    }
+
+    #[test]
+    fn only_the_writers_temporaries_are_taken_for_leftovers() {
+        for name in [
+            ".radii.npy.Ab12Cd.npy",
+            ".run.ron.x9y8z7.ron",
+            ".index.html.AAAAAA.html",
+            ".checkpoint.bin.q1w2e3.bin",
+        ] {
+            assert!(is_temporary(name), "{name}");
+        }
+        for name in [
+            "radii.npy",
+            ".lock",
+            ".hidden",
+            ".radii.npy",
+            ".radii.npy.Ab12C.npy",
+            ".radii.npy.Ab12Cd.png",
+            ".a.b",
+        ] {
+            assert!(!is_temporary(name), "{name}");
+        }
+        // What the writer really names its temporary files.
+        let dir = tempfile::tempdir().unwrap();
+        let tmp = temporary_beside(&dir.path().join("positions.npy")).unwrap();
+        let name = tmp
+            .path()
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        assert!(is_temporary(&name), "{name}");
+        let kept = tmp.into_temp_path().keep().unwrap();
+        std::fs::write(dir.path().join("positions.npy"), b"whole").unwrap();
+        assert_eq!(remove_temporaries(dir.path()), 1);
+        assert!(!kept.exists());
+        assert_eq!(leftovers(dir.path()), vec!["positions.npy".to_string()]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_written_file_is_as_readable_as_the_umask_allows() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.csv");
+        write_atomic(&path, |w| w.write_all(b"x\n")).unwrap();
+        let mode = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+        // The test harness runs under the ordinary umask 022 (or 002): group and others
+        // read; the temporary file's own 0600 would fail this.
+        assert_eq!(mode & 0o044, 0o044, "mode {mode:o}");
     }
 
     #[test]

@@ -55,7 +55,18 @@ pub const LOCK: &str = ".lock";
 /// A run folder's lock, held until dropped.
 #[derive(Debug)]
 pub struct FolderLock {
-    _file: std::fs::File,
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl FolderLock {
+    /// Releases the lock of a finished run, removing its file: a finished run leaves no
+    /// `.lock` behind. The file goes while the lock is still held, so no other process can
+    /// have taken it in between.
+    pub fn release_finished(self) {
+        let _ = std::fs::remove_file(&self.path);
+        drop(self.file);
+    }
 }
 
 /// Why a run folder could not be written or read. Each message names the file.
@@ -400,7 +411,7 @@ impl RunFolder {
         (&file)
             .write_all(format!("process {}\n", std::process::id()).as_bytes())
             .map_err(io_err(&path))?;
-        Ok(FolderLock { _file: file })
+        Ok(FolderLock { file, path })
     }
 
     /// Writes the positions of every state, `[states, discs, 2]` f32.
@@ -496,6 +507,47 @@ impl RunFolder {
         Ok(info)
     }
 
+    /// Checks that `run.json` is the record `run.ron` holds, as Python reads it: present,
+    /// whole, and of the same run.
+    pub fn check_json_record(&self, info: &RunInfo) -> Result<(), RecordError> {
+        let path = self.file(files::RUN_JSON);
+        let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+        // As a value: JSON writes a NaN or an infinity (a free-falling press) as null,
+        // which a RunInfo would not take back.
+        let json: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+            invalid(
+                &path,
+                format!("not the run's record ({e}); run.ron beside it is whole"),
+            )
+        })?;
+        let states = json["states"].as_u64().unwrap_or(u64::MAX) as usize;
+        let discs = json["discs"].as_u64().unwrap_or(u64::MAX) as usize;
+        let name = json["scene"]["name"].as_str().unwrap_or("?");
+        let seed = json["scene"]["seed"].as_u64().unwrap_or(u64::MAX);
+        let same = states == info.states
+            && discs == info.discs
+            && name == info.scene.name
+            && seed == info.scene.seed;
+        if !same {
+            return Err(invalid(
+                &path,
+                format!(
+                    "the record of another run ({} states of {} discs, scene {} seed {}) than run.ron's \
+                     ({} states of {} discs, scene {} seed {})",
+                    json["states"],
+                    json["discs"],
+                    name,
+                    json["scene"]["seed"],
+                    info.states,
+                    info.discs,
+                    info.scene.name,
+                    info.scene.seed
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Reads the per-step table.
     pub fn read_steps(&self) -> Result<Vec<StepRow>, RecordError> {
         let path = self.file(files::STEPS);
@@ -575,6 +627,59 @@ impl RunFolder {
     }
 }
 
+/// Every value a run's arrays hold is one a run can have: positions finite (NaN only where
+/// an experiment did not see a disc), radii finite and > 0, lid heights finite. The first
+/// bad value is named by its file, state and disc (or lid).
+fn check_values(
+    folder: &RunFolder,
+    info: &RunInfo,
+    positions: &[Vec<[f32; 2]>],
+    radii: &[f32],
+    lids: &[Vec<f32>],
+) -> Result<(), RecordError> {
+    let unseen_allowed = matches!(info.source, Source::Experiment { .. });
+    for (k, state) in positions.iter().enumerate() {
+        for (i, p) in state.iter().enumerate() {
+            let seen = p[0].is_finite() && p[1].is_finite();
+            let unseen = p[0].is_nan() && p[1].is_nan();
+            if !(seen || (unseen_allowed && unseen)) {
+                return Err(invalid(
+                    &folder.file(files::POSITIONS),
+                    format!(
+                        "state {k}, disc {i}: ({}, {}) d_g; a position must be finite{}",
+                        p[0],
+                        p[1],
+                        if unseen_allowed {
+                            " (or NaN in both coordinates where the disc was not seen)"
+                        } else {
+                            ""
+                        }
+                    ),
+                ));
+            }
+        }
+    }
+    if let Some((i, r)) = radii
+        .iter()
+        .enumerate()
+        .find(|(_, r)| !(r.is_finite() && **r > 0.0))
+    {
+        return Err(invalid(
+            &folder.file(files::RADII),
+            format!("disc {i}: radius {r} d_g; a radius must be finite and > 0"),
+        ));
+    }
+    for (k, state) in lids.iter().enumerate() {
+        if let Some((j, y)) = state.iter().enumerate().find(|(_, y)| !y.is_finite()) {
+            return Err(invalid(
+                &folder.file(files::LIDS),
+                format!("state {k}, lid {j}: height {y} d_g; a lid's height must be finite"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// A finished run read back from its folder, checked for consistency between its files.
 #[derive(Debug, Clone)]
 pub struct RecordedRun {
@@ -606,11 +711,13 @@ impl RecordedRun {
             ));
         }
         let info = folder.read_info()?;
+        folder.check_json_record(&info)?;
         let positions = folder.read_positions()?;
         let radii = folder.read_radii()?;
         let lids = folder.read_lids()?;
         let steps = folder.read_steps()?;
         let pos_path = folder.file(files::POSITIONS);
+        check_values(&folder, &info, &positions, &radii, &lids)?;
         if positions.len() != info.states {
             return Err(invalid(
                 &pos_path,

@@ -34,6 +34,21 @@ pub enum RunError {
     /// The run folder holds (part of) a run of another scene.
     #[error("{0}: belongs to a run of another scene (or seed); use another --out, or --force to start afresh")]
     OtherScene(PathBuf),
+    /// State 0 came to rest without a single contact: the discs do not lie on one another
+    /// or on anything, so no pile was made (a rule of rest so loose that the loose deposit
+    /// counts as at rest, or masses the engine cannot hold).
+    #[error("{}: state 0 has no contact at all: the discs rest on nothing, so the packing is no pile; \
+             check the scene's solver.sleep_velocity and discs.density", .0.display())]
+    NoContacts(PathBuf),
+    /// The run folder holds the checkpoint of an interrupted run, and neither `resume` nor
+    /// `force` says what to do with it.
+    #[error("{}: {held}; pass --resume to continue it, or --force to start afresh (or another --out)", .path.display())]
+    Interrupted {
+        /// The checkpoint.
+        path: PathBuf,
+        /// What it holds, in words.
+        held: String,
+    },
 }
 
 pub use crate::output::progress::Progress;
@@ -326,7 +341,7 @@ fn cached_packing(bytes: &[u8]) -> Result<(World, CachedPacking), String> {
 
 /// How to go on when a checkpoint cannot be used.
 const START_AFRESH: &str =
-    "to start the run afresh, run the same command without --resume (or remove the file)";
+    "to start the run afresh, run the same command with --force instead of --resume";
 
 /// The refusal of an unusable checkpoint at `path`.
 fn bad_checkpoint(path: &Path, why: impl std::fmt::Display) -> RunError {
@@ -401,9 +416,15 @@ fn run_inner(
     if folder.is_finished() && !options.force && !options.resume {
         return Err(RunError::Finished(options.dir.clone()));
     }
-    let _lock = folder.lock()?;
+    let lock = folder.lock()?;
+    // What a killed writer left half-made goes: a resume finishes with no temporary files.
+    crate::output::atomic::remove_temporaries(&folder.dir);
     if let Some(outcome) = finished_before(&folder, scene, options)? {
+        lock.release_finished();
         return Ok(outcome);
+    }
+    if !options.force && !options.resume {
+        refuse_a_checkpoint(&folder, scene)?;
     }
     if options.force {
         // The old record goes first, so a crash now cannot leave a mix of old and new files
@@ -427,12 +448,35 @@ fn run_inner(
     let info = write_run(scene, &folder, &run)?;
     let _ = std::fs::remove_file(folder.file(CHECKPOINT));
     let _ = std::fs::remove_file(folder.file(CHECKPOINT_NETWORKS));
+    lock.release_finished();
     Ok(RunOutcome {
         info,
         steps: run.rows,
         resumed_from,
         already_finished: false,
     })
+}
+
+/// Refuses to start afresh over the checkpoint of an interrupted run (unasked, its progress
+/// would be thrown away), saying which state it holds and whose run it is.
+fn refuse_a_checkpoint(folder: &RunFolder, scene: &Scene) -> Result<(), RunError> {
+    let path = folder.file(CHECKPOINT);
+    if !path.exists() {
+        return Ok(());
+    }
+    let held = match read_checkpoint(folder, scene) {
+        Ok(Some(c)) => format!(
+            "holds the checkpoint of an interrupted run of this scene at state {} of {}",
+            c.states.len() - 1,
+            scene.intruder.steps
+        ),
+        Ok(None) => return Ok(()),
+        Err(RunError::OtherScene(_)) => {
+            "holds the checkpoint of an interrupted run of another scene (or seed)".to_string()
+        }
+        Err(_) => "holds a checkpoint that cannot be read".to_string(),
+    };
+    Err(RunError::Interrupted { path, held })
 }
 
 /// A finished run already in the folder: its outcome with `resume`, refused otherwise;
@@ -602,6 +646,9 @@ fn from_packing(
     // A cached packing may come from a scene with another step bound: the scene's own
     // solver settings hold from here on.
     world.apply_solver(scene);
+    if world.contacts(World::weight_unit(scene)).is_empty() {
+        return Err(RunError::NoContacts(options.dir.clone()));
+    }
     let state0 = world.disc_positions();
     let o = overlaps(&state0, &radii, &world.boundaries(scene));
     let rows = vec![StepRow {

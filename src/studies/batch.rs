@@ -8,7 +8,7 @@ use crate::input::scene::Scene;
 use crate::output::progress::{self, Progress};
 use crate::sim::withdrawal::{run, RunError, RunOptions};
 use indicatif::MultiProgress;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// One run of an ensemble: a scene (its seed set) and its folder.
@@ -64,6 +64,20 @@ pub fn jobs(scenes: &[Scene], seeds: &[u64], root: &std::path::Path) -> Vec<Job>
         .collect()
 }
 
+/// The first two jobs that would write the same run folder, by their index: each job's
+/// folder must be its own, or one run would overwrite (or wait for) the other.
+pub fn clash(jobs: &[Job]) -> Option<(usize, usize)> {
+    let mut seen: std::collections::HashMap<&std::path::Path, usize> =
+        std::collections::HashMap::new();
+    for (k, job) in jobs.iter().enumerate() {
+        if let Some(&first) = seen.get(job.dir.as_path()) {
+            return Some((first, k));
+        }
+        seen.insert(&job.dir, k);
+    }
+    None
+}
+
 /// Why one run of an ensemble failed.
 #[derive(Debug, thiserror::Error)]
 pub enum JobError {
@@ -91,6 +105,34 @@ pub enum JobError {
     Figures(#[from] FiguresError),
 }
 
+/// The single-run figures of the run folder `dir`, into `dir/figures`: the temporaries of
+/// a killed drawing go first. Its report, `index.html`, is written last.
+pub fn run_figures(
+    dir: &Path,
+    progress: bool,
+) -> Result<crate::figures::FiguresReport, FiguresError> {
+    let out = dir.join(RUN_FIGURES);
+    crate::output::atomic::remove_temporaries(&out);
+    crate::figures::figures(
+        std::slice::from_ref(&dir.to_path_buf()),
+        &out,
+        AnalysisOptions::default(),
+        crate::plot::map::MapScale::default(),
+        progress,
+    )
+}
+
+/// Whether the single-run figures of `dir` were all drawn: their report, written last, is
+/// there.
+pub fn run_figures_complete(dir: &Path) -> bool {
+    dir.join(RUN_FIGURES)
+        .join(crate::figures::report::INDEX)
+        .is_file()
+}
+
+/// The folder of a run's own figures, inside its run folder.
+pub const RUN_FIGURES: &str = "figures";
+
 fn one(job: &Job, options: &BatchOptions) -> Result<String, JobError> {
     let run_options = RunOptions {
         force: options.force,
@@ -103,6 +145,13 @@ fn one(job: &Job, options: &BatchOptions) -> Result<String, JobError> {
     let outcome = run(&job.scene, &run_options)?;
     let t = &outcome.info.totals;
     if outcome.already_finished {
+        if options.figures && !run_figures_complete(&job.dir) {
+            run_figures(&job.dir, false)?;
+            return Ok(format!(
+                "{}: already finished; its figures were incomplete and are drawn",
+                job.dir.display()
+            ));
+        }
         return Ok(format!("{}: already finished, skipped", job.dir.display()));
     }
     if !t.packing_settled || t.unsettled_steps > options.max_unsettled {
@@ -114,13 +163,7 @@ fn one(job: &Job, options: &BatchOptions) -> Result<String, JobError> {
         });
     }
     if options.figures {
-        crate::figures::figures(
-            std::slice::from_ref(&job.dir),
-            &job.dir.join("figures"),
-            AnalysisOptions::default(),
-            crate::plot::map::MapScale::default(),
-            false,
-        )?;
+        run_figures(&job.dir, false)?;
     }
     Ok(format!(
         "{}: done in {:.0} s ({} steps, median {:.2} s a step{})",
@@ -165,7 +208,9 @@ pub fn run_all(jobs: &[Job], options: &BatchOptions) -> Vec<JobResult> {
                     Ok(l) => format!("ok      {l}"),
                     Err(e) => format!("FAILED  {e}"),
                 };
-                if options.progress {
+                // Without a terminal the bars are hidden and would swallow the line: a
+                // log must still say how every run ended, and why it failed.
+                if options.progress && !multi.is_hidden() {
                     let _ = multi.println(line);
                 } else {
                     eprintln!("{line}");

@@ -26,6 +26,10 @@ pub enum SweepError {
     /// A derived scene is not valid.
     #[error("{0}")]
     Invalid(Invalid),
+    /// Two points of the sweep are the same scene (`3` and `3.0`): their runs would be
+    /// the same runs twice.
+    #[error("the points {0} and {1} are the same scene; give each value once")]
+    Repeated(String, String),
 }
 
 /// Every combination of the axes' values applied to `base`, validated, with its name.
@@ -60,6 +64,29 @@ pub fn derive(base: &Scene, axes: &[Axis]) -> Result<(Sweep, Vec<Scene>), SweepE
                 .join(",")
         );
         scene.validate().map_err(SweepError::Invalid)?;
+        let label = || {
+            axes.iter()
+                .zip(&values)
+                .map(|(a, v)| format!("{}={v}", a.field))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        let same = |s: &Scene| {
+            Scene {
+                name: scene.name.clone(),
+                ..s.clone()
+            } == scene
+        };
+        if let Some(k) = scenes.iter().position(same) {
+            let earlier: &Point = &points[k];
+            let earlier = axes
+                .iter()
+                .zip(&earlier.values)
+                .map(|(a, v)| format!("{}={v}", a.field))
+                .collect::<Vec<_>>()
+                .join(",");
+            return Err(SweepError::Repeated(earlier, label()));
+        }
         points.push(Point {
             scene: scene.name.clone(),
             values,
