@@ -76,6 +76,34 @@ fn snapshot_shows_discs_at_their_centres() {
         s.run_dir.join(format!("snapshot-{}.png", states - 1))
     );
     assert!(picture.path.is_file());
+
+    // A zoom and a force picture of the same state keep the plain one.
+    let plain = std::fs::read(&picture.path).unwrap();
+    for (zoom, forces, suffix) in [
+        (true, false, "-zoom"),
+        (false, true, "-forces"),
+        (true, true, "-zoom-forces"),
+    ] {
+        let shown = render::snapshot(
+            &s.run,
+            &SnapshotOptions {
+                zoom,
+                forces,
+                ..SnapshotOptions::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            shown.path,
+            s.run_dir
+                .join(format!("snapshot-{}{suffix}.png", states - 1))
+        );
+    }
+    assert_eq!(
+        std::fs::read(&picture.path).unwrap(),
+        plain,
+        "the plain snapshot was overwritten"
+    );
 }
 
 fn gif_frames(path: &Path) -> (usize, (u32, u32)) {

@@ -59,6 +59,7 @@ phase "install (apt-get, if absent)"
 if [[ ! -x $repo/target/release/intruder ]]; then
     (cd "$repo" && cargo build --release)
 fi
+phase "build (cargo build --release, if no binary)"
 export PATH=$repo/target/release:$PATH
 
 # --- start the one-node cluster ----------------------------------------------------------

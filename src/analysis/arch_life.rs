@@ -110,7 +110,7 @@ impl ArchLife {
     }
 
     /// Whether it collapsed (its space closed in an avalanche).
-    pub fn broken(&self) -> bool {
+    pub fn collapsed(&self) -> bool {
         matches!(self.end, ArchEnd::Broken { .. })
     }
 

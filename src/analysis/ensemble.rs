@@ -614,7 +614,7 @@ impl Ensemble {
                 let broken: Vec<f64> = drawn
                     .iter()
                     .flat_map(|&i| self.runs[i].history.lives.iter())
-                    .filter(|l| l.broken())
+                    .filter(|l| l.collapsed())
                     .map(|l| l.tip_travel)
                     .collect();
                 (!broken.is_empty()).then(|| {
@@ -635,7 +635,7 @@ impl Ensemble {
         let broken_lifetimes = |drawn: &[usize]| -> Vec<f64> {
             lives(drawn)
                 .iter()
-                .filter(|l| l.broken())
+                .filter(|l| l.collapsed())
                 .map(|l| l.lifetime() as f64)
                 .collect()
         };
@@ -650,7 +650,7 @@ impl Ensemble {
         let lifetimes = broken_lifetimes(&all);
         let travels: Vec<f64> = all_lives
             .iter()
-            .filter(|l| l.broken())
+            .filter(|l| l.collapsed())
             .map(|l| l.tip_travel)
             .collect();
         ArchResults {
@@ -665,7 +665,7 @@ impl Ensemble {
             rise_mean: mean(arches().map(|a| a.rise).collect()),
             span_mean: mean(arches().map(|a| a.span).collect()),
             arches: all_lives.len(),
-            broken: lifetimes.len(),
+            collapsed: lifetimes.len(),
             gave_way: all_lives
                 .iter()
                 .filter(|l| matches!(l.end, crate::analysis::arch_life::ArchEnd::GaveWay { .. }))
@@ -700,7 +700,7 @@ impl Ensemble {
             size_at_collapse_median: crate::analysis::median(
                 all_lives
                     .iter()
-                    .filter(|l| l.broken())
+                    .filter(|l| l.collapsed())
                     .map(|l| l.size_last as f64),
             )
             .unwrap_or(f64::NAN),
@@ -1100,7 +1100,8 @@ pub struct ArchResults {
     /// Arches formed, over all runs.
     pub arches: usize,
     /// Of them, collapsed: their space closed in an avalanche.
-    pub broken: usize,
+    #[serde(alias = "broken")]
+    pub collapsed: usize,
     /// Of them, gave way without their space closing (it opened to the pore space around
     /// it, or the ceiling lost more than one disc at once).
     pub gave_way: usize,

@@ -90,25 +90,6 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The protocol of preparation of the scene's packing, in words.
-pub fn describe_preparation(scene: &Scene) -> String {
-    use crate::input::scene::Protocol;
-    let p = &scene.packing;
-    match p.protocol {
-        Protocol::Rain => {
-            "Rain: the discs settle under gravity with the material's friction".to_string()
-        }
-        Protocol::Deposit => format!(
-            "Deposit: the discs settle under gravity with friction {} on every contact, then again with the material's",
-            p.deposit_friction
-        ),
-        Protocol::Tilt => format!(
-            "Tilt: the lids push the discs together in the flat cell with friction {}, coming down at most {} d_g/s, then the cell is raised to vertical over {} s with the material's friction",
-            p.deposit_friction, p.press_speed, p.tilt_time
-        ),
-    }
-}
-
 /// The discs, cell, pile, intruder, withdrawal, lids and solver of the scene.
 fn print_geometry(scene: &Scene) {
     let r = scene.resolve();
@@ -141,7 +122,7 @@ fn print_geometry(scene: &Scene) {
         "  lids         {} blocks weighing {} x the discs",
         scene.lids.count, scene.lids.weight
     );
-    println!("  packing      {}", describe_preparation(scene));
+    println!("  packing      {}", scene.packing.in_words());
     let s = &scene.solver;
     println!(
         "  solver       dt {} s, {} iterations, contacts {} Hz / {} Hz (fixed), rest below {} d_g/s for {} s, at most {} substeps a step",

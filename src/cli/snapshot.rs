@@ -14,7 +14,8 @@ pub struct SnapshotArgs {
     /// The rest state (default: the last).
     #[arg(long)]
     state: Option<usize>,
-    /// The PNG file (default: RUN/snapshot-<state>.png).
+    /// The PNG file (default: RUN/snapshot-<state>.png, RUN/snapshot-<state>-zoom.png with
+    /// --zoom, -forces with --forces).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Show the region around the intruder only.

@@ -327,6 +327,7 @@ fn map_of(maps: &StressMaps, values: Vec<Option<f64>>) -> MapData {
             .collect(),
         values,
     }
+    .trimmed()
 }
 
 #[derive(Serialize)]

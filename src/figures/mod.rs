@@ -947,8 +947,14 @@ fn draw_waiting(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
 
 /// A waiting-time verdict with its p-value, as said in legends and the summary.
 fn verdict(r: &crate::analysis::ensemble::WaitingResult) -> String {
+    use crate::analysis::ensemble::MIN_WAITING_TIMES;
     if r.p_value.is_finite() {
         format!("{} (p = {:.2})", r.verdict_in_words(), r.p_value)
+    } else if r.count < MIN_WAITING_TIMES {
+        format!(
+            "{}: fewer than {MIN_WAITING_TIMES} times, neither form fitted",
+            r.verdict_in_words()
+        )
     } else {
         r.verdict_in_words()
     }
@@ -1193,13 +1199,26 @@ pub fn summary(results: &Results) -> String {
             r.runs,
             if r.runs == 1 { "" } else { "s" },
         ));
+        let whole_points = r
+            .fits
+            .iter()
+            .find(|f| f.region == FitRegion::Whole)
+            .map(|f| f.points);
         for f in &r.fits {
+            // A band as wide as the cell fits the very bins of `whole`; say so rather than
+            // let two equal lines look like two measurements.
+            let same_as_whole = f.region == FitRegion::Band && Some(f.points) == whole_points;
             s.push_str(&format!(
-                "  kinematic model  {:<8}{} gamma_0 = {} d_g, D_p = {} d_g\n",
+                "  kinematic model  {:<8}{} gamma_0 = {} d_g, D_p = {} d_g{}\n",
                 f.region.name(),
                 if f.region == r.fit_region { "*" } else { " " },
                 with_errors(f.gamma_0.value, f.gamma_0.error, Some(f.gamma_0.fit_error)),
                 with_errors(f.d_p.value, f.d_p.error, Some(f.d_p.fit_error)),
+                if same_as_whole {
+                    " (the band holds every bin of the field: the fit of whole)"
+                } else {
+                    ""
+                },
             ));
         }
         s.push_str(&format!(
@@ -1214,24 +1233,35 @@ pub fn summary(results: &Results) -> String {
             ("<N_A>", &r.waiting_above_mean),
             ("50", &r.waiting_above_50),
         ] {
+            if w.count == 0 {
+                s.push_str(&format!(
+                    "  waiting times    N_A > {name} ({:.1}): none\n",
+                    w.threshold
+                ));
+                continue;
+            }
             s.push_str(&format!(
-                "  waiting times    N_A > {name} ({:.1}): {} times, mean {:.1} steps, {} at level {}\n",
+                "  waiting times    N_A > {name} ({:.1}): {} times, mean {:.1} steps, {}{}\n",
                 w.threshold,
                 w.count,
                 w.mean,
                 verdict(w),
-                w.significance,
+                if w.p_value.is_finite() {
+                    format!(" at level {}", w.significance)
+                } else {
+                    String::new()
+                },
             ));
         }
         if a.arches == 0 {
             s.push_str("  arches           none\n");
         } else {
             s.push_str(&format!(
-            "  arches           {} states with an arch (share {}); {} arches: {} collapsed, {} gave way, {} standing at the end{}; lifetime median {} states (range {}..{}), tip travel median {:.2} d_g, outliving a tip travel of D/2 {}, of D {}; size mode {}, median {}, range {}..{}; base separation {:.2} d_g, rise {:.2} d_g, span {:.2} d_g (means); {} waits between collapses, mean {:.1} steps\n",
+            "  arches           {} states with an arch (share {}); {} arches: {} collapsed, {} gave way, {} standing at the end{}; lifetime in states: median {} (range {}..{}), tip travel median {:.2} d_g, outliving a tip travel of D/2 {}, of D {}; size mode {}, median {}, range {}..{}; base separation {:.2} d_g, rise {:.2} d_g, span {:.2} d_g (means); {}\n",
             a.states_with_arch,
             with_errors(a.share_of_states.value, a.share_of_states.error, None),
             a.arches,
-            a.broken,
+            a.collapsed,
             a.gave_way,
             a.standing_at_end,
             if a.lost_from_view > 0 {
@@ -1252,8 +1282,14 @@ pub fn summary(results: &Results) -> String {
             a.base_separation_mean,
             a.rise_mean,
             a.span_mean,
-            a.waiting_between_collapses.count,
-            a.waiting_between_collapses.mean,
+            match a.waiting_between_collapses.count {
+                0 => "no waits between collapses".to_string(),
+                1 => format!("1 wait between collapses, {:.1} steps", a.waiting_between_collapses.mean),
+                n => format!(
+                    "{n} waits between collapses, mean {:.1} steps",
+                    a.waiting_between_collapses.mean
+                ),
+            },
         ));
         }
         for e in [&a.above_100, &a.above_50] {

@@ -346,7 +346,7 @@ fn provenance(s: &mut String, ensembles: &[Ensemble], skipped: &[String]) {
     }
     s.push_str(concat!(
         "<th>D</th><th>scene</th><th>source</th>",
-        "<th>versions</th><th>settings</th><th>seeds</th><th>folders</th></tr>\n"
+        "<th>versions</th><th>packing</th><th>settings</th><th>seeds</th><th>folders</th></tr>\n"
     ));
     for e in ensembles {
         let infos: Vec<RunInfo> = e
@@ -391,6 +391,9 @@ fn provenance(s: &mut String, ensembles: &[Ensemble], skipped: &[String]) {
                 v.solver.sleep_time
             )
         });
+        let mut packings: Vec<String> = infos.iter().map(|i| i.scene.packing.in_words()).collect();
+        packings.sort();
+        packings.dedup();
         let mut seeds: Vec<u64> = e.runs.iter().map(|r| r.seed).collect();
         seeds.sort_unstable();
         let folders: Vec<String> = {
@@ -409,12 +412,13 @@ fn provenance(s: &mut String, ensembles: &[Ensemble], skipped: &[String]) {
         }
         let _ = writeln!(
             s,
-            "<td class=n>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+            "<td class=n>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
              <td>{}</td><td><code>{}</code></td></tr>",
             e.width,
             escape(&e.scene_name),
             escape(&sources.join("; ")),
             escape(&versions.join("; ")),
+            escape(&packings.join("; ")),
             escape(&settings),
             escape(&seed_ranges(&seeds)),
             escape(&folders.join(", ")),

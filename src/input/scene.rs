@@ -237,6 +237,24 @@ impl Protocol {
 }
 
 impl Preparation {
+    /// The protocol of preparation, in words.
+    pub fn in_words(&self) -> String {
+        let p = self;
+        match p.protocol {
+            Protocol::Rain => {
+                "Rain: the discs settle under gravity with the material's friction".to_string()
+            }
+            Protocol::Deposit => format!(
+                "Deposit: the discs settle under gravity with friction {} on every contact, then again with the material's",
+                p.deposit_friction
+            ),
+            Protocol::Tilt => format!(
+                "Tilt: the lids push the discs together in the flat cell with friction {}, coming down at most {} d_g/s, then the cell is raised to vertical over {} s with the material's friction",
+                p.deposit_friction, p.press_speed, p.tilt_time
+            ),
+        }
+    }
+
     /// Substeps of `Tilt`'s raising of the cell at the substep `dt` (at least one).
     pub fn tilt_substeps(&self, dt: f64) -> usize {
         (self.tilt_time / dt).ceil().max(1.0) as usize
@@ -346,12 +364,17 @@ impl Default for Solver {
 mod whole {
     use serde::de::{self, Deserializer, Visitor};
 
-    /// A whole number `>= 0` that fits `T`.
+    /// A whole number `>= 0` that fits `T`. A scene file may spell it `5500.0`; a binary
+    /// record (a checkpoint) holds `T` itself and is read as `T`, its format having no
+    /// self-description to ask.
     pub fn number<'de, D, T>(d: D) -> Result<T, D::Error>
     where
         D: Deserializer<'de>,
-        T: TryFrom<u64>,
+        T: TryFrom<u64> + serde::Deserialize<'de>,
     {
+        if !d.is_human_readable() {
+            return T::deserialize(d);
+        }
         let n = d.deserialize_any(Whole)?;
         T::try_from(n).map_err(|_| de::Error::custom(format!("{n} is too large for this count")))
     }
@@ -538,6 +561,20 @@ impl Scene {
 mod tests {
     use super::*;
     use crate::input::template::template;
+
+    #[test]
+    fn a_scene_survives_the_checkpoints_binary_record() {
+        // Checkpoints hold the scene in postcard, which cannot say what a value is: the
+        // whole numbers read from scene files must read back from it as themselves.
+        let mut s = Scene {
+            seed: 17,
+            ..Scene::default()
+        };
+        s.intruder.steps = 48;
+        let bytes = postcard::to_stdvec(&s).unwrap();
+        let back: Scene = postcard::from_bytes(&bytes).unwrap();
+        assert_eq!(back, s);
+    }
 
     #[test]
     fn defaults_are_the_real_setup_and_valid() {

@@ -43,6 +43,38 @@ pub struct MapData {
     pub values: Vec<Option<f64>>,
 }
 
+impl MapData {
+    /// The same map cut to the smallest block of bins holding every value: the frame of
+    /// the region the discs visited (in the tip's frame, the cell as it moved past), not of
+    /// a grid laid out wider to hold any cell.
+    pub fn trimmed(&self) -> MapData {
+        let nx = self.x_edges.len().saturating_sub(1);
+        let ny = self.y_edges.len().saturating_sub(1);
+        let filled =
+            |ix: usize, iy: usize| self.values.get(iy * nx + ix).is_some_and(Option::is_some);
+        let cols: Vec<usize> = (0..nx)
+            .filter(|&ix| (0..ny).any(|iy| filled(ix, iy)))
+            .collect();
+        let rows: Vec<usize> = (0..ny)
+            .filter(|&iy| (0..nx).any(|ix| filled(ix, iy)))
+            .collect();
+        let (Some(&x_lo), Some(&x_hi), Some(&y_lo), Some(&y_hi)) =
+            (cols.first(), cols.last(), rows.first(), rows.last())
+        else {
+            return self.clone();
+        };
+        let values = (y_lo..=y_hi)
+            .flat_map(|iy| (x_lo..=x_hi).map(move |ix| (ix, iy)))
+            .map(|(ix, iy)| self.values[iy * nx + ix])
+            .collect();
+        MapData {
+            x_edges: self.x_edges[x_lo..=x_hi + 1].to_vec(),
+            y_edges: self.y_edges[y_lo..=y_hi + 1].to_vec(),
+            values,
+        }
+    }
+}
+
 /// Where the parts of a map figure go, in pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct MapLayout {
@@ -171,7 +203,8 @@ pub fn field_map(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
+        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, (w, h)))
+            .into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.clone().shrink(
@@ -255,6 +288,34 @@ pub fn field_map(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trimming_keeps_the_block_of_bins_with_values() {
+        // A 4 x 3 grid with values only in the middle two columns of the lower two rows.
+        let v = |x: bool| x.then_some(1.0);
+        let map = MapData {
+            x_edges: vec![-2.0, -1.0, 0.0, 1.0, 2.0],
+            y_edges: vec![0.0, 1.0, 2.0, 3.0],
+            values: [
+                [false, true, true, false],
+                [false, false, true, false],
+                [false, false, false, false],
+            ]
+            .iter()
+            .flatten()
+            .map(|&b| v(b))
+            .collect(),
+        };
+        let t = map.trimmed();
+        assert_eq!(t.x_edges, vec![-1.0, 0.0, 1.0]);
+        assert_eq!(t.y_edges, vec![0.0, 1.0, 2.0]);
+        assert_eq!(t.values, vec![Some(1.0), Some(1.0), None, Some(1.0)]);
+        let empty = MapData {
+            values: vec![None; 12],
+            ..map.clone()
+        };
+        assert_eq!(empty.trimmed(), empty);
+    }
     use crate::plot::test_util::*;
 
     /// A synthetic field like the measured one: a trough above the tip of width D.

@@ -18,6 +18,7 @@ pub mod profile;
 pub mod scatter;
 pub mod series;
 pub mod style;
+pub mod subscripts;
 pub mod survival;
 
 use std::path::{Path, PathBuf};

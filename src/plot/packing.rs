@@ -204,7 +204,8 @@ pub fn packing_snapshot(
     let size = layout.figure_size();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, size))
+            .into_drawing_area();
         let raster = rasterise(
             layout,
             scale,
@@ -257,9 +258,11 @@ pub fn packing_frames_gif_with_progress(
     let size = layout.figure_size();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = BitMapBackend::gif(tmp, size, frame_delay_ms)
-            .map_err(|err| PlotError::draw(path, err))?
-            .into_drawing_area();
+        let root = crate::plot::subscripts::Subscripts::new(
+            BitMapBackend::gif(tmp, size, frame_delay_ms)
+                .map_err(|err| PlotError::draw(path, err))?,
+        )
+        .into_drawing_area();
         for (index, frame) in frames.iter().enumerate() {
             let discs = frame
                 .positions

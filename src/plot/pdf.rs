@@ -150,14 +150,16 @@ pub fn pdf_loglog(
     let y_decades = (y1 / y0).log10();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = BitMapBackend::new(tmp, style::FIGURE_SIZE).into_drawing_area();
+        let root =
+            crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, style::FIGURE_SIZE))
+                .into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
         let mut chart = ChartBuilder::on(&area)
             .x_label_area_size(style::X_LABEL_AREA)
             .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .build_cartesian_2d(style::log_axis(x0, x1), style::log_axis(y0, y1))
             .map_err(e)?;
         chart
             .configure_mesh()
@@ -280,14 +282,16 @@ pub fn pdf_semilog(
     let y_decades = (y1 / y0).log10();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = BitMapBackend::new(tmp, style::FIGURE_SIZE).into_drawing_area();
+        let root =
+            crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, style::FIGURE_SIZE))
+                .into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
         let mut chart = ChartBuilder::on(&area)
             .x_label_area_size(style::X_LABEL_AREA)
             .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+            .build_cartesian_2d(x0..x1, style::log_axis(y0, y1))
             .map_err(e)?;
         chart
             .configure_mesh()

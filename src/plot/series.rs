@@ -19,7 +19,10 @@ pub struct Panel {
     pub y_label: String,
     /// The points `(step, value)`, drawn as a line with small dots.
     pub series: Vec<(f64, f64)>,
-    /// Logarithmic vertical axis; non-positive values are then left out.
+    /// Logarithmic vertical axis for counts such as `N_A`: each positive value is drawn as
+    /// a stem from the axis, never joined to the next, and each zero (a quiet step) as a
+    /// grey tick at the foot of the axis, so no line crosses a step where nothing happened.
+    /// Negative values are left out.
     pub log_y: bool,
 }
 
@@ -47,14 +50,31 @@ pub fn time_series(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Plo
             .collect()
     };
     let data: Vec<Vec<(f64, f64)>> = panels.iter().map(usable).collect();
-    let Some((x0, x1)) = style::padded_range(data.iter().flatten().map(|p| p.0), 0.01) else {
+    let quiet: Vec<Vec<f64>> = panels
+        .iter()
+        .map(|p| {
+            p.series
+                .iter()
+                .filter(|(x, y)| p.log_y && x.is_finite() && *y == 0.0)
+                .map(|p| p.0)
+                .collect()
+        })
+        .collect();
+    let Some((x0, x1)) = style::padded_range(
+        data.iter()
+            .flatten()
+            .map(|p| p.0)
+            .chain(quiet.iter().flatten().copied()),
+        0.01,
+    ) else {
         return Err(PlotError::no_data(path, "no drawable point in any panel"));
     };
     let size = time_series_size(panels.len());
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, size))
+            .into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let body = root.margin(style::TITLE_HEIGHT, 0, 10, 30);
@@ -71,7 +91,7 @@ pub fn time_series(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Plo
             let (w, _) = body.dim_in_pixel();
             let area = body.clone().shrink((0, top), (w, height));
             let colour = style::curve_colour(if n > 1 { i } else { 0 });
-            draw_panel(&area, panel, &data[i], (x0, x1), last, colour).map_err(e)?;
+            draw_panel(&area, panel, &data[i], &quiet[i], (x0, x1), last, colour).map_err(e)?;
         }
         root.present().map_err(e)?;
         Ok(())
@@ -82,6 +102,7 @@ fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
     points: &[(f64, f64)],
+    quiet: &[f64],
     (x0, x1): (f64, f64),
     bottom: bool,
     colour: RGBColor,
@@ -99,7 +120,7 @@ fn draw_panel<DB: DrawingBackend>(
         let (y0, y1) = style::log_range(ys, 1.5).unwrap_or((0.5, 10.0));
         let decades = (y1 / y0).log10();
         let y_format = |v: &f64| style::log_tick_label(*v, decades);
-        let mut chart = builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?;
+        let mut chart = builder.build_cartesian_2d(x0..x1, style::log_axis(y0, y1))?;
         let mut mesh = chart.configure_mesh();
         mesh.x_label_formatter(&style::tick_label)
             .y_label_formatter(&y_format)
@@ -112,8 +133,21 @@ fn draw_panel<DB: DrawingBackend>(
             mesh.x_desc("step");
         }
         mesh.draw()?;
-        chart.draw_series(LineSeries::new(points.iter().copied(), line))?;
+        chart.draw_series(
+            points
+                .iter()
+                .map(|&(x, y)| PathElement::new(vec![(x, y0), (x, y)], line)),
+        )?;
         chart.draw_series(points.iter().map(|&p| Circle::new(p, 2, dot)))?;
+        // A quiet step is a short grey tick standing on the axis: seen, and never read as
+        // an avalanche.
+        let foot = y0 * (y1 / y0).powf(0.03);
+        let grey = RGBColor(150, 150, 150).stroke_width(1);
+        chart.draw_series(
+            quiet
+                .iter()
+                .map(|&x| PathElement::new(vec![(x, y0), (x, foot)], grey)),
+        )?;
     } else {
         let (y0, y1) = style::padded_range(ys.chain([0.0]), 0.06).unwrap_or((0.0, 1.0));
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
@@ -134,8 +168,18 @@ fn draw_panel<DB: DrawingBackend>(
     }
     // The panel's name sits in the band above its plotting area, clear of the data.
     let label_style = style::legend_font().pos(Pos::new(HPos::Left, VPos::Center));
+    let label = if panel.log_y && !quiet.is_empty() {
+        format!(
+            "{}; {} steps with {} = 0: grey ticks at the foot",
+            panel.label,
+            quiet.len(),
+            panel.y_label
+        )
+    } else {
+        panel.label.clone()
+    };
     area.draw_text(
-        &panel.label,
+        &label,
         &label_style,
         (style::Y_LABEL_AREA as i32 + 4, PANEL_LABEL_BAND as i32 / 2),
     )?;
@@ -196,8 +240,15 @@ mod tests {
         ];
         time_series(&path, "t", &panels).unwrap();
         assert_eq!(png_size(&path), time_series_size(2));
+        // A quiet step alone is something to show (a tick at the foot of the axis)...
+        time_series(&path, "t", &panels[..1]).unwrap();
+        // ...a negative count is not.
+        let negative = Panel {
+            series: vec![(1.0, -1.0)],
+            ..panels[0].clone()
+        };
         assert!(matches!(
-            time_series(&path, "t", &panels[..1]),
+            time_series(&path, "t", &[negative]),
             Err(PlotError::NoData { .. })
         ));
         assert!(matches!(

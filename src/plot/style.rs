@@ -110,9 +110,55 @@ pub fn tick_label(v: &f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
-/// Tick label of a logarithmic axis spanning `decades` decades: only the powers of ten
-/// are labelled (and, on an axis of at most 2 decades, also 2 and 5 times a
-/// power), so the labels never crowd; plain numbers from 0.001 to 1000, `10⁻⁴` beyond.
+/// The multiples of each power of ten labelled on a logarithmic axis spanning `decades`
+/// decades: the powers alone on a wide axis, 1, 2 and 5 on one of at most two decades, and
+/// every multiple on one shorter than a decade, so that an axis always carries labels and
+/// they never crowd.
+fn labelled_mantissas(decades: f64) -> &'static [f64] {
+    if decades > 2.05 {
+        &[1.0]
+    } else if decades >= 0.9 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
+    }
+}
+
+/// A logarithmic axis over `[lo, hi]` whose ticks are given rather than left to plotters
+/// (whose own put a grid line and a label at each power of ten twice, from the decade
+/// below and from the decade itself): labels at [`labelled_mantissas`] of each power of
+/// ten, light grid lines at every multiple 1..9.
+pub fn log_axis(
+    lo: f64,
+    hi: f64,
+) -> plotters::coord::combinators::WithKeyPoints<plotters::coord::combinators::LogCoord<f64>> {
+    use plotters::coord::combinators::{BindKeyPoints, IntoLogRange};
+    let decades = (hi / lo).log10();
+    let mut bold = Vec::new();
+    let mut light = Vec::new();
+    let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    for k in k0..=k1 {
+        let power = 10f64.powi(k);
+        for m in 1..=9 {
+            let v = f64::from(m) * power;
+            if v < lo || v > hi {
+                continue;
+            }
+            light.push(v);
+            if labelled_mantissas(decades).contains(&f64::from(m)) {
+                bold.push(v);
+            }
+        }
+    }
+    (lo..hi)
+        .log_scale()
+        .with_key_points(bold)
+        .with_light_points(light)
+}
+
+/// Tick label of a logarithmic axis spanning `decades` decades: the powers of ten and the
+/// multiples [`labelled_mantissas`] says, so the labels never crowd; plain numbers from
+/// 0.001 to 1000, `10⁻⁴` beyond.
 pub fn log_tick_label(v: f64, decades: f64) -> String {
     if !(v.is_finite() && v > 0.0) {
         return String::new();
@@ -125,7 +171,7 @@ pub fn log_tick_label(v: f64, decades: f64) -> String {
     } else {
         (mantissa, k)
     };
-    let labelled = near(1.0) || near(10.0) || (decades < 2.05 && (near(2.0) || near(5.0)));
+    let labelled = near(10.0) || labelled_mantissas(decades).iter().any(|&m| near(m));
     if !labelled {
         return String::new();
     }
@@ -991,6 +1037,34 @@ mod tests {
         assert_eq!(log_tick_label(30.0, 3.0), "");
         assert_eq!(log_tick_label(20.0, 1.0), "20");
         assert_eq!(log_tick_label(5e-6, 1.0), "5·10⁻⁶");
+    }
+
+    #[test]
+    fn a_log_axis_has_each_tick_once_and_always_some_labels() {
+        use plotters::coord::ranged1d::{BoldPoints, LightPoints, Ranged};
+        for (lo, hi) in [(0.7, 25.0), (0.17, 1.3), (1e-6, 1.0), (3.0, 4.0)] {
+            let axis = log_axis(lo, hi);
+            let bold = axis.key_points(BoldPoints(100));
+            let light = axis.key_points(LightPoints::new(10, 100));
+            for ticks in [&bold, &light] {
+                assert!(
+                    ticks.windows(2).all(|w| w[1] > w[0] * 1.05),
+                    "{lo}..{hi}: {ticks:?}"
+                );
+                assert!(ticks.iter().all(|&v| (lo..=hi).contains(&v)));
+            }
+            let decades = (hi / lo).log10();
+            let labels: Vec<String> = bold.iter().map(|&v| log_tick_label(v, decades)).collect();
+            assert!(
+                labels.iter().all(|l| !l.is_empty()),
+                "{lo}..{hi}: {labels:?}"
+            );
+            assert!(!labels.is_empty(), "{lo}..{hi}: no label");
+        }
+        assert_eq!(
+            log_axis(0.7, 25.0).key_points(BoldPoints(100)),
+            vec![1.0, 2.0, 5.0, 10.0, 20.0]
+        );
     }
 
     #[test]

@@ -112,7 +112,8 @@ pub fn survival(
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
         let (w, h) = style::TWO_PANEL_SIZE;
-        let root = BitMapBackend::new(tmp, (w, h)).into_drawing_area();
+        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, (w, h)))
+            .into_drawing_area();
         let (areas, legend) =
             style::panels_over_legend(&root, title, &entries, 2, PANEL_GAP).map_err(e)?;
         let (left, right) = (&areas[0], &areas[1]);
@@ -147,7 +148,7 @@ fn draw_log_linear<DB: DrawingBackend>(
     let mut chart = ChartBuilder::on(area)
         .x_label_area_size(style::X_LABEL_AREA)
         .y_label_area_size(style::Y_LABEL_AREA)
-        .build_cartesian_2d(x0..x1, (y0..y1).log_scale())?;
+        .build_cartesian_2d(x0..x1, style::log_axis(y0, y1))?;
     chart
         .configure_mesh()
         .x_label_formatter(&style::tick_label)
@@ -173,7 +174,7 @@ fn draw_log_log<DB: DrawingBackend>(
     let mut chart = ChartBuilder::on(area)
         .x_label_area_size(style::X_LABEL_AREA)
         .y_label_area_size(style::Y_LABEL_AREA)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        .build_cartesian_2d(style::log_axis(x0, x1), style::log_axis(y0, y1))?;
     chart
         .configure_mesh()
         .x_label_formatter(&|v| style::log_tick_label(*v, x_decades))

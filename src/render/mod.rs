@@ -359,13 +359,23 @@ fn caption(run: &RecordedRun, k: usize, state: &StateArch) -> String {
 /// Why a state has no arch, in words for a caption.
 fn no_arch_words(e: NoArch) -> &'static str {
     match e {
-        NoArch::InvalidInput => "invalid state",
+        NoArch::InvalidInput => "the state could not be read",
         NoArch::Closed => "no free space",
-        NoArch::Open => "space not held open",
-        NoArch::RestsOnTip => "rests on the tip",
-        NoArch::OneSided => "bases on one side",
-        NoArch::UnsupportedEnd => "an end unsupported",
+        NoArch::Open => "the space is open to the pores around it",
+        NoArch::RestsOnTip => "the discs over the space rest on the tip",
+        NoArch::OneSided => "the ceiling's bases lie on one side of the axis",
+        NoArch::UnsupportedEnd => "an end of the ceiling has no disc under it",
     }
+}
+
+/// The default file name of a snapshot: the state, then what the picture shows beyond the
+/// plain packing, so a zoom or a force picture never replaces another.
+pub fn snapshot_file_name(state: usize, options: &SnapshotOptions) -> String {
+    format!(
+        "snapshot-{state}{}{}.png",
+        if options.zoom { "-zoom" } else { "" },
+        if options.forces { "-forces" } else { "" }
+    )
 }
 
 /// What [`snapshot`] draws.
@@ -373,7 +383,8 @@ fn no_arch_words(e: NoArch) -> &'static str {
 pub struct SnapshotOptions {
     /// The rest state (default: the last).
     pub state: Option<usize>,
-    /// The PNG file (default: `RUN/snapshot-<state>.png`).
+    /// The PNG file (default: `RUN/snapshot-<state>.png`, `-zoom` and `-forces` added to the
+    /// name for what it shows).
     pub out: Option<PathBuf>,
     /// Show the region around the intruder only.
     pub zoom: bool,
@@ -407,7 +418,7 @@ pub fn snapshot(run: &RecordedRun, options: &SnapshotOptions) -> Result<Picture,
     let path = options
         .out
         .clone()
-        .unwrap_or_else(|| run.folder.dir.join(format!("snapshot-{k}.png")));
+        .unwrap_or_else(|| run.folder.dir.join(snapshot_file_name(k, options)));
     let values = vertical_displacement(run, k);
     let discs: Vec<([f32; 2], f32, f64)> = run.positions[k]
         .iter()

@@ -873,3 +873,44 @@ fn write_run(scene: &Scene, folder: &RunFolder, run: &InProgress) -> Result<RunI
     folder.write_info(&info)?;
     Ok(info)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::world::{DiscSpec, Settling};
+
+    #[test]
+    fn a_state_0_without_contacts_is_refused_naming_the_run() {
+        // Discs held apart in mid-air, touching neither each other nor the cell: what a
+        // rule of rest that stops falling discs would leave. Validation refuses the scene
+        // values that lead there; this is the run's own guard behind it.
+        let scene = Scene::default();
+        let discs: Vec<DiscSpec> = (0..20)
+            .map(|i| DiscSpec {
+                radius: 0.5,
+                position: [-20.0 + 2.0 * i as f32, 60.0],
+            })
+            .collect();
+        let world = World::new(&scene, &discs, &[]);
+        let packing = packing::Packing {
+            world,
+            radii: vec![0.5; discs.len()],
+            settling: Settling {
+                substeps: 1,
+                settled: true,
+                rest_speed: 0.0,
+            },
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let run_dir = dir.path().join("run");
+        let e = run_from(&scene, packing, 0.0, &RunOptions::new(&run_dir)).unwrap_err();
+        assert!(matches!(e, RunError::NoContacts(_)), "{e}");
+        let message = e.to_string();
+        assert!(
+            message.contains(&run_dir.display().to_string()),
+            "{message}"
+        );
+        assert!(message.contains("no contact"), "{message}");
+        assert!(!run_dir.join(crate::output::run_folder::files::RUN).exists());
+    }
+}

@@ -54,7 +54,8 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
     };
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = BitMapBackend::new(tmp, size).into_drawing_area();
+        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, size))
+            .into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(
             &root,
@@ -123,7 +124,10 @@ fn draw_panel<DB: DrawingBackend>(
         .caption(ERROR_NAMES[q], style::label_font())
         .x_label_area_size(style::X_LABEL_AREA)
         .y_label_area_size(style::Y_LABEL_AREA)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+        .build_cartesian_2d(
+            crate::plot::style::log_axis(x0, x1),
+            crate::plot::style::log_axis(y0, y1),
+        )?;
     let (xd, yd) = ((x1 / x0).log10(), (y1 / y0).log10());
     chart
         .configure_mesh()
