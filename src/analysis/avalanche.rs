@@ -118,6 +118,47 @@ pub fn log_binned_pdf(samples: &[f64], bins_per_decade: usize) -> Vec<PdfPoint> 
         .collect()
 }
 
+/// Probability of whole-number samples (`>= 1`) in logarithmic bins, `bins_per_decade`
+/// per factor 10: each bin's share of the samples over the whole numbers it holds, so that
+/// a bin holding one integer gives that integer's probability, as a discrete law states it
+/// (a continuous density over the bin's width would raise the first bins, narrower than
+/// a step, above it). Bins holding no whole number are merged into the next; each point
+/// sits at the geometric mean of its bin's smallest and largest whole numbers.
+pub fn log_binned_pmf(samples: &[u32], bins_per_decade: usize) -> Vec<PdfPoint> {
+    let kept: Vec<u32> = samples.iter().copied().filter(|&x| x >= 1).collect();
+    if bins_per_decade == 0 || kept.is_empty() {
+        return Vec::new();
+    }
+    let b = bins_per_decade as f64;
+    let largest = *kept.iter().max().expect("not empty");
+    // Whole-number edges: the first integer at or above each logarithmic edge, repeated
+    // edges (bins with no integer) dropped.
+    let mut edges: Vec<u32> = vec![1];
+    let mut j = 1i64;
+    while *edges.last().expect("not empty") <= largest {
+        let e = 10f64.powf(j as f64 / b).ceil() as u32;
+        if e > *edges.last().expect("not empty") {
+            edges.push(e);
+        }
+        j += 1;
+    }
+    let n = kept.len() as f64;
+    edges
+        .windows(2)
+        .filter_map(|w| {
+            let (lo, hi) = (w[0], w[1]);
+            let count = kept.iter().filter(|&&x| x >= lo && x < hi).count();
+            (count > 0).then(|| PdfPoint {
+                x: (f64::from(lo) * f64::from(hi - 1)).sqrt(),
+                density: count as f64 / (n * f64::from(hi - lo)),
+                count,
+                lo: f64::from(lo),
+                hi: f64::from(hi),
+            })
+        })
+        .collect()
+}
+
 /// Probability density in linear bins of width `bin_width`, centred on the multiples of
 /// `bin_width` (bin `m` is `[(m - 1/2) w, (m + 1/2) w)`), so that for integer data such
 /// as waiting times with `bin_width = 1` every integer has its own bin centred on it.
@@ -155,6 +196,24 @@ pub fn linear_binned_pdf(samples: &[f64], bin_width: f64) -> Vec<PdfPoint> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn whole_numbers_in_log_bins_give_their_probabilities() {
+        // 1 twice, 2 once, 4, 5, 6 once each, 12 once: 8 samples.
+        let p = log_binned_pmf(&[1, 1, 2, 4, 5, 6, 12, 0], 5);
+        let as_tuples: Vec<(f64, f64, usize)> =
+            p.iter().map(|p| (p.lo, p.density, p.count)).collect();
+        // Bins [1,2), [2,3), [4,7), [11,16): 1 holds 2/7 of the kept samples; {4,5,6}
+        // share 3/7 over three integers.
+        assert_eq!(as_tuples[0], (1.0, 2.0 / 7.0, 2));
+        assert_eq!(as_tuples[1], (2.0, 1.0 / 7.0, 1));
+        assert_eq!(as_tuples[2], (4.0, 1.0 / 7.0, 3));
+        assert_eq!(p.last().unwrap().count, 1);
+        // Probabilities times the integers of each bin sum to one.
+        let total: f64 = p.iter().map(|p| p.density * (p.hi - p.lo)).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+        assert_eq!(p[0].x, 1.0);
+    }
 
     #[test]
     fn avalanche_sizes_of_three_constructed_states() {

@@ -391,6 +391,7 @@ impl Ensemble {
         // the verdict is then "undetermined".
         if w.count < MIN_WAITING_TIMES {
             w.comparison = None;
+            w.uncensored = None;
         }
         w
     }
@@ -989,6 +990,28 @@ pub struct WaitingResult {
     pub mean: f64,
     /// Maximum-likelihood power-law exponent over the times (NaN: not compared).
     pub power_law_alpha: f64,
+    /// The verdict's form and p-value blind to the run's window (the complete waits alone,
+    /// as before the window was taken into account), to show what it changes.
+    #[serde(default)]
+    pub uncensored_leaning: String,
+    /// Vuong's p-value blind to the window.
+    #[serde(default = "nan")]
+    pub uncensored_p_value: f64,
+    /// The power-law exponent blind to the window (steeper: the long waits are missing).
+    #[serde(default = "nan")]
+    pub uncensored_power_law_alpha: f64,
+    /// Whether the events cluster in time beyond a random order in each run and in each
+    /// quarter of it (`None`: fewer than two events in every run).
+    #[serde(default)]
+    pub clustering: Option<crate::analysis::waiting::Clustering>,
+    /// Share of steps above the threshold in each quarter of the withdrawal: mean over runs
+    /// and its error.
+    #[serde(default)]
+    pub rate_by_quarter: Vec<(f64, f64)>,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 impl WaitingResult {
@@ -1028,6 +1051,18 @@ impl WaitingResult {
             significance,
             mean: w.mean().unwrap_or(f64::NAN),
             power_law_alpha: c.map_or(f64::NAN, |c| c.power_law_alpha),
+            uncensored_leaning: w
+                .uncensored
+                .as_ref()
+                .map_or("none", |c| name(c.preferred))
+                .into(),
+            uncensored_p_value: w.uncensored.as_ref().map_or(f64::NAN, |c| c.p_value),
+            uncensored_power_law_alpha: w
+                .uncensored
+                .as_ref()
+                .map_or(f64::NAN, |c| c.power_law_alpha),
+            clustering: w.clustering,
+            rate_by_quarter: w.rate_by_quarter.clone(),
         }
     }
 }
@@ -1220,6 +1255,11 @@ mod tests {
             significance: 0.1,
             mean: 1.0,
             power_law_alpha: f64::NAN,
+            uncensored_leaning: "none".into(),
+            uncensored_p_value: f64::NAN,
+            uncensored_power_law_alpha: f64::NAN,
+            clustering: None,
+            rate_by_quarter: Vec::new(),
         };
         assert_eq!(w("power_law").verdict_in_words(), "power law");
         assert_eq!(w("exponential").verdict_in_words(), "exponential");

@@ -527,6 +527,73 @@ pub fn compare_exponential_power_law(data: &[u32], x_min: u32) -> Option<Compari
     vuong(&diffs, xm, alpha, exp.lambda)
 }
 
+/// Waiting times seen through windows of known length: the complete waits between two
+/// events of one run, and for each run with an event the censored wait after its last
+/// event (the next event, if any, would fall beyond the run's end).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct WindowedWaits {
+    /// Complete waits, steps (`>= 1`).
+    pub complete: Vec<u32>,
+    /// For each run with an event, the steps from its last event to the run's end plus one:
+    /// the wait after it is at least this long.
+    pub at_least: Vec<u32>,
+}
+
+/// Compares a discrete power law `P(W = w) = w^-alpha / zeta(alpha, 1)` with a geometric law
+/// `P(W = w) = q (1 - q)^(w - 1)` (the discrete exponential) for waits that a window of
+/// known length cuts, both fitted by maximum likelihood with the censored waits as
+/// `P(W >= u)`: a renewal process observed from its first event in each run, so that long
+/// waits, which a run of 160 steps can hold only if they begin early, weigh what they
+/// should. Vuong's test as in [`compare_exponential_power_law`], over the complete and the
+/// censored terms. `None` with fewer than two complete waits or all of one value.
+pub fn compare_windowed_exponential_power_law(w: &WindowedWaits) -> Option<Comparison> {
+    let first = *w.complete.first()?;
+    if w.complete.len() < 2 || w.complete.iter().all(|&x| x == first) {
+        return None;
+    }
+    if w.complete.iter().chain(&w.at_least).any(|&x| x == 0) {
+        return None;
+    }
+    // Geometric: log L = n ln q + (sum (w - 1) + sum (u - 1)) ln(1 - q), whose maximum is
+    // closed-form.
+    let n = w.complete.len() as f64;
+    let excess: f64 = w
+        .complete
+        .iter()
+        .chain(&w.at_least)
+        .map(|&x| f64::from(x - 1))
+        .sum();
+    let q = n / (n + excess);
+    let lambda = -(-q).ln_1p();
+    let sum_ln: f64 = w.complete.iter().map(|&x| f64::from(x).ln()).sum();
+    let log_l_pl = |a: f64| {
+        let z1 = hurwitz_zeta(a, 1.0).ln();
+        -a * sum_ln - n * z1
+            + w.at_least
+                .iter()
+                .map(|&u| hurwitz_zeta(a, f64::from(u)).ln() - z1)
+                .sum::<f64>()
+    };
+    let alpha = golden_max(log_l_pl, ALPHA_LO, ALPHA_HI);
+    let z1 = hurwitz_zeta(alpha, 1.0).ln();
+    let diffs: Vec<f64> = w
+        .complete
+        .iter()
+        .map(|&x| {
+            let x = f64::from(x);
+            (-alpha * x.ln() - z1) - (q.ln() - lambda * (x - 1.0))
+        })
+        .chain(w.at_least.iter().map(|&u| {
+            let u = f64::from(u);
+            (hurwitz_zeta(alpha, u).ln() - z1) - (-lambda * (u - 1.0))
+        }))
+        .collect();
+    vuong(&diffs, 1.0, alpha, lambda).map(|mut c| {
+        c.n_tail = w.complete.len();
+        c
+    })
+}
+
 /// Compares a continuous power law with a continuous exponential, both fitted by maximum
 /// likelihood to the data `>= x_min`. `None` when either fit fails.
 pub fn compare_exponential_power_law_continuous(data: &[f64], x_min: f64) -> Option<Comparison> {

@@ -4,7 +4,13 @@
 //! for the avalanche statistics, and 50 for the comparison with arch collapses.
 
 use crate::analysis::avalanche::{linear_binned_pdf, PdfPoint};
-use crate::analysis::powerlaw::{compare_exponential_power_law, Comparison};
+use crate::analysis::powerlaw::{
+    compare_exponential_power_law, compare_windowed_exponential_power_law, Comparison,
+    WindowedWaits,
+};
+use rand::rngs::StdRng;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
 /// Fixed threshold on `N_A` for the waiting times between large avalanches that are
@@ -26,6 +32,161 @@ pub fn waiting_times(avalanche_sizes: &[u32], threshold: f64) -> Vec<u32> {
         .map(|(i, _)| i)
         .collect();
     events.windows(2).map(|w| (w[1] - w[0]) as u32).collect()
+}
+
+/// The waits of one run's series as a window of known length sees them: the complete
+/// waits ([`waiting_times`]) and, after the last event, the censored one (the next event
+/// would come at or after the run's end).
+pub fn windowed_waits(avalanche_sizes: &[u32], threshold: f64) -> WindowedWaits {
+    let complete = waiting_times(avalanche_sizes, threshold);
+    let last = avalanche_sizes
+        .iter()
+        .rposition(|&n| f64::from(n) > threshold);
+    WindowedWaits {
+        complete,
+        at_least: last
+            .map(|i| vec![(avalanche_sizes.len() - i) as u32])
+            .unwrap_or_default(),
+    }
+}
+
+/// Permutations behind each p-value of [`Clustering`].
+pub const CLUSTERING_PERMUTATIONS: usize = 2000;
+/// Blocks of a run within which the second null model of [`Clustering`] shuffles: the
+/// quarters of the withdrawal, over which the rate of large avalanches is measured.
+pub const RATE_BLOCKS: usize = 4;
+/// Seed of the permutations (fixed: the same data give the same p-values).
+const CLUSTERING_SEED: u64 = 0x57a7;
+
+/// Whether large avalanches follow one another more often than chance, a measure that
+/// assumes no distribution of waits: the share of events whose next step is an event too,
+/// against the same events in a random order within each run (which keeps each run's
+/// count, so a run with more events weighs no more than it did), and within each quarter
+/// of each run (which also keeps the rate along the withdrawal). Clustering beyond the
+/// first null but not the second is a rate that changes along the run; beyond both, the
+/// events themselves come in bursts (aftershocks, or a flow counted step after step).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Clustering {
+    /// Events counted (steps above the threshold), over all runs.
+    pub events: usize,
+    /// Share of all steps that are events.
+    pub rate: f64,
+    /// Share of events (but a run's last step) whose next step is an event.
+    pub followed: f64,
+    /// The same share expected with each run's events in a random order (mean over the
+    /// permutations).
+    pub followed_shuffled_in_runs: f64,
+    /// One-sided p-value of `followed` against the order shuffled within runs.
+    pub p_in_runs: f64,
+    /// The same share expected with the events shuffled within each quarter of each run.
+    pub followed_shuffled_in_quarters: f64,
+    /// One-sided p-value of `followed` against the order shuffled within quarters.
+    pub p_in_quarters: f64,
+}
+
+/// [`Clustering`] of the events `N_A > threshold` of each run (its own threshold; `None`
+/// leaves the run out); `None` when no run has two events.
+pub fn clustering(runs: &[Vec<u32>], thresholds: &[Option<f64>]) -> Option<Clustering> {
+    let series: Vec<Vec<bool>> = runs
+        .iter()
+        .zip(thresholds)
+        .filter_map(|(r, t)| t.map(|t| r.iter().map(|&n| f64::from(n) > t).collect()))
+        .collect();
+    // Pairs (t, t + 1) both events, and events with a next step in their run.
+    let pairs = |s: &[Vec<bool>]| -> usize {
+        s.iter()
+            .map(|r| r.windows(2).filter(|w| w[0] && w[1]).count())
+            .sum()
+    };
+    let events: usize = series
+        .iter()
+        .map(|r| r.iter().filter(|&&e| e).count())
+        .sum();
+    let steps: usize = series.iter().map(Vec::len).sum();
+    // A run's last step has no next one: whether it is an event does not move under
+    // shuffling within the run, but it does within quarters, so the denominator is taken
+    // from each arrangement.
+    let with_next = |s: &[Vec<bool>]| -> usize {
+        s.iter()
+            .map(|r| {
+                r.iter()
+                    .take(r.len().saturating_sub(1))
+                    .filter(|&&e| e)
+                    .count()
+            })
+            .sum()
+    };
+    if series.iter().all(|r| r.iter().filter(|&&e| e).count() < 2) {
+        return None;
+    }
+    let share = |s: &[Vec<bool>]| pairs(s) as f64 / with_next(s).max(1) as f64;
+    let observed = share(&series);
+    let mut rng = StdRng::seed_from_u64(CLUSTERING_SEED);
+    let mut null = |blocks: usize| -> (f64, f64) {
+        let mut shuffled = series.clone();
+        let (mut sum, mut above) = (0.0, 0usize);
+        for _ in 0..CLUSTERING_PERMUTATIONS {
+            for r in &mut shuffled {
+                let len = r.len();
+                for b in 0..blocks {
+                    let (lo, hi) = (b * len / blocks, (b + 1) * len / blocks);
+                    r[lo..hi].shuffle(&mut rng);
+                }
+            }
+            let v = share(&shuffled);
+            sum += v;
+            if v >= observed - 1e-12 {
+                above += 1;
+            }
+        }
+        (
+            sum / CLUSTERING_PERMUTATIONS as f64,
+            (above + 1) as f64 / (CLUSTERING_PERMUTATIONS + 1) as f64,
+        )
+    };
+    let (in_runs, p_in_runs) = null(1);
+    let (in_quarters, p_in_quarters) = null(RATE_BLOCKS);
+    Some(Clustering {
+        events,
+        rate: events as f64 / steps.max(1) as f64,
+        followed: observed,
+        followed_shuffled_in_runs: in_runs,
+        p_in_runs,
+        followed_shuffled_in_quarters: in_quarters,
+        p_in_quarters,
+    })
+}
+
+/// The share of steps with `N_A > threshold` in each quarter of the withdrawal: the mean
+/// over runs and its standard error (NaN with fewer than two runs).
+pub fn rate_by_quarter(runs: &[Vec<u32>], thresholds: &[Option<f64>]) -> Vec<(f64, f64)> {
+    let shares: Vec<[f64; RATE_BLOCKS]> = runs
+        .iter()
+        .zip(thresholds)
+        .filter(|(r, _)| r.len() >= RATE_BLOCKS)
+        .filter_map(|(r, t)| {
+            t.map(|t| {
+                std::array::from_fn(|b| {
+                    let (lo, hi) = (b * r.len() / RATE_BLOCKS, (b + 1) * r.len() / RATE_BLOCKS);
+                    r[lo..hi].iter().filter(|&&n| f64::from(n) > t).count() as f64
+                        / (hi - lo) as f64
+                })
+            })
+        })
+        .collect();
+    (0..RATE_BLOCKS)
+        .map(|b| {
+            let v: Vec<f64> = shares.iter().map(|s| s[b]).collect();
+            let n = v.len() as f64;
+            let mean = v.iter().sum::<f64>() / n;
+            let error = if v.len() >= 2 {
+                (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+            } else {
+                f64::NAN
+            };
+            (mean, error)
+        })
+        .collect()
 }
 
 /// Mean avalanche size `<N_A>` of a series; `None` when it is empty.
@@ -60,9 +221,21 @@ pub struct WaitingAnalysis {
     pub count: usize,
     /// Pooled waiting times in steps, run after run, each run's in time order.
     pub times: Vec<u32>,
-    /// Discrete power law against discrete exponential on the times `>= x_min`; `None`
-    /// when there are too few distinct times to fit both.
+    /// The waits as each run's window saw them, complete and censored.
+    pub windowed: WindowedWaits,
+    /// Discrete power law against geometric law, fitted to the waits with each run's end
+    /// censoring the last ([`compare_windowed_exponential_power_law`]); `None` when there
+    /// are too few distinct times to fit both.
     pub comparison: Option<Comparison>,
+    /// The same comparison on the complete waits alone, blind to the window, on the times
+    /// `>= x_min` ([`compare_exponential_power_law`]): what long waits cut by the run's end
+    /// do to a verdict.
+    pub uncensored: Option<Comparison>,
+    /// Whether the events cluster in time beyond chance and beyond a changing rate.
+    pub clustering: Option<Clustering>,
+    /// The share of steps above the threshold in each quarter of the withdrawal, mean over
+    /// runs with its error.
+    pub rate_by_quarter: Vec<(f64, f64)>,
 }
 
 impl WaitingAnalysis {
@@ -104,11 +277,23 @@ pub fn analyse_waiting_times(
         .filter_map(|(r, t)| t.map(|t| waiting_times(r, t)))
         .flatten()
         .collect();
+    let mut windowed = WindowedWaits::default();
+    for (r, t) in runs.iter().zip(&run_thresholds) {
+        if let Some(t) = t {
+            let w = windowed_waits(r, *t);
+            windowed.complete.extend(w.complete);
+            windowed.at_least.extend(w.at_least);
+        }
+    }
     WaitingAnalysis {
         threshold: rule,
-        run_thresholds,
         count: times.len(),
-        comparison: compare_exponential_power_law(&times, x_min.max(1)),
+        comparison: compare_windowed_exponential_power_law(&windowed),
+        uncensored: compare_exponential_power_law(&times, x_min.max(1)),
+        clustering: clustering(runs, &run_thresholds),
+        rate_by_quarter: rate_by_quarter(runs, &run_thresholds),
+        run_thresholds,
+        windowed,
         times,
     }
 }
@@ -119,6 +304,136 @@ mod tests {
     use crate::analysis::powerlaw::Preferred;
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
+
+    /// Runs of `runs` x `steps` steps cut from one long series of events (`true`: a large
+    /// avalanche), drawn by `next_is_event(step, previous_was_event)` after a burn-in, as
+    /// avalanche sizes (100 for an event, 5 otherwise).
+    fn cut_series(
+        runs: usize,
+        steps: usize,
+        mut event: impl FnMut(usize) -> bool,
+    ) -> Vec<Vec<u32>> {
+        (0..runs)
+            .map(|_| (0..steps).map(|k| if event(k) { 100 } else { 5 }).collect())
+            .collect()
+    }
+
+    /// A draw of the zeta law `P(W = w) = w^-alpha / zeta(alpha)` (Devroye's rejection
+    /// method).
+    fn zeta_draw(rng: &mut StdRng, alpha: f64) -> usize {
+        let b = 2f64.powf(alpha - 1.0);
+        loop {
+            let u: f64 = 1.0 - rng.random::<f64>();
+            let v: f64 = rng.random();
+            let x = u.powf(-1.0 / (alpha - 1.0)).floor();
+            let t = (1.0 + 1.0 / x).powf(alpha - 1.0);
+            if x < 1e12 && v * x * (t - 1.0) / (b - 1.0) <= t / b {
+                return x as usize;
+            }
+        }
+    }
+
+    /// Runs of a renewal process whose waits follow the zeta law of exponent `alpha`, each
+    /// begun `steps` steps before the run's window (so that the window opens in the middle
+    /// of the process, not at an event): bursts of short waits between long silences.
+    fn bursty(rng: &mut StdRng, alpha: f64, runs: usize, steps: usize) -> Vec<Vec<u32>> {
+        (0..runs)
+            .map(|_| {
+                let mut sizes = vec![5; steps];
+                let mut t = 0usize;
+                while t < 2 * steps {
+                    if t >= steps {
+                        sizes[t - steps] = 100;
+                    }
+                    t += zeta_draw(rng, alpha);
+                }
+                sizes
+            })
+            .collect()
+    }
+
+    fn windowed_comparison(runs: &[Vec<u32>]) -> (Comparison, Option<Comparison>) {
+        let a = analyse_waiting_times(runs, ThresholdRule::Fixed(ARCH_WAITING_THRESHOLD), 1);
+        (a.comparison.expect("fitted"), a.uncensored)
+    }
+
+    #[test]
+    fn a_bernoulli_process_in_160_step_runs_is_exponential_and_unclustered() {
+        let mut rng = StdRng::seed_from_u64(3);
+        let runs = cut_series(40, 160, |_| rng.random::<f64>() < 0.1);
+        let (c, _) = windowed_comparison(&runs);
+        assert_eq!(c.preferred, Preferred::Exponential, "{c:?}");
+        assert!(c.p_value < 0.01, "{c:?}");
+        // q = 0.1: lambda = -ln 0.9 = 0.105.
+        assert!((c.exponential_lambda - 0.105).abs() < 0.012, "{c:?}");
+        let thresholds = vec![Some(50.0); runs.len()];
+        let k = clustering(&runs, &thresholds).unwrap();
+        assert!(k.p_in_runs > 0.01 && k.p_in_quarters > 0.01, "{k:?}");
+        assert!((k.followed - 0.1).abs() < 0.03, "{k:?}");
+        for (share, error) in rate_by_quarter(&runs, &thresholds) {
+            assert!(
+                (share - 0.1).abs() < 3.0 * error + 0.005,
+                "{share} ± {error}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_bursty_process_in_160_step_runs_is_a_power_law_with_its_exponent() {
+        let mut rng = StdRng::seed_from_u64(5);
+        let runs = bursty(&mut rng, 1.8, 40, 160);
+        let (c, uncensored) = windowed_comparison(&runs);
+        assert_eq!(c.preferred, Preferred::PowerLaw, "{c:?}");
+        assert!(c.p_value < 0.1, "{c:?}");
+        assert!((c.power_law_alpha - 1.8).abs() < 0.15, "{c:?}");
+        // Blind to the window, the long waits the runs cut are lost and the law looks
+        // steeper than it is.
+        let u = uncensored.unwrap();
+        assert!(u.power_law_alpha > c.power_law_alpha, "{u:?} against {c:?}");
+    }
+
+    #[test]
+    fn a_rate_rising_along_the_run_clusters_against_the_run_but_not_its_quarters() {
+        // Independent events whose probability rises from 0.03 to 0.33 along the run, as
+        // the share of steps above <N_A> rises along the withdrawal.
+        let mut rng = StdRng::seed_from_u64(9);
+        let runs = cut_series(40, 160, |k| {
+            rng.random::<f64>() < 0.03 + 0.3 * k as f64 / 160.0
+        });
+        let thresholds = vec![Some(50.0); runs.len()];
+        let k = clustering(&runs, &thresholds).unwrap();
+        assert!(k.p_in_runs < 0.01, "{k:?}");
+        assert!(k.p_in_quarters > 0.05, "{k:?}");
+        let rate = rate_by_quarter(&runs, &thresholds);
+        assert!(rate[3].0 > 3.0 * rate[0].0, "{rate:?}");
+    }
+
+    #[test]
+    fn aftershocks_cluster_against_both_orders() {
+        // Events at a steady rate of 0.05, each followed by another with probability 0.5.
+        let mut rng = StdRng::seed_from_u64(13);
+        let mut previous = false;
+        let runs = cut_series(40, 160, |k| {
+            let p = if previous && k > 0 { 0.5 } else { 0.05 };
+            previous = rng.random::<f64>() < p;
+            previous
+        });
+        let thresholds = vec![Some(50.0); runs.len()];
+        let k = clustering(&runs, &thresholds).unwrap();
+        assert!(k.followed > 0.3, "{k:?}");
+        assert!(k.p_in_runs < 0.01 && k.p_in_quarters < 0.01, "{k:?}");
+        // The same seeds give the same p-values, bit for bit.
+        assert_eq!(clustering(&runs, &thresholds).unwrap(), k);
+    }
+
+    #[test]
+    fn windowed_waits_of_a_hand_built_series() {
+        // Events at steps 1, 4 and 5 of 8: waits 3 and 1, then at least 3 after step 5.
+        let w = windowed_waits(&[0, 60, 0, 0, 70, 80, 0, 0], 50.0);
+        assert_eq!(w.complete, vec![3, 1]);
+        assert_eq!(w.at_least, vec![3]);
+        assert_eq!(windowed_waits(&[0, 0], 50.0), WindowedWaits::default());
+    }
 
     #[test]
     fn waiting_times_of_a_hand_built_series() {

@@ -940,8 +940,142 @@ fn draw_waiting(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         w.png(&format!("{name}.png"), |p| {
             plot::survival::survival(p, &title, "waiting time t (steps)", &curves)
         });
+        draw_waiting_pdfs(ensembles, results, above_50, name, &title, w);
         w.csv(&format!("{name}_pdf.csv"), &pdf);
         w.csv(&format!("{name}_survival.csv"), &survival);
+    }
+}
+
+/// The PDF of the waits as the study draws it, on log-log axes (log bins; a power law is a
+/// line) and on lin-log axes (bins of a few steps; an exponential is a line), each width,
+/// with the two forms fitted with the run's window taken into account. The histogram holds
+/// the complete waits, which a run's end thins at long times: the fitted forms lie above
+/// it there by as much as the window hides.
+fn draw_waiting_pdfs(
+    ensembles: &[Ensemble],
+    results: &Results,
+    above_50: bool,
+    name: &str,
+    title: &str,
+    w: &mut Writer,
+) {
+    let mut log_curves = Vec::new();
+    let mut lin_curves = Vec::new();
+    for (e, r) in ensembles.iter().zip(&results.widths) {
+        let wa = e.waiting(above_50);
+        let times: Vec<f64> = wa.times.iter().map(|&t| f64::from(t)).collect();
+        let longest = times.iter().copied().fold(0.0, f64::max);
+        let c = wa.comparison.as_ref();
+        let power_law = c.map(|c| pdf::PowerLawTail {
+            alpha: c.power_law_alpha,
+            alpha_err: f64::NAN,
+            x_min: 1.0,
+            x_max: longest.max(2.0),
+            density_at_x_min: 1.0 / crate::analysis::powerlaw::hurwitz_zeta(c.power_law_alpha, 1.0),
+        });
+        let exponential = c.map(|c| pdf::ExponentialFit {
+            mean: 1.0 / c.exponential_lambda,
+            mean_err: f64::NAN,
+            x_min: 1.0,
+            x_max: longest.max(2.0),
+            density_at_x_min: -(-c.exponential_lambda).exp_m1(),
+        });
+        let label = format!(
+            "{} ({} waits, {})",
+            label_of(ensembles, e),
+            wa.count,
+            verdict(if above_50 {
+                &r.waiting_above_50
+            } else {
+                &r.waiting_above_mean
+            },)
+        );
+        log_curves.push(pdf::PdfCurve {
+            label: label.clone(),
+            points: crate::analysis::avalanche::log_binned_pmf(&wa.times, 5)
+                .iter()
+                .map(|p| (p.x, p.density))
+                .collect(),
+            fit: power_law,
+            line: false,
+        });
+        // Bins of a twentieth of the longest wait, at least a step.
+        let bin = (longest / 20.0).ceil().max(1.0);
+        lin_curves.push(pdf::WaitingCurve {
+            label,
+            as_rate: false,
+            points: crate::analysis::avalanche::linear_binned_pdf(&times, bin)
+                .iter()
+                .map(|p| (p.x, p.density))
+                .collect(),
+            exponential,
+            power_law,
+        });
+    }
+    w.png(&format!("{name}_pdf_loglog.png"), |p| {
+        pdf::pdf_loglog(
+            p,
+            &format!("{title} (line: power law fitted with the window)"),
+            "waiting time t (steps)",
+            &log_curves,
+        )
+    });
+    w.png(&format!("{name}_pdf_linlog.png"), |p| {
+        pdf::pdf_semilog(
+            p,
+            &format!("{title} (lines: fits with the window)"),
+            "waiting time t (steps)",
+            &lin_curves,
+        )
+    });
+}
+
+/// The second line of a waiting-time threshold in the summary: the verdict blind to the
+/// run's window, the clustering of the events against their order shuffled in each run and
+/// in each quarter, and the rate by quarter.
+fn waiting_order_line(w: &crate::analysis::ensemble::WaitingResult) -> String {
+    let mut parts = Vec::new();
+    if w.uncensored_p_value.is_finite() {
+        parts.push(format!(
+            "blind to the window: {} (p = {:.2}), alpha {:.2} against {:.2}",
+            w.uncensored_leaning.replace('_', " "),
+            w.uncensored_p_value,
+            w.uncensored_power_law_alpha,
+            w.power_law_alpha
+        ));
+    }
+    if let Some(c) = &w.clustering {
+        parts.push(format!(
+            "an event followed by another in {:.2} of cases (rate {:.2}), against {:.2} shuffled in runs (p = {}) and {:.2} in quarters (p = {})",
+            c.followed,
+            c.rate,
+            c.followed_shuffled_in_runs,
+            p_value_text(c.p_in_runs),
+            c.followed_shuffled_in_quarters,
+            p_value_text(c.p_in_quarters)
+        ));
+    }
+    if w.rate_by_quarter.iter().any(|q| q.0.is_finite()) {
+        let q: Vec<String> = w
+            .rate_by_quarter
+            .iter()
+            .map(|&(v, e)| crate::plot::style::format_with_error(v, e))
+            .collect();
+        parts.push(format!("share of steps by quarter {}", q.join(", ")));
+    }
+    if parts.is_empty() {
+        return String::new();
+    }
+    format!("                   {}\n", parts.join("; "))
+}
+
+/// A permutation p-value: its resolution is one over the permutations.
+fn p_value_text(p: f64) -> String {
+    let floor = 1.0 / (crate::analysis::waiting::CLUSTERING_PERMUTATIONS + 1) as f64;
+    if p <= floor * 1.0001 {
+        format!("< {:.4}", 2.0 * floor)
+    } else {
+        format!("{p:.3}")
     }
 }
 
@@ -1252,6 +1386,7 @@ pub fn summary(results: &Results) -> String {
                     String::new()
                 },
             ));
+            s.push_str(&waiting_order_line(w));
         }
         if a.arches == 0 {
             s.push_str("  arches           none\n");
