@@ -7,6 +7,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// Avalanches larger than this many discs are "large": checked against arch ends and the
+/// load on the tip before them.
+pub const LARGE_AVALANCHE: u32 = 100;
+
 /// The intruder's step, `d_g/16`: a disc that moved further than this between two rest
 /// states took part in the avalanche between them.
 pub const DEFAULT_AVALANCHE_THRESHOLD: f64 = 1.0 / 16.0;

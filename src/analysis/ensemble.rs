@@ -7,6 +7,7 @@
 use crate::analysis::arch::{Arch, ArchParams};
 use crate::analysis::arch_life::{avalanches_ending_arches, follow_arches, ArchHistory};
 use crate::analysis::avalanche::log_binned_pdf;
+use crate::analysis::avalanche::LARGE_AVALANCHE;
 use crate::analysis::displacement::{DisplacementGrid, Extent, ProfilePoint};
 use crate::analysis::free_space::Walls;
 use crate::analysis::kinematic_fit::{
@@ -20,8 +21,6 @@ use crate::analysis::waiting::{analyse_waiting_times, ThresholdRule, WaitingAnal
 use crate::output::run_folder::RecordedRun;
 use serde::{Deserialize, Serialize};
 
-/// Avalanches larger than this many discs are "large" when checked against arch ends.
-pub const LARGE_AVALANCHE: u32 = 100;
 /// Fewest waiting times on which the exponential and power-law forms are compared.
 pub const MIN_WAITING_TIMES: usize = 10;
 /// Height of the horizontal displacement profile above the tip's initial height, `d_g`.

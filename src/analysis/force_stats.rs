@@ -7,11 +7,11 @@
 //! The **load** on the intruder is the downward force the discs put on it, `-F_y` in `m_g g`;
 //! the **tip load** is the part carried by the round tip (contacts above the cap's centre).
 
-use crate::analysis::ensemble::LARGE_AVALANCHE;
+use crate::analysis::avalanche::LARGE_AVALANCHE;
 use crate::analysis::forces::{balance_residuals, disc_weight};
 use crate::analysis::packing_state::{
-    contacts_from_gaps, contacts_from_network, structure, BulkRegion, Cell, Coverage, Structure,
-    StructureMaps, CONTACT_GAP, SAMPLE_SPACING,
+    contacts_from_gaps, contacts_from_network, structure, BulkRegion, Cell, CoveredPoints,
+    Structure, StructureMaps, CONTACT_GAP, SAMPLE_SPACING,
 };
 use crate::analysis::resample::{bootstrap_over_runs, standard_deviation};
 use crate::analysis::stress::{fit_janssen, slice_profile, stress_moments, JanssenFit, StressMaps};
@@ -217,8 +217,8 @@ pub fn bulk_structure(
     positions: &[[f32; 2]],
     radii: &[f32],
     normals: &[Vec<[f64; 2]>],
-) -> (Structure, Coverage) {
-    let coverage = Coverage::new(&cell, positions, radii, SAMPLE_SPACING);
+) -> (Structure, CoveredPoints) {
+    let coverage = CoveredPoints::new(&cell, positions, radii, SAMPLE_SPACING);
     let s = structure(&BulkRegion::of(cell), positions, normals, &coverage);
     (s, coverage)
 }

@@ -115,7 +115,7 @@ impl BulkRegion {
 
 /// The covered sample points of a state: a square grid of `spacing` over the cell, a point
 /// covered when it lies inside a disc.
-pub struct Coverage {
+pub struct CoveredPoints {
     x0: f64,
     y0: f64,
     spacing: f64,
@@ -124,10 +124,10 @@ pub struct Coverage {
     covered: Vec<bool>,
 }
 
-impl Coverage {
+impl CoveredPoints {
     /// Marks the sample points of `cell` covered by the discs (centres `positions`, radii
     /// `radii`; discs with a non-finite centre are left out).
-    pub fn new(cell: &Cell, positions: &[[f32; 2]], radii: &[f32], spacing: f64) -> Coverage {
+    pub fn new(cell: &Cell, positions: &[[f32; 2]], radii: &[f32], spacing: f64) -> CoveredPoints {
         let x0 = -cell.half_width;
         let y0 = cell.floor_y;
         let nx = ((2.0 * cell.half_width / spacing).ceil() as usize).max(1);
@@ -152,7 +152,7 @@ impl Coverage {
                 }
             }
         }
-        Coverage {
+        CoveredPoints {
             x0,
             y0,
             spacing,
@@ -265,7 +265,7 @@ pub fn structure(
     region: &BulkRegion,
     positions: &[[f32; 2]],
     contacts: &[Vec<[f64; 2]>],
-    coverage: &Coverage,
+    coverage: &CoveredPoints,
 ) -> Structure {
     let inside: Vec<usize> = positions
         .iter()
@@ -373,7 +373,7 @@ impl StructureMaps {
     pub fn add(
         &mut self,
         cell: &Cell,
-        coverage: &Coverage,
+        coverage: &CoveredPoints,
         positions: &[[f32; 2]],
         contacts: &[Vec<[f64; 2]>],
     ) {
@@ -474,7 +474,7 @@ mod tests {
         let cell = open_cell(20.0, 40.0);
         let (p, r) = crystal(20.0, 40.0);
         let region = BulkRegion::of(cell);
-        let cov = Coverage::new(&cell, &p, &r, SAMPLE_SPACING);
+        let cov = CoveredPoints::new(&cell, &p, &r, SAMPLE_SPACING);
         let contacts = contacts_from_gaps(&p, &r, CONTACT_GAP);
         let s = structure(&region, &p, &contacts, &cov);
         let exact = std::f64::consts::PI / (2.0 * 3f64.sqrt());
@@ -490,7 +490,7 @@ mod tests {
         let p = vec![[0.0f32, 10.0], [0.0, 11.0]];
         let r = vec![0.5f32; 2];
         let cell = open_cell(20.0, 40.0);
-        let cov = Coverage::new(&cell, &p, &r, SAMPLE_SPACING);
+        let cov = CoveredPoints::new(&cell, &p, &r, SAMPLE_SPACING);
         let contacts = contacts_from_gaps(&p, &r, CONTACT_GAP);
         let s = structure(&BulkRegion::of(cell), &p, &contacts, &cov);
         assert_eq!(s.discs, 2);
@@ -543,7 +543,7 @@ mod tests {
     fn the_maps_give_the_crystal_fraction_in_full_bins() {
         let cell = open_cell(10.0, 20.0);
         let (p, r) = crystal(10.0, 20.0);
-        let cov = Coverage::new(&cell, &p, &r, SAMPLE_SPACING);
+        let cov = CoveredPoints::new(&cell, &p, &r, SAMPLE_SPACING);
         let contacts = contacts_from_gaps(&p, &r, CONTACT_GAP);
         let mut maps = StructureMaps::new(10.0, 0.0, 20.0, 4.0);
         maps.add(&cell, &cov, &p, &contacts);

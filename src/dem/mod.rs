@@ -24,7 +24,8 @@
 pub mod deck;
 
 use crate::input::scene::{Scene, GRAVITY};
-use crate::output::run_folder::{RecordError, RecordedRun};
+use crate::output::record_error::RecordError;
+use crate::output::run_folder::RecordedRun;
 use crate::sim::withdrawal::{Progress, RunError, RunOptions};
 use crate::sim::world::areal_density;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,8 @@
 //! last state. Each with its CSV beside it.
 
 use super::{label_of, tag_of, Writer};
-use crate::analysis::ensemble::{Ensemble, LARGE_AVALANCHE};
+use crate::analysis::avalanche::LARGE_AVALANCHE;
+use crate::analysis::ensemble::Ensemble;
 use crate::analysis::force_stats::{
     force_pdf, janssen_of, mean_slices, RunForces, FORCE_TAIL_FROM,
 };

@@ -28,9 +28,8 @@ pub use crate::input::calibration::{Calibration, CalibrationError, RestFrames, S
 use crate::analysis::avalanche::avalanche_size;
 use crate::input::scene::Scene;
 use crate::output::progress::Progress;
-use crate::output::run_folder::{
-    RecordError, RunFolder, RunInfo, Source, StepRow, Totals, INTRUDER_VERSION,
-};
+use crate::output::record_error::RecordError;
+use crate::output::run_folder::{RunFolder, RunInfo, Source, StepRow, Totals, INTRUDER_VERSION};
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use tracks::Tracks;

@@ -215,7 +215,7 @@ impl Field<'_> {
             Err(self.refuse(&format!(
                 "`{}` px: outside any image (positions lie within {} px of its corner)",
                 self.text,
-                crate::input::validate::number(MAX_PIXEL)
+                crate::input::number::number(MAX_PIXEL)
             )))
         } else {
             Ok(v)

@@ -416,7 +416,7 @@ mod whole {
             } else {
                 Err(E::custom(format!(
                     "expected a whole number >= 0, found {}",
-                    super::super::validate::number(v)
+                    super::super::number::number(v)
                 )))
             }
         }

@@ -3,6 +3,7 @@
 //! field and what is allowed.
 
 use super::contact_load::{ContactLoad, STRONG_CHAIN_FACTOR};
+use super::number::number;
 use super::scene::{Protocol, Scene, MAX_FREQUENCY_STEP};
 use std::fmt;
 
@@ -32,17 +33,6 @@ fn invalid(field: &str, value: impl fmt::Display, allowed: impl Into<String>) ->
         field: field.into(),
         value: value.to_string(),
         allowed: allowed.into(),
-    }
-}
-
-/// A real number as a message shows it: as written for everyday magnitudes, in scientific
-/// notation when very large or very small (never a 300-digit integer).
-pub fn number(value: f64) -> String {
-    let a = value.abs();
-    if value.is_finite() && a != 0.0 && !(1e-4..1e7).contains(&a) {
-        format!("{value:e}")
-    } else {
-        value.to_string()
     }
 }
 

@@ -19,7 +19,7 @@
 //! same at any density.
 
 use crate::output::atomic::write_atomic;
-use crate::output::run_folder::RecordError;
+use crate::output::record_error::RecordError;
 use npyz::WriterBuilder;
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -6,6 +6,7 @@
 pub mod atomic;
 pub mod contacts;
 pub mod progress;
+pub mod record_error;
 pub mod run_folder;
 pub mod sealed;
 pub mod sweep_record;

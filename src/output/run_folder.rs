@@ -69,55 +69,8 @@ impl FolderLock {
     }
 }
 
-/// Why a run folder could not be written or read. Each message names the file.
-#[derive(Debug, thiserror::Error)]
-pub enum RecordError {
-    /// A file could not be written or read.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The system's reason.
-        source: std::io::Error,
-    },
-    /// A file could not be written whole.
-    #[error(transparent)]
-    Write(#[from] crate::output::atomic::WriteError),
-    /// Another process is writing the run folder.
-    #[error(
-        "{dir}: another process ({holder}) is writing this run folder; wait for it, or use another --out"
-    )]
-    Locked {
-        /// The run folder.
-        dir: PathBuf,
-        /// Who holds it: `process <pid>`, as that process wrote it.
-        holder: String,
-    },
-    /// A file is there but its content is not what a run folder holds.
-    #[error("{path}: {reason}")]
-    Invalid {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong with it.
-        reason: String,
-    },
-}
-
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RecordError + '_ {
-    move |source| RecordError::Io {
-        path: path.to_owned(),
-        source,
-    }
-}
-
-fn invalid(path: &Path, reason: impl Into<String>) -> RecordError {
-    RecordError::Invalid {
-        path: path.to_owned(),
-        reason: reason.into(),
-    }
-}
-
 pub use crate::output::atomic::write_atomic;
+use crate::output::record_error::{invalid, io_err, RecordError};
 
 /// One row of the per-step table: how rest state `step` was reached and what it is like.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -22,7 +22,8 @@ use crate::analysis::free_space::{GridMask, Walls};
 use crate::output::atomic::write_atomic;
 use crate::output::contacts::Contact;
 use crate::output::progress::{bar, Progress};
-use crate::output::run_folder::{RecordError, RecordedRun};
+use crate::output::record_error::RecordError;
+use crate::output::run_folder::RecordedRun;
 use crate::plot::packing::{
     packing_frames_gif_with_progress, packing_snapshot, CellOutline, Marks, PackingFrame,
     PackingLayout, Rect,

@@ -57,7 +57,7 @@ pub enum AccuracyError {
     Run(#[from] crate::sim::withdrawal::RunError),
     /// A run folder could not be read back.
     #[error(transparent)]
-    Record(#[from] crate::output::run_folder::RecordError),
+    Record(#[from] crate::output::record_error::RecordError),
     /// A file could not be written whole.
     #[error(transparent)]
     Write(#[from] crate::output::atomic::WriteError),

@@ -5,7 +5,8 @@
 
 use super::{AccuracyError, AccuracyOptions, Rung};
 use crate::input::scene::{Scene, Solver};
-use crate::output::run_folder::{RecordError, RecordedRun, RunFolder};
+use crate::output::record_error::RecordError;
+use crate::output::run_folder::{RecordedRun, RunFolder};
 use crate::sim::packing::{self, Packing};
 use crate::sim::withdrawal::{run_from, RunOptions};
 use crate::sim::world::{Settling, World};
