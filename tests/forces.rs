@@ -455,15 +455,15 @@ fn contacts_from_gaps_agree_with_the_recorded_network() {
     // Two ways of counting a disc's contacts: the force-carrying contacts of the engine,
     // and the pairs closer than the gap tolerance.
     use intruder::analysis::packing_state::{
-        contacts_from_gaps, contacts_from_network, structure, BulkRegion, Coverage, CONTACT_GAP,
-        SAMPLE_SPACING,
+        contacts_from_gaps, contacts_from_network, structure, BulkRegion, CoveredPoints,
+        CONTACT_GAP, SAMPLE_SPACING,
     };
     let run = &small_run().run;
     let k = run.info.states - 1;
     let cell = intruder::analysis::force_stats::cell_of(run, k);
     let region = BulkRegion::of(cell);
     let p = &run.positions[k];
-    let cov = Coverage::new(&cell, p, &run.radii, SAMPLE_SPACING);
+    let cov = CoveredPoints::new(&cell, p, &run.radii, SAMPLE_SPACING);
     let forces = run.forces.as_ref().unwrap();
     let by_force = structure(
         &region,
