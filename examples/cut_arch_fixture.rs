@@ -1,4 +1,4 @@
-//! Cuts the arch fixture of `tests/arch_fixture.rs` out of a recorded run: the discs near
+//! Cuts the arch fixture of `tests/suite/arch_fixture.rs` out of a recorded run: the discs near
 //! the intruder's column over a range of consecutive rest states.
 //!
 //! `cargo run --release --example cut_arch_fixture -- RUN FIRST LAST OUT`

@@ -28,7 +28,7 @@
 //!
 //! Over a step, a standing arch's space loses a few per cent of its area to the discs
 //! around it (creep, a flank disc following the tip); a collapse fills most of it
-//! (measured on the fixture of `tests/arch_fixture.rs`: at most 3% while the arch stood
+//! (measured on the fixture of `tests/suite/arch_fixture.rs`: at most 3% while the arch stood
 //! for 55 states, 10% at the 41-disc avalanche before its end, 69% at the collapse).
 
 use crate::analysis::arch::{analyse_state, Arch, ArchParams, NoArch, StateArch};

@@ -35,7 +35,7 @@ pub const SAMPLE_SPACING: f64 = 0.05;
 /// `Z` is 3.28, 3.44, 3.61, 3.78, 3.84 and 3.98 at gaps of 1e-5, 1e-4, 3e-4, 1e-3, 3e-3 and
 /// 1e-2 `d_g`, against 3.68 from the force-carrying contacts; a thousandth of a diameter,
 /// the size of the engine's resting overlaps, counts within 0.1 of the forces
-/// (`tests/forces.rs`, `contacts_from_gaps_agree_with_the_recorded_network`).
+/// (`tests/suite/forces.rs`, `contacts_from_gaps_agree_with_the_recorded_network`).
 pub const CONTACT_GAP: f64 = 1e-3;
 
 /// The cell and intruder of one rest state, `d_g`.

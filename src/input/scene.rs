@@ -30,7 +30,7 @@ pub const GRAVITY: f64 = 9.81 / 0.004;
 /// Largest product of the stiffest contact's natural frequency (Hz) and the solver's
 /// sub-substep `dt / iterations` (s) that `check` accepts: the stability limit of the
 /// contact springs. Rapier integrates a spring with coefficients that depend on this product
-/// alone, so the limit holds at every stiffness. Measured (`tests/stability.rs` and
+/// alone, so the limit holds at every stiffness. Measured (`tests/suite/stability.rs` and
 /// `intruder accuracy`) with contacts of 1 and 2 kHz (damping ratio 1) over 4 iterations:
 /// dt 1.5 ms (0.75) still comes to rest on the small and the full-size scene, while at 2 ms
 /// (1.0; and 2.5, 3 ms) the contacts jitter, neither the packing nor any step ever reaches

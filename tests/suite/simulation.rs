@@ -1,7 +1,7 @@
 //! The simulation core on the small scene: reproducible packings, physical invariants of every
 //! rest state, the bookkeeping of the run folder, and exact determinism.
 
-mod common;
+use crate::common;
 
 use common::{damaged_copy, intruder, intruder_said, run_scene, small, small_run};
 use intruder::analysis::avalanche::avalanche_sizes;

@@ -2,7 +2,7 @@
 //! of the small scene and the figures of two: it reads every file it shows, prints what
 //! the Rust side recorded, and draws its figure.
 
-mod common;
+use crate::common;
 
 use common::{analysis_options, figures_of, python::pinned_python, small_run, small_seeds};
 use std::process::Command;

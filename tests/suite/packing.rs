@@ -3,7 +3,7 @@
 //! friction on every contact; each is the same from the same seed, bit for bit; and a frictionless deposit
 //! makes the denser, better connected packing that the field makes it for.
 
-mod common;
+use crate::common;
 
 use common::small;
 use intruder::analysis::forces::{coulomb_ratio, disc_weight, friction_between, loads, AT_LIMIT};
@@ -14,7 +14,7 @@ use intruder::sim::withdrawal::{state0, Progress, RunOptions};
 use intruder::sim::world::World;
 
 /// Largest relative difference allowed between the pile's weight and what the supports
-/// carry, and between a lid's weight and what holds it up: the bounds of `tests/forces.rs`
+/// carry, and between a lid's weight and what holds it up: the bounds of `tests/suite/forces.rs`
 /// (the inertia the rule of rest leaves). A lid still pushed, or a gravity left below `g`,
 /// is off by its whole weight.
 const SUPPORTS: f64 = 0.2;
@@ -165,7 +165,7 @@ fn a_frictionless_deposit_packs_denser_and_better_connected_than_rain() {
 }
 
 /// Heavy lids (100 times the default weight, with the settings `heavy_lids_the_pile_holds`
-/// of `tests/stability.rs` gives them) come down on the loose deposit of the flat cell at the
+/// of `tests/suite/stability.rs` gives them) come down on the loose deposit of the flat cell at the
 /// press speed and keep every disc in it; falling freely (`press_speed: inf`) they shoot
 /// discs past a lid's edge and out over the walls, where no gravity brings them back.
 #[test]

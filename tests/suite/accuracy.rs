@@ -2,7 +2,7 @@
 //! reference against itself has no error, the table and the figure are written, and the
 //! rungs share the reference's packing unless each is asked to deposit its own.
 
-mod common;
+use crate::common;
 
 use common::small;
 use intruder::output::run_folder::RecordedRun;

@@ -3,7 +3,7 @@
 //! resumes to the very bytes of an uninterrupted run, finished runs are skipped, and the
 //! packing cache is reused exactly when the packing's physics is the same.
 
-mod common;
+use crate::common;
 
 use common::{intruder, positions, small, small_seeds};
 use intruder::input::scene::Scene;

@@ -4,7 +4,7 @@
 //! the force files as a user meets them: `--contacts ends|none`, recording that leaves the
 //! run unchanged, folders without force files, damaged force files.
 
-mod common;
+use crate::common;
 
 use common::{small, small_run};
 use intruder::analysis::forces::{

@@ -3,7 +3,7 @@
 //! tip passes the floor, a long run, and determinism under load. Each test asserts the
 //! invariant it names; none reads the clock.
 
-mod common;
+use crate::common;
 
 use common::{run_scene, small};
 use intruder::analysis::arch::{detect_arch, ArchParams};

@@ -2,7 +2,7 @@
 //! them, the animation has one frame per requested state, the VTK export lists every state
 //! with the right number of points, and bad input gives a clear error.
 
-mod common;
+use crate::common;
 
 use common::{intruder_output as intruder, small_run};
 use intruder::render::{self, AnimateOptions, SnapshotOptions};

@@ -198,7 +198,7 @@ fn synthetic(noise: f64, drop: f64, seed: u64) -> Synthetic {
 fn calibration_text(s: &Synthetic) -> String {
     let tips: Vec<String> = s.truth.tips.iter().map(|t| format!("{t}")).collect();
     format!(
-        "// The synthetic camera of tests/import.rs.\n\
+        "// The synthetic camera of tests/suite/import.rs.\n\
          Calibration(\n    d_g_per_pixel: {},\n    axis_x_px: {AXIS_X_PX},\n    \
          tip_y_px: {TIP_Y_PX},\n    rotation_deg: {ROTATION_DEG},\n    \
          rest_frames: Every(every: {EVERY}, first: {FIRST}),\n    \

@@ -4,11 +4,11 @@
 //! run resumes.
 //!
 //! These tests need the pinned Python environment of `dem/requirements.txt`, which they
-//! make in `<repo>/.venv-dem` on first use (`tests/common/python.rs`), or the one that
+//! make in `<repo>/.venv-dem` on first use (`tests/suite/common/python.rs`), or the one that
 //! `$INTRUDER_DEM_PYTHON` names. Without python3 they fail, saying what to install; they
 //! never skip.
 
-mod common;
+use crate::common;
 
 use common::{intruder_said, ROOT};
 use intruder::input::scene::{Scene, GRAVITY};

@@ -3,7 +3,7 @@
 //! `sweep` with a bad field path or value, `figures` over a folder without runs. (Bad scene
 //! files are in `scenes.rs`.) Nothing here simulates.
 
-mod common;
+use crate::common;
 
 use common::{analysis_options, figures_of, intruder_output, intruder_said};
 

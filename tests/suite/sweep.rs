@@ -2,7 +2,7 @@
 //! differ in that field only, both ensembles run, and the summary against the value is
 //! drawn. (Bad paths and values are refused in `refusals.rs`.)
 
-mod common;
+use crate::common;
 
 use intruder::input::scene::Scene;
 

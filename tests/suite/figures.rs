@@ -2,7 +2,7 @@
 //! results parse, and bad runs are reported by file while the others are analysed. (A
 //! folder without runs is refused in `refusals.rs`.)
 
-mod common;
+use crate::common;
 
 use common::{
     analysis_options as options, damaged_copy, figures_of, run_scene, small, small_seeds,

@@ -7,7 +7,7 @@
 //! offending line, so that they do not shift a `file:line:column` of a syntax error. A bad
 //! scene without a `//^` line fails the test.
 
-mod common;
+use crate::common;
 
 use common::{intruder_said as intruder, ROOT};
 use intruder::input::scene::Scene;
