@@ -334,7 +334,7 @@ fn figure(s: &mut String, file: &Path) {
          <figcaption><code>{0}</code>: {2}</figcaption></figure>",
         escape(&name),
         base64::engine::general_purpose::STANDARD.encode(bytes),
-        escape(&caption)
+        with_subscripts(&escape(&caption))
     );
 }
 
@@ -479,6 +479,14 @@ fn file_name(p: &Path) -> String {
 }
 
 /// Text as HTML shows it.
+/// Escaped text with the units written as the figures write them: the `g` of `d_g` and
+/// `m_g` as a subscript.
+fn with_subscripts(escaped: &str) -> String {
+    escaped
+        .replace("d_g", "d<sub>g</sub>")
+        .replace("m_g", "m<sub>g</sub>")
+}
+
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")

@@ -16,8 +16,6 @@ mod scenes;
 #[cfg(feature = "physics")]
 mod accuracy;
 #[cfg(feature = "physics")]
-mod simulation;
-#[cfg(feature = "physics")]
 mod dem;
 #[cfg(feature = "physics")]
 mod ensemble;
@@ -31,6 +29,8 @@ mod packing;
 mod python;
 #[cfg(feature = "physics")]
 mod render;
+#[cfg(feature = "physics")]
+mod simulation;
 #[cfg(feature = "physics")]
 mod stability;
 #[cfg(feature = "physics")]
