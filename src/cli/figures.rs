@@ -2,7 +2,8 @@
 
 use super::CliError;
 use crate::analysis::ensemble::AnalysisOptions;
-use crate::figures::{figures, figures_of_groups, summary, FiguresReport, RunGroup};
+use crate::figures::summary::summary;
+use crate::figures::{figures, figures_of_groups, FiguresReport, RunGroup};
 use crate::plot::map::MapScale;
 use clap::Args;
 use std::path::{Path, PathBuf};

@@ -214,7 +214,7 @@ fn page(
         s,
         "<details><summary>The full summary, as <code>intruder figures</code> printed \
          it</summary>\n<pre>{}</pre></details>",
-        escape(&super::summary(results))
+        escape(&super::summary::summary(results))
     );
 
     s.push_str("<h2>Figures</h2>\n");
