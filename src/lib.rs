@@ -6,11 +6,13 @@
 //! [`sim`] builds state 0 and withdraws the intruder step by step in the one room that names
 //! rapier2d ([`sim::world`]); [`output`] writes the run folder; [`analysis`], [`figures`]
 //! and [`render`] read run folders only; [`studies`] drive ensembles, sweeps and the
-//! accuracy ladder; [`dem`] writes the LAMMPS input of the independent DEM yardstick;
-//! [`cli`] wires the commands.
+//! accuracy ladder; [`dem`] writes the LAMMPS input of the independent DEM yardstick and
+//! [`contact_dynamics`] is the study's own contact law, both run on a state 0 of this
+//! program into ordinary run folders; [`cli`] wires the commands.
 
 pub mod analysis;
 pub mod cli;
+pub mod contact_dynamics;
 pub mod dem;
 pub mod figures;
 pub mod import;

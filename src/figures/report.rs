@@ -435,6 +435,12 @@ fn source(source: &Source) -> String {
         Source::Dem {
             engine, version, ..
         } => format!("DEM ({engine} {version})"),
+        Source::ContactDynamics { settings } => {
+            format!(
+                "contact dynamics (dt {} s, tolerance {})",
+                settings.dt, settings.tolerance
+            )
+        }
     }
 }
 

@@ -229,6 +229,63 @@ pub enum Source {
         /// Its contact model and every setting of the run.
         settings: DemSettings,
     },
+    /// Computed by this program's contact-dynamics engine, the study's own contact law
+    /// ([`crate::contact_dynamics`]), from a state 0 of a rapier run.
+    ContactDynamics {
+        /// The method and every setting of the run.
+        settings: ContactDynamicsSettings,
+    },
+}
+
+/// The method and settings of a contact-dynamics run ([`Source::ContactDynamics`]), in the
+/// run's units: lengths in `d_g`, times in s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactDynamicsSettings {
+    /// The contact law and time stepping, in words.
+    pub method: String,
+    /// The Signorini condition as it is imposed, in words.
+    pub signorini: String,
+    /// Time step `h`, s.
+    pub dt: f64,
+    /// Theta of the Moreau–Jean scheme.
+    pub theta: f64,
+    /// The solver, in words.
+    pub solver: String,
+    /// Relative change of the impulses in a sweep at which they are converged.
+    pub tolerance: f64,
+    /// Largest number of Gauss–Seidel sweeps per time step.
+    pub max_iterations: usize,
+    /// Over-relaxation of the Gauss–Seidel update (1: none).
+    pub relaxation: f64,
+    /// Contact candidates: gap below this plus two steps of the fastest body, `d_g`.
+    pub activation_distance: f64,
+    /// The gap correction, in words.
+    pub gap_correction: String,
+    /// Overlap the gap correction leaves alone, `d_g`.
+    pub overlap_slop: f64,
+    /// Largest number of sweeps of the gap correction per time step.
+    pub projection_sweeps: usize,
+    /// Coulomb coefficient between two discs, and between a disc and a lid.
+    pub friction: f64,
+    /// Coulomb coefficient between a disc and a wall, the floor or the intruder (the mean
+    /// of the two surfaces', as rapier combines them).
+    pub wall_friction: f64,
+    /// How the intruder is modelled.
+    pub intruder: String,
+    /// How the lids are modelled.
+    pub lids: String,
+    /// The rule of rest, in words.
+    pub rest_rule: String,
+    /// Speed below which every point of every disc and lid must stay, `d_g`/s.
+    pub sleep_velocity: f64,
+    /// Time for which it must stay below, s.
+    pub sleep_time: f64,
+    /// Longest simulated time of one step before it is recorded as unsettled, s.
+    pub max_step_time: f64,
+    /// Longest simulated time of the settling of state 0, s.
+    pub max_state0_time: f64,
+    /// Where state 0 came from.
+    pub state0: String,
 }
 
 /// The contact model and settings of a DEM run ([`Source::Dem`]), in the run's units:

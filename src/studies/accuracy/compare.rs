@@ -140,6 +140,16 @@ fn describe_reference(run: &RecordedRun) -> String {
             s.sleep_velocity,
             s.sleep_time * 1e3
         ),
+        Source::ContactDynamics { settings: s } => format!(
+            "contact dynamics, Moreau-Jean theta {} with NSGS, dt {:.3} µs, tolerance {:e} \
+             (at most {} sweeps), rest below {} d_g/s for {:.2} ms",
+            s.theta,
+            s.dt * 1e6,
+            s.tolerance,
+            s.max_iterations,
+            s.sleep_velocity,
+            s.sleep_time * 1e3
+        ),
         Source::Experiment { tracks, .. } => format!("an experiment's tracks ({tracks})"),
         Source::Simulation => super::table::describe_solver(&run.info.scene.solver),
     }

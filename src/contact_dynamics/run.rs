@@ -1,0 +1,447 @@
+//! The quasistatic withdrawal in contact dynamics, into an ordinary run folder.
+//!
+//! From a state 0 (a rapier run's, [`crate::dem::state0_of_run`]): the system is built
+//! ([`super::cell`]) and settled to rest by the rule of rest — rigid contacts find their
+//! own equilibrium, so state 0 of this run is rapier's state 0 relaxed, and is the state
+//! the steps start from. Then, for every step, the tip is ordered down by
+//! `intruder.step` (it gets there within one time step, as rapier's kinematic body does
+//! within one substep), the pile settles, and the rest state is recorded: positions, lids,
+//! `N_A` ([`crate::analysis::avalanche::avalanche_size`] against the previous rest state),
+//! the overlaps, and the contact network with forces = impulse / `h` in `m_g g`.
+//!
+//! The run folder is the one [`crate::sim::withdrawal`] writes (`positions.npy`,
+//! `radii.npy`, `lids.npy`, `steps.csv` whose `substeps` are time steps, the force files,
+//! `run.json`, `run.ron` last, with `source: ContactDynamics(settings: ...)` holding every
+//! setting), so `figures`, `compare` and `RecordedRun::load` read it unchanged, plus
+//! `contact_dynamics.csv`: per rest state, what the solver did. The whole engine state is
+//! the [`super::stepper::System`] (positions, velocities, warm-start impulses), so a
+//! checkpoint is that and the records so far.
+
+use super::cell::{weight_unit, Cell, CellError};
+use super::rest::{settle, RestRule, Settling};
+use super::settings::{Settings, SettingsError};
+use crate::analysis::avalanche::avalanche_size;
+use crate::analysis::forces;
+use crate::analysis::median;
+use crate::dem::State0;
+use crate::input::scene::Scene;
+use crate::output::contacts::{ContactsKept, Loads, Networks};
+use crate::output::progress::{bar, Progress};
+use crate::output::run_folder::{
+    files, ContactDynamicsSettings, RecordError, RunFolder, RunInfo, Source, StepRow, Totals,
+};
+use crate::sim::contacts::overlaps;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Name of the solver's table in the run folder.
+pub const SOLVER_TABLE: &str = "contact_dynamics.csv";
+
+/// What `run.ron` says made the states, in place of a rapier version.
+pub const ENGINE: &str = "none (contact dynamics: intruder's own NSCD engine)";
+
+/// Why a contact-dynamics run could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum CdError {
+    /// The run folder already holds a finished run.
+    #[error("{}: a finished run is already there; pass --force to overwrite it, or --out to write elsewhere", .0.display())]
+    Finished(PathBuf),
+    /// A setting is out of range.
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+    /// State 0 does not fit the scene.
+    #[error(transparent)]
+    Cell(#[from] CellError),
+    /// Writing the run failed.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+    /// A file could not be written whole.
+    #[error(transparent)]
+    Write(#[from] crate::output::atomic::WriteError),
+}
+
+/// Options of a contact-dynamics run besides the engine's settings.
+#[derive(Debug, Clone)]
+pub struct CdOptions {
+    /// Overwrite a finished run in the folder.
+    pub force: bool,
+    /// How to report progress.
+    pub progress: Progress,
+    /// Which rest states keep their contact network.
+    pub contacts: ContactsKept,
+}
+
+impl Default for CdOptions {
+    fn default() -> Self {
+        CdOptions {
+            force: false,
+            progress: Progress::Quiet,
+            contacts: ContactsKept::default(),
+        }
+    }
+}
+
+/// One row of `contact_dynamics.csv`: what the solver did to reach rest state `step`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverRow {
+    /// Index of the rest state.
+    pub step: usize,
+    /// Time steps taken.
+    pub time_steps: usize,
+    /// Gauss–Seidel sweeps over all time steps.
+    pub iterations: usize,
+    /// Mean sweeps per time step.
+    pub mean_iterations: f64,
+    /// Most sweeps of one time step.
+    pub max_iterations: usize,
+    /// Time steps whose impulses did not converge within `max_iterations`.
+    pub unconverged: usize,
+    /// Mean number of contacts in the contact problem per time step.
+    pub mean_active_contacts: f64,
+    /// Force-carrying contacts at rest.
+    pub contacts_at_rest: usize,
+    /// Time steps on which the gap correction moved bodies.
+    pub projections: usize,
+    /// Largest overlap the gap correction met, `d_g`.
+    pub max_projected_overlap: f64,
+    /// Wall time per time step, s.
+    pub wall_time_per_time_step: f64,
+}
+
+/// What a finished run leaves in memory besides its folder.
+#[derive(Debug, Clone)]
+pub struct CdOutcome {
+    /// The provenance written to `run.ron`.
+    pub info: RunInfo,
+    /// The per-step table.
+    pub steps: Vec<StepRow>,
+    /// The solver's table.
+    pub solver: Vec<SolverRow>,
+}
+
+/// The record of `settings` for `scene` in `run.ron`.
+pub fn record_of(scene: &Scene, settings: &Settings, state0: &State0) -> ContactDynamicsSettings {
+    let m = &scene.material;
+    ContactDynamicsSettings {
+        method: "nonsmooth contact dynamics: rigid discs, Signorini and exact Coulomb at each \
+                 contact, no restitution, Moreau-Jean theta-method"
+            .into(),
+        signorini: "velocity level (u_n >= 0 at the end of the step, restitution 0) on the \
+                    contacts whose gap predicted half a step ahead, g + h/2 u_n, is closed"
+            .into(),
+        dt: settings.dt,
+        theta: settings.theta,
+        solver: "nonlinear Gauss-Seidel, each contact's 2D Coulomb problem solved exactly, \
+                 symmetric sweeps from the bottom of the pile, impulses warm-started by pair"
+            .into(),
+        tolerance: settings.tolerance,
+        max_iterations: settings.max_iterations,
+        relaxation: settings.relaxation,
+        activation_distance: settings.activation_distance,
+        gap_correction: "positions projected out of overlaps larger than the slop, velocities \
+                         untouched"
+            .into(),
+        overlap_slop: settings.overlap_slop,
+        projection_sweeps: settings.projection_sweeps,
+        friction: m.friction,
+        wall_friction: 0.5 * (m.friction + m.wall_friction),
+        intruder: "a kinematic capsule whose upper round end is the tip, ordered down by one \
+                   step and getting there within one time step"
+            .into(),
+        lids: "rigid boxes moving vertically only".into(),
+        rest_rule: "every disc's and lid's fastest point (centre speed plus |omega| r) slower \
+                    than sleep_velocity for sleep_time without a break"
+            .into(),
+        sleep_velocity: scene.solver.sleep_velocity,
+        sleep_time: scene.solver.sleep_time,
+        max_step_time: settings.step_time_bound(scene),
+        max_state0_time: settings.state0_time_bound(scene),
+        state0: state0.origin.clone(),
+    }
+}
+
+/// A run in progress: the system and everything recorded so far.
+struct InProgress {
+    cell: Cell,
+    states: Vec<Vec<[f32; 2]>>,
+    lid_states: Vec<Vec<f32>>,
+    rows: Vec<StepRow>,
+    solver: Vec<SolverRow>,
+    networks: Networks,
+    loads: Vec<Loads>,
+}
+
+/// Runs the withdrawal of `scene` (its `intruder.steps` steps) in contact dynamics from
+/// `state0` with `settings`, into the run folder `out`. Refuses to overwrite a finished run
+/// unless `options.force`.
+pub fn run(
+    scene: &Scene,
+    state0: &State0,
+    settings: &Settings,
+    out: &Path,
+    options: &CdOptions,
+) -> Result<CdOutcome, CdError> {
+    settings.validate()?;
+    let folder = RunFolder::new(out);
+    if folder.is_finished() && !options.force {
+        return Err(CdError::Finished(out.to_owned()));
+    }
+    let _lock = folder.lock()?;
+    // The old record goes first, so that a crash cannot leave a mix that looks finished.
+    let _ = std::fs::remove_file(folder.file(files::RUN));
+    let _ = std::fs::remove_file(folder.file(files::RUN_JSON));
+    let mut scene = scene.clone();
+    scene.seed = state0.seed;
+    let rule = RestRule {
+        sleep_velocity: scene.solver.sleep_velocity,
+        sleep_time: scene.solver.sleep_time,
+    };
+    let mut run = InProgress {
+        cell: Cell::new(&scene, state0, settings)?,
+        states: Vec::new(),
+        lid_states: Vec::new(),
+        rows: Vec::new(),
+        solver: Vec::new(),
+        networks: Networks::from_states(std::iter::empty()),
+        loads: Vec::new(),
+    };
+    let lines = options.progress == Progress::Lines;
+    let started = Instant::now();
+    let settling = settle(
+        &mut run.cell.system,
+        rule,
+        settings.state0_time_bound(&scene),
+        progress_lines(lines, "state 0"),
+    );
+    record(&scene, &mut run, 0, &settling, started, options.contacts);
+    if lines {
+        say(&run, 0, scene.intruder.steps);
+    }
+    let steps_bar = bar(
+        options.progress,
+        scene.intruder.steps as u64,
+        "contact dynamics [{bar:40}] {pos}/{len} steps  {msg}  eta {eta}",
+    );
+    let withdrawal_started = Instant::now();
+    for step in 1..=scene.intruder.steps {
+        let t0 = Instant::now();
+        run.cell.move_tip_to(-(step as f64) * scene.intruder.step);
+        let settling = settle(
+            &mut run.cell.system,
+            rule,
+            settings.step_time_bound(&scene),
+            progress_lines(lines, "step"),
+        );
+        record(&scene, &mut run, step, &settling, t0, options.contacts);
+        let row = &run.rows[step];
+        steps_bar.set_message(format!(
+            "N_A {:>5}  time steps {:>6}{}",
+            row.avalanche_size,
+            row.substeps,
+            if row.settled { "" } else { " UNSETTLED" }
+        ));
+        steps_bar.inc(1);
+        if lines {
+            say(&run, step, scene.intruder.steps);
+        }
+    }
+    steps_bar.finish_and_clear();
+    let withdrawal_wall_time = withdrawal_started.elapsed().as_secs_f64();
+    let info = write_run(
+        &scene,
+        &folder,
+        &run,
+        Source::ContactDynamics {
+            settings: record_of(&scene, settings, state0),
+        },
+        withdrawal_wall_time,
+        options.contacts,
+    )?;
+    Ok(CdOutcome {
+        info,
+        steps: run.rows,
+        solver: run.solver,
+    })
+}
+
+/// A progress line every 1000 time steps of a long settling, with `--log`.
+fn progress_lines(lines: bool, what: &'static str) -> impl FnMut(&super::stepper::StepReport) {
+    let mut n = 0usize;
+    let mut sweeps = 0usize;
+    let t0 = Instant::now();
+    move |r| {
+        n += 1;
+        sweeps += r.solve.iterations;
+        if lines && n.is_multiple_of(1000) {
+            eprintln!(
+                "  {what}: {n} time steps, {:.1} sweeps each, {} active contacts, {:.1} ms each",
+                sweeps as f64 / n as f64,
+                r.active,
+                t0.elapsed().as_secs_f64() * 1e3 / n as f64
+            );
+        }
+    }
+}
+
+/// The line of a rest state, with `--log`.
+fn say(run: &InProgress, step: usize, steps: usize) {
+    let (r, s) = (&run.rows[step], &run.solver[step]);
+    eprintln!(
+        "{} {step}/{steps}: N_A {}, {} time steps ({:.4} s), {:.1} s wall ({:.2} ms a time \
+         step), sweeps {:.1} mean / {} max, {} unconverged, {:.0} active contacts{}",
+        if step == 0 { "state" } else { "step" },
+        r.avalanche_size,
+        r.substeps,
+        r.sim_time,
+        r.wall_time,
+        s.wall_time_per_time_step * 1e3,
+        s.mean_iterations,
+        s.max_iterations,
+        s.unconverged,
+        s.mean_active_contacts,
+        if r.settled { "" } else { ", UNSETTLED" }
+    );
+}
+
+/// Records rest state `step`, reached by `settling` since `t0`.
+fn record(
+    scene: &Scene,
+    run: &mut InProgress,
+    step: usize,
+    settling: &Settling,
+    t0: Instant,
+    kept: ContactsKept,
+) {
+    let wall_time = t0.elapsed().as_secs_f64();
+    let positions = run.cell.disc_positions();
+    let radii: Vec<f32> = {
+        let b = &run.cell.system.bodies;
+        run.cell
+            .slot_of_disc
+            .iter()
+            .map(|&s| b.radius[s as usize] as f32)
+            .collect()
+    };
+    // SPEC: N_A counts the discs that moved farther than the intruder's step.
+    let n_a = match run.states.last() {
+        Some(prev) => avalanche_size(prev, &positions, scene.intruder.step),
+        None => 0,
+    };
+    let o = overlaps(&positions, &radii, &run.cell.boundaries(scene));
+    run.rows.push(StepRow {
+        step,
+        tip_y: run.cell.tip_y(),
+        substeps: settling.time_steps,
+        sim_time: settling.sim_time,
+        wall_time,
+        avalanche_size: n_a,
+        settled: settling.settled,
+        max_overlap: o.max,
+        mean_overlap: o.mean,
+        rest_speed: settling.rest_speed,
+    });
+    let contacts = run.cell.contacts(weight_unit(scene));
+    let t = settling.time_steps.max(1) as f64;
+    run.solver.push(SolverRow {
+        step,
+        time_steps: settling.time_steps,
+        iterations: settling.iterations,
+        mean_iterations: settling.iterations as f64 / t,
+        max_iterations: settling.max_iterations,
+        unconverged: settling.unconverged,
+        mean_active_contacts: settling.active_contacts as f64 / t,
+        contacts_at_rest: contacts.len(),
+        projections: settling.projections,
+        max_projected_overlap: settling.max_projected_overlap,
+        wall_time_per_time_step: wall_time / t,
+    });
+    run.states.push(positions);
+    run.lid_states.push(run.cell.lid_bottoms());
+    if kept != ContactsKept::None {
+        let m = &scene.material;
+        let cap_centre_y = run.cell.tip_y() - scene.intruder.width / 2.0;
+        run.loads.push(forces::loads(
+            step,
+            &contacts,
+            scene.lids.count,
+            cap_centre_y,
+            |a, b| forces::friction_between(a, b, m.friction, m.wall_friction),
+        ));
+        if kept.keeps(step, scene.intruder.steps) {
+            run.networks.push(&contacts);
+        } else {
+            run.networks.push(&[]);
+        }
+    }
+}
+
+/// The finished run's totals and provenance, and every file of its folder.
+fn write_run(
+    scene: &Scene,
+    folder: &RunFolder,
+    run: &InProgress,
+    source: Source,
+    withdrawal_wall_time: f64,
+    kept: ContactsKept,
+) -> Result<RunInfo, CdError> {
+    let rows = &run.rows;
+    let step_rows = &rows[1..];
+    let withdrawal_substeps: usize = step_rows.iter().map(|r| r.substeps).sum();
+    let totals = Totals {
+        packing_wall_time: rows[0].wall_time,
+        packing_substeps: rows[0].substeps,
+        packing_settled: rows[0].settled,
+        withdrawal_wall_time,
+        withdrawal_substeps,
+        unsettled_steps: step_rows.iter().filter(|r| !r.settled).count(),
+        median_step_wall_time: median(step_rows.iter().map(|r| r.wall_time)).unwrap_or(0.0),
+        max_step_wall_time: step_rows.iter().map(|r| r.wall_time).fold(0.0, f64::max),
+        median_step_substeps: median(step_rows.iter().map(|r| r.substeps as f64)).unwrap_or(0.0),
+        wall_time_per_substep: if withdrawal_substeps > 0 {
+            step_rows.iter().map(|r| r.wall_time).sum::<f64>() / withdrawal_substeps as f64
+        } else {
+            0.0
+        },
+        max_overlap: rows.iter().map(|r| r.max_overlap).fold(0.0, f32::max),
+    };
+    let radii: Vec<f32> = {
+        let b = &run.cell.system.bodies;
+        run.cell
+            .slot_of_disc
+            .iter()
+            .map(|&s| b.radius[s as usize] as f32)
+            .collect()
+    };
+    let info = RunInfo {
+        scene: scene.clone(),
+        intruder_version: crate::output::run_folder::INTRUDER_VERSION.into(),
+        rapier2d_version: ENGINE.into(),
+        states: run.states.len(),
+        discs: radii.len(),
+        totals,
+        source,
+        contacts: Some(kept),
+    };
+    folder.write_positions(&run.states)?;
+    if kept == ContactsKept::None {
+        for name in crate::output::contacts::files::ALL {
+            let _ = std::fs::remove_file(folder.file(name));
+        }
+    } else {
+        crate::output::contacts::write_networks(&folder.dir, &run.networks)?;
+        crate::output::contacts::write_loads(&folder.dir, &run.loads)?;
+    }
+    folder.write_radii(&radii)?;
+    folder.write_lids(&run.lid_states)?;
+    folder.write_steps(rows)?;
+    crate::output::atomic::write_atomic(&folder.file(SOLVER_TABLE), |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        for r in &run.solver {
+            csv.serialize(r).map_err(std::io::Error::other)?;
+        }
+        csv.flush()
+    })?;
+    folder.write_info(&info)?;
+    Ok(info)
+}
