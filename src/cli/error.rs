@@ -35,6 +35,9 @@ pub enum CliError {
         /// Why.
         source: crate::studies::sweep::SweepError,
     },
+    /// A contact-dynamics run could not be made.
+    #[error(transparent)]
+    ContactDynamics(#[from] crate::contact_dynamics::CdError),
     /// Experimental tracks could not be imported.
     #[error(transparent)]
     Import(#[from] crate::import::ImportError),

@@ -6,6 +6,7 @@ mod accuracy;
 mod animate;
 mod check;
 mod compare;
+mod contact_dynamics;
 pub mod error;
 mod export;
 mod figures;
@@ -62,6 +63,10 @@ pub enum Command {
     New(new::NewArgs),
     /// Import an experiment's particle tracks (trackpy's linked table) as a run folder.
     Import(import::ImportArgs),
+    /// Withdraw the intruder in contact dynamics, the study's own contact law (rigid
+    /// discs, Signorini and exact Coulomb, Moreau-Jean with NSGS), from the state 0 of a
+    /// recorded rapier run, into an ordinary run folder.
+    ContactDynamics(contact_dynamics::ContactDynamicsArgs),
 }
 
 /// Runs the command line; the exit status is non-zero on any error.
@@ -90,6 +95,7 @@ fn execute(command: Command) -> Result<(), CliError> {
         Command::Compare(args) => compare::execute(args),
         Command::New(args) => new::execute(args),
         Command::Import(args) => import::execute(args),
+        Command::ContactDynamics(args) => contact_dynamics::execute(args),
     }
 }
 
