@@ -65,6 +65,13 @@ pub fn execute(args: ContactDynamicsArgs) -> Result<(), CliError> {
     let mut scene = Scene::load(&args.scene)?;
     if let Some(steps) = args.steps {
         scene.intruder.steps = steps;
+        // The scene's bounds on the withdrawal hold for the steps asked for too.
+        scene.validate().map_err(|e| {
+            CliError::Message(format!(
+                "--steps {steps} with {}: {e}",
+                args.scene.display()
+            ))
+        })?;
     }
     let state0 = crate::dem::state0_of_run(&scene, &args.state0)
         .map_err(|e| CliError::Message(e.to_string()))?;
