@@ -34,7 +34,7 @@ import sys
 import numpy as np
 import siconos.kernel as sk
 import siconos.numerics as sn
-from siconos.mechanics.collision.bodies import Disk, DiskDiskR, DiskPlanR
+from siconos.mechanics.collision.bodies import Disk, DiskDiskR
 
 
 def main(path_in, path_out):
@@ -78,12 +78,24 @@ def main(path_in, path_out):
     so.dparam[sn.SICONOS_DPARAM_TOL] = float(spec["tolerance"])
     sim = sk.TimeStepping(nsds, sk.TimeDiscretisation(0.0, h), osi, osnspb)
 
-    # The boundaries as planes A x + B y + C = 0, named by the engine's labels.
-    planes = {
-        "floor": (0.0, 1.0, 0.0),
-        "left": (1.0, 0.0, half_width),
-        "right": (-1.0, 0.0, half_width),
-    }
+    # The boundaries as linear relations y = H q + b on a disc's (x, y, theta): the gap and
+    # the slip of its contact point. (Siconos's DiskPlanR measured the gap to the origin
+    # rather than to the plane in the probe, so the planes are written out.)
+    def plane(name, r):
+        if name == "floor":
+            return [[0.0, 1.0, 0.0], [1.0, 0.0, r]], [-r, 0.0]
+        if name == "left":
+            return [[1.0, 0.0, 0.0], [0.0, 1.0, -r]], [half_width - r, 0.0]
+        return [[-1.0, 0.0, 0.0], [0.0, 1.0, r]], [half_width - r, 0.0]
+
+    def plane_gap(name, x, y, r):
+        if name == "floor":
+            return y - r
+        if name == "left":
+            return x + half_width - r
+        return half_width - x - r
+
+    planes = ("floor", "left", "right")
     live = {}  # key -> Interaction
 
     def state():
@@ -112,16 +124,16 @@ def main(path_in, path_out):
                             continue
                         gap = math.hypot(q[j, 0] - q[i, 0], q[j, 1] - q[i, 1]) - radii[i] - radii[j]
                         wanted[(i, j)] = gap
-            for name, (a, b, c) in planes.items():
-                gap = abs(a * q[i, 0] + b * q[i, 1] + c) / math.hypot(a, b) - radii[i]
-                wanted[(i, name)] = gap
+            for name in planes:
+                wanted[(i, name)] = plane_gap(name, q[i, 0], q[i, 1], radii[i])
         for key, gap in wanted.items():
             present = key in live
             if not present and gap < alert:
                 i, other = key
                 if isinstance(other, str):
-                    a, b, c = planes[other]
-                    inter = sk.Interaction(law, DiskPlanR(radii[i], a, b, c))
+                    H, b = plane(other, radii[i])
+                    rel = sk.LagrangianLinearTIR(np.array(H), np.array(b))
+                    inter = sk.Interaction(law, rel)
                     sim.link(inter, discs[i])
                 else:
                     inter = sk.Interaction(law, DiskDiskR(radii[i], radii[other]))

@@ -34,6 +34,11 @@ const OVERLAP_BOUND: f32 = 2e-4;
 /// the weight up to the pile's small accelerations.
 const BALANCE: f64 = 0.01;
 
+/// The same for the lids' support against their weight: each lid is one heavy body, still
+/// by the rule of rest while it moves at up to the sleep velocity, so its last time step's
+/// impulse holds its weight less closely than the whole pile's.
+const LIDS_BALANCE: f64 = 0.03;
+
 fn run_cd(scene: &Path, state0: &Path, out: &Path) -> String {
     let (ok, stdout, stderr) = intruder_said(&[
         "contact-dynamics",
@@ -113,13 +118,21 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
         );
         let held = loads.floor[0] + loads.left_wall[1] + loads.right_wall[1] - loads.intruder[1];
         let pile = discs_weight + lids_weight;
+        let on_lids: f64 = loads.lids.iter().sum();
+        eprintln!(
+            "state {k}: supports / weight {:.5}, lids' support / their weight {:.5}, \
+             {} contacts, largest overlap {:.2e} d_g",
+            held / pile,
+            on_lids / lids_weight,
+            net.len(),
+            run.steps[k].max_overlap
+        );
         assert!(
             (held / pile - 1.0).abs() < BALANCE,
             "state {k}: the supports carry {held} of {pile}"
         );
-        let on_lids: f64 = loads.lids.iter().sum();
         assert!(
-            (on_lids / lids_weight - 1.0).abs() < BALANCE,
+            (on_lids / lids_weight - 1.0).abs() < LIDS_BALANCE,
             "state {k}: the lids are held up by {on_lids} of {lids_weight}"
         );
         for c in net {

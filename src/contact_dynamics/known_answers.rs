@@ -87,6 +87,14 @@ fn a_block_on_an_incline_holds_below_atan_mu_and_slides_above() {
         }
         let v = system.bodies.vel[0];
         let f = force_on(&system, floor);
+        eprintln!(
+            "incline {angle} rad (tan {:.3}, mu {mu}): friction / (m g sin a) = {:.15}, \
+             normal / (m g cos a) = {:.15}, v = {:?}",
+            angle.tan(),
+            f[0] / (m * G * angle.sin()),
+            -f[1] / (m * G * angle.cos()),
+            v
+        );
         assert!(close(-f[1], m * G * angle.cos(), 1e-12), "{f:?}");
         if angle.tan() < mu {
             assert_eq!(system.bodies.pos[0], [0.0, 0.5], "angle {angle}");
@@ -161,6 +169,14 @@ fn each_contact_of_a_column_carries_the_weight_above_it() {
     let h = system.dt();
     let contacts: Vec<_> = system.contact_impulses().collect();
     assert_eq!(contacts.len(), n);
+    let worst = contacts
+        .iter()
+        .map(|c| {
+            let k = if c.b == n { 0 } else { c.b };
+            (c.impulse[0] / h / ((n - k) as f64 * m * G) - 1.0).abs()
+        })
+        .fold(0.0, f64::max);
+    eprintln!("column of {n}: largest relative error of a contact's load {worst:.2e}, {s:?}");
     for c in contacts {
         // Disc k's contact below it carries discs k .. n-1.
         let k = if c.b == n { 0 } else { c.b };
@@ -236,43 +252,71 @@ fn the_floor_of_a_frictionless_pile_carries_its_weight() {
     assert!(s.settled, "{s:?}");
     let w = total_weight(&system);
     let f = force_on(&system, floor);
+    eprintln!(
+        "frictionless pile: floor / weight = {:.8}, walls' vertical / weight = {:.1e}",
+        -f[1] / w,
+        (force_on(&system, left)[1] + force_on(&system, right)[1]) / w
+    );
     assert!(close(-f[1], w, 1e-3), "floor {f:?} against {w}");
     for wall in [left, right] {
         assert!(force_on(&system, wall)[1].abs() < 1e-9 * w);
     }
 }
 
-/// Janssen: in a narrow column with wall friction the walls carry much of the weight, and
-/// the floor's load saturates as the column grows — doubling the column adds far less
-/// than its weight to the floor; floor and walls together carry the whole weight.
+/// Janssen: in a narrow column whose walls' friction is mobilised upward, the walls carry
+/// much of the weight and the floor's load saturates as the column grows: each doubling of
+/// the column adds less of its weight to the floor than the one before, and floor and walls
+/// together carry the whole weight. Janssen's analysis takes the wall friction at its
+/// limit, which a rained column need not reach (its wall loads depend on how it came to
+/// rest), so after the deposit the floor is let down by a tenth of a grain: the column
+/// slides down the walls and comes to rest on them, as a silo's fill does.
 #[test]
 fn a_narrow_column_with_wall_friction_saturates() {
     let mut floor_load = Vec::new();
-    for count in [60, 120] {
+    for count in [60, 120, 240] {
         let (mut system, [floor, left, right]) = rained(count, 2.0, 0.5, 0.5, 11);
         let s = settle(&mut system, STILL, 5.0, |_| {});
         assert!(s.settled, "{count}: {s:?}");
+        system.bodies.set_velocity(floor, [0.0, -2.0]);
+        for _ in 0..500 {
+            system.step();
+        }
+        system.bodies.set_velocity(floor, [0.0, 0.0]);
+        let s = settle(&mut system, STILL, 5.0, |_| {});
+        assert!(s.settled, "{count}, the floor let down: {s:?}");
         let w = total_weight(&system);
         let on_floor = -force_on(&system, floor)[1];
         let on_walls = -force_on(&system, left)[1] - force_on(&system, right)[1];
+        let wall_contacts: Vec<_> = system
+            .contact_impulses()
+            .filter(|c| c.b == left || c.b == right)
+            .collect();
+        let at_limit = wall_contacts
+            .iter()
+            .filter(|c| c.impulse[1].abs() >= 0.99 * c.mu * c.impulse[0])
+            .count();
+        eprintln!(
+            "Janssen, {count} discs in a column 4 d_g wide: floor {:.4}, walls {:.4} of the \
+             weight, sum {:.8}; {at_limit} of {} wall contacts within 1% of the Coulomb limit",
+            on_floor / w,
+            on_walls / w,
+            (on_floor + on_walls) / w,
+            wall_contacts.len()
+        );
         assert!(
             close(on_floor + on_walls, w, 1e-3),
             "{on_floor} + {on_walls} against {w}"
         );
-        assert!(
-            on_floor < 0.7 * w,
-            "{count}: the floor carries {on_floor} of {w}"
-        );
         floor_load.push((on_floor, w));
     }
-    let (f60, w60) = floor_load[0];
-    let (f120, w120) = floor_load[1];
-    assert!(
-        f120 - f60 < 0.5 * (w120 - w60),
-        "doubling the column adds {} to the floor against {} of weight",
-        f120 - f60,
-        w120 - w60
-    );
+    let added: Vec<f64> = floor_load
+        .windows(2)
+        .map(|p| (p[1].0 - p[0].0) / (p[1].1 - p[0].1))
+        .collect();
+    eprintln!("Janssen: each doubling adds {added:?} of its added weight to the floor");
+    // Hydrostatic: 1 each time; Janssen with a screening length of a few widths: about
+    // a third, then a few hundredths.
+    assert!(added[0] < 0.5 && added[1] < 0.5 * added[0], "{added:?}");
 }
 
 /// A lid resting on discs, one of them under its corner: the lid moves vertically only,

@@ -20,7 +20,9 @@ pub struct Settings {
     /// the change over the norm of the impulses).
     pub tolerance: f64,
     /// Largest number of Gauss–Seidel sweeps per time step; a time step that reaches it is
-    /// counted as unconverged (in `contact_dynamics.csv`) and goes on with its impulses.
+    /// counted as unconverged (in `contact_dynamics.csv`) and goes on with its impulses. It
+    /// is a guard, not a setting of the accuracy: impulses cut off before the tolerance
+    /// leave the pile creeping, and on the small scene a step then never came to rest.
     pub max_iterations: usize,
     /// Over-relaxation of the Gauss–Seidel update (1: none; between 0 and 2). Each contact's
     /// new impulse is `r_old + relaxation (r_exact - r_old)`, projected back into the
@@ -48,8 +50,8 @@ impl Default for Settings {
         Settings {
             dt: 1.0e-4,
             theta: 0.5,
-            tolerance: 1.0e-5,
-            max_iterations: 1000,
+            tolerance: 1.0e-4,
+            max_iterations: 20_000,
             relaxation: 1.0,
             activation_distance: 0.02,
             overlap_slop: 1.0e-4,
