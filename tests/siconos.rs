@@ -25,8 +25,10 @@ const G: f64 = 2452.5;
 const MU: f64 = 0.3;
 const HALF_WIDTH: f64 = 4.0;
 const DISCS: usize = 80;
-/// NSGS's tolerance in both engines (each by its own measure of convergence).
+/// NSGS's tolerance in both engines (each by its own measure of convergence), at rest.
 const TOLERANCE: f64 = 1e-8;
+/// The same for the fall, where Siconos's NSGS costs a second of a core per 100 time steps at 1e-8.
+const FALL_TOLERANCE: f64 = 1e-6;
 
 /// The python that imports `siconos`, installing Debian's package if need be; `None`
 /// (with the reason printed) where no install is possible.
@@ -125,7 +127,7 @@ fn loose_pile() -> (Vec<[f64; 2]>, Vec<f64>) {
 
 /// The engine's system of the pile: unit areal density, the floor at `y = 0`, the walls at
 /// `x = +-HALF_WIDTH`, friction `MU` everywhere.
-fn system(pos: &[[f64; 2]], radii: &[f64]) -> System {
+fn system(pos: &[[f64; 2]], radii: &[f64], tolerance: f64) -> System {
     let mut b = Bodies::new();
     for (k, (p, &r)) in pos.iter().zip(radii).enumerate() {
         b.add_disc(*p, r, std::f64::consts::PI * r * r, true, MU, k as i32);
@@ -143,7 +145,7 @@ fn system(pos: &[[f64; 2]], radii: &[f64]) -> System {
     b.add_imposed([-w - 1.0, 49.0], wall, MU, -2);
     b.add_imposed([w + 1.0, 49.0], wall, MU, -3);
     let settings = Settings {
-        tolerance: TOLERANCE,
+        tolerance,
         max_iterations: 100_000,
         ..Settings::default()
     };
@@ -161,8 +163,8 @@ struct Outcome {
     max_point_speed: f64,
 }
 
-fn rust_steps(pos: &[[f64; 2]], radii: &[f64], steps: usize) -> Outcome {
-    let mut sys = system(pos, radii);
+fn rust_steps(pos: &[[f64; 2]], radii: &[f64], steps: usize, tolerance: f64) -> Outcome {
+    let mut sys = system(pos, radii, tolerance);
     let n = radii.len();
     let mut impulse = [0.0; 2];
     for _ in 0..steps {
@@ -197,6 +199,7 @@ fn siconos_steps(
     pos: &[[f64; 2]],
     radii: &[f64],
     steps: usize,
+    tolerance: f64,
 ) -> Outcome {
     let input = dir.join("in.json");
     let output = dir.join("out.json");
@@ -209,7 +212,7 @@ fn siconos_steps(
         "dt": Settings::default().dt,
         "theta": 0.5,
         "steps": steps,
-        "tolerance": TOLERANCE,
+        "tolerance": tolerance,
         "max_iterations": 100_000,
     });
     std::fs::write(&input, spec.to_string()).unwrap();
@@ -275,7 +278,7 @@ fn a_pile_at_rest_stays_at_rest_under_both_engines() {
     };
     let dir = tempfile::tempdir().unwrap();
     let (loose, radii) = loose_pile();
-    let mut sys = system(&loose, &radii);
+    let mut sys = system(&loose, &radii, TOLERANCE);
     let rule = RestRule {
         sleep_velocity: 0.01,
         sleep_time: 0.01,
@@ -283,8 +286,8 @@ fn a_pile_at_rest_stays_at_rest_under_both_engines() {
     assert!(settle(&mut sys, rule, 5.0, |_| {}).settled);
     let state0: Vec<[f64; 2]> = sys.bodies.pos[..radii.len()].to_vec();
     let steps = 300;
-    let ours = rust_steps(&state0, &radii, steps);
-    let theirs = siconos_steps(&python, dir.path(), &state0, &radii, steps);
+    let ours = rust_steps(&state0, &radii, steps, TOLERANCE);
+    let theirs = siconos_steps(&python, dir.path(), &state0, &radii, steps, TOLERANCE);
     let w = weight_impulse(&radii);
     let s0 = Outcome {
         positions: state0,
@@ -332,8 +335,8 @@ fn a_falling_pile_comes_to_rest_alike_under_both_engines() {
     let dir = tempfile::tempdir().unwrap();
     let (loose, radii) = loose_pile();
     let steps = 2500;
-    let ours = rust_steps(&loose, &radii, steps);
-    let theirs = siconos_steps(&python, dir.path(), &loose, &radii, steps);
+    let ours = rust_steps(&loose, &radii, steps, FALL_TOLERANCE);
+    let theirs = siconos_steps(&python, dir.path(), &loose, &radii, steps, FALL_TOLERANCE);
     let w = weight_impulse(&radii);
     let (mean, max) = apart(&ours, &theirs);
     let report = format!(

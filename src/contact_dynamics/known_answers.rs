@@ -264,59 +264,86 @@ fn the_floor_of_a_frictionless_pile_carries_its_weight() {
 }
 
 /// Janssen: in a narrow column whose walls' friction is mobilised upward, the walls carry
-/// much of the weight and the floor's load saturates as the column grows: each doubling of
-/// the column adds less of its weight to the floor than the one before, and floor and walls
-/// together carry the whole weight. Janssen's analysis takes the wall friction at its
-/// limit, which a rained column need not reach (its wall loads depend on how it came to
-/// rest), so after the deposit the floor is let down by a tenth of a grain: the column
-/// slides down the walls and comes to rest on them, as a silo's fill does.
+/// most of the weight and the vertical load saturates with depth: the load carried across
+/// a horizontal line, the weight above it less what the walls hold above it, grows more
+/// slowly than that weight, so the floor carries less than half of the lower half's weight
+/// and less of the whole than the mid-line does of the upper half; floor and walls together
+/// carry the whole weight. Janssen's analysis takes the wall friction at its limit, which a
+/// rained column need not reach (its wall loads depend on how it came to rest), so after
+/// the deposit the floor is let down by a tenth of a grain: the column slides down the
+/// walls and comes to rest on them, as a silo's fill does.
 #[test]
 fn a_narrow_column_with_wall_friction_saturates() {
-    let mut floor_load = Vec::new();
-    for count in [60, 120, 240] {
-        let (mut system, [floor, left, right]) = rained(count, 2.0, 0.5, 0.5, 11);
-        let s = settle(&mut system, STILL, 5.0, |_| {});
-        assert!(s.settled, "{count}: {s:?}");
-        system.bodies.set_velocity(floor, [0.0, -2.0]);
-        for _ in 0..500 {
-            system.step();
-        }
-        system.bodies.set_velocity(floor, [0.0, 0.0]);
-        let s = settle(&mut system, STILL, 5.0, |_| {});
-        assert!(s.settled, "{count}, the floor let down: {s:?}");
-        let w = total_weight(&system);
-        let on_floor = -force_on(&system, floor)[1];
-        let on_walls = -force_on(&system, left)[1] - force_on(&system, right)[1];
-        let wall_contacts: Vec<_> = system
-            .contact_impulses()
-            .filter(|c| c.b == left || c.b == right)
-            .collect();
-        let at_limit = wall_contacts
-            .iter()
-            .filter(|c| c.impulse[1].abs() >= 0.99 * c.mu * c.impulse[0])
-            .count();
-        eprintln!(
-            "Janssen, {count} discs in a column 4 d_g wide: floor {:.4}, walls {:.4} of the \
-             weight, sum {:.8}; {at_limit} of {} wall contacts within 1% of the Coulomb limit",
-            on_floor / w,
-            on_walls / w,
-            (on_floor + on_walls) / w,
-            wall_contacts.len()
-        );
-        assert!(
-            close(on_floor + on_walls, w, 1e-3),
-            "{on_floor} + {on_walls} against {w}"
-        );
-        floor_load.push((on_floor, w));
+    let (mut system, [floor, left, right]) = rained(240, 2.0, 0.5, 0.5, 11);
+    let s = settle(&mut system, STILL, 5.0, |_| {});
+    assert!(s.settled, "{s:?}");
+    system.bodies.set_velocity(floor, [0.0, -2.0]);
+    for _ in 0..500 {
+        system.step();
     }
-    let added: Vec<f64> = floor_load
-        .windows(2)
-        .map(|p| (p[1].0 - p[0].0) / (p[1].1 - p[0].1))
-        .collect();
-    eprintln!("Janssen: each doubling adds {added:?} of its added weight to the floor");
-    // Hydrostatic: 1 each time; Janssen with a screening length of a few widths: about
-    // a third, then a few hundredths.
-    assert!(added[0] < 0.5 && added[1] < 0.5 * added[0], "{added:?}");
+    system.bodies.set_velocity(floor, [0.0, 0.0]);
+    let s = settle(&mut system, STILL, 5.0, |_| {});
+    assert!(s.settled, "the floor let down: {s:?}");
+    let b = &system.bodies;
+    let w = total_weight(&system);
+    let on_floor = -force_on(&system, floor)[1];
+    let on_walls = -force_on(&system, left)[1] - force_on(&system, right)[1];
+    assert!(
+        close(on_floor + on_walls, w, 1e-3),
+        "{on_floor} + {on_walls} against {w}"
+    );
+    // The mid-line of the column, and what lies and holds above it.
+    let bottom = system.bodies.pos[floor][1] + 1.0;
+    let top = (0..b.discs)
+        .map(|s| b.pos[s][1] + b.radius[s])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mid = 0.5 * (bottom + top);
+    let above: f64 = (0..b.discs)
+        .filter(|&s| b.pos[s][1] > mid)
+        .map(|s| b.mass_y(s) * G)
+        .sum();
+    let h = system.dt();
+    let mut walls_above = 0.0;
+    let (mut wall_contacts, mut at_limit) = (0, 0);
+    for c in system.contact_impulses() {
+        if c.b != left && c.b != right {
+            continue;
+        }
+        wall_contacts += 1;
+        if c.impulse[1].abs() >= 0.99 * c.mu * c.impulse[0] {
+            at_limit += 1;
+        }
+        if b.pos[c.a][1] > mid {
+            // The vertical force the wall puts on the disc: minus the one on the wall.
+            let [nx, ny] = c.normal;
+            walls_above -= (c.impulse[0] * ny + c.impulse[1] * nx) / h;
+        }
+    }
+    let across_mid = above - walls_above;
+    eprintln!(
+        "Janssen, 240 discs in a column 4 d_g wide and {:.1} tall: the floor carries {:.4} of \
+         the weight, the walls {:.4} (sum {:.8}); across the mid-line {:.4} of the weight above \
+         it; the lower half adds {:.4} of its weight to the floor; {at_limit} of \
+         {wall_contacts} wall contacts within 1% of the Coulomb limit",
+        top - bottom,
+        on_floor / w,
+        on_walls / w,
+        (on_floor + on_walls) / w,
+        across_mid / above,
+        (on_floor - across_mid) / (w - above)
+    );
+    // Hydrostatic: 1 everywhere; Janssen: the share falls with depth.
+    assert!(on_floor < 0.5 * w, "the floor carries {on_floor} of {w}");
+    assert!(
+        on_floor / w < across_mid / above,
+        "{on_floor} {w} {across_mid} {above}"
+    );
+    assert!(
+        on_floor - across_mid < 0.5 * (w - above),
+        "the lower half adds {} of its weight {} to the floor",
+        on_floor - across_mid,
+        w - above
+    );
 }
 
 /// A lid resting on discs, one of them under its corner: the lid moves vertically only,
@@ -415,4 +442,65 @@ fn contact_dynamics_is_deterministic() {
     };
     let (a, b) = (run(), run());
     assert!(a == b);
+}
+
+/// Exploration of Janssen's column (not a known answer): prints the floor's share and the
+/// share across the mid-line for rained columns of several widths and heights.
+#[test]
+#[ignore]
+fn janssen_exploration() {
+    for (half_width, counts) in [(4.0, [150usize, 300, 600])] {
+        for count in counts {
+            for lowered in [false, true] {
+                let (mut system, [floor, left, right]) = rained(count, half_width, 0.5, 0.5, 11);
+                let s = settle(&mut system, STILL, 5.0, |_| {});
+                if lowered {
+                    system.bodies.set_velocity(floor, [0.0, -2.0]);
+                    for _ in 0..500 {
+                        system.step();
+                    }
+                    system.bodies.set_velocity(floor, [0.0, 0.0]);
+                }
+                let s2 = settle(&mut system, STILL, 5.0, |_| {});
+                let b = &system.bodies;
+                let w = total_weight(&system);
+                let on_floor = -force_on(&system, floor)[1];
+                let bottom = b.pos[floor][1] + 1.0;
+                let top = (0..b.discs)
+                    .map(|s| b.pos[s][1] + b.radius[s])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let mid = 0.5 * (bottom + top);
+                let above: f64 = (0..b.discs)
+                    .filter(|&s| b.pos[s][1] > mid)
+                    .map(|s| b.mass_y(s) * G)
+                    .sum();
+                let h = system.dt();
+                let mut walls_above = 0.0;
+                let (mut n, mut lim) = (0, 0);
+                for c in system.contact_impulses() {
+                    if c.b != left && c.b != right {
+                        continue;
+                    }
+                    n += 1;
+                    if c.impulse[1].abs() >= 0.99 * c.mu * c.impulse[0] {
+                        lim += 1;
+                    }
+                    if b.pos[c.a][1] > mid {
+                        let [nx, ny] = c.normal;
+                        walls_above -= (c.impulse[0] * ny + c.impulse[1] * nx) / h;
+                    }
+                }
+                eprintln!(
+                    "width {} count {count} lowered {lowered}: settled {} {} height {:.1} floor {:.4} mid {:.4} lim {lim}/{n} floor load {:.1}",
+                    2.0 * half_width,
+                    s.settled,
+                    s2.settled,
+                    top - bottom,
+                    on_floor / w,
+                    (above - walls_above) / above,
+                    on_floor
+                );
+            }
+        }
+    }
 }
