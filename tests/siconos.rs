@@ -171,10 +171,10 @@ fn rust_steps(pos: &[[f64; 2]], radii: &[f64], steps: usize, tolerance: f64) -> 
         let before: Vec<[f64; 3]> = sys.bodies.vel[..n].to_vec();
         sys.step();
         impulse = [0.0; 2];
-        for s in 0..n {
+        for (s, v0) in before.iter().enumerate() {
             let m = sys.bodies.mass_y(s);
-            impulse[0] += m * (sys.bodies.vel[s][0] - before[s][0]);
-            impulse[1] += m * (sys.bodies.vel[s][1] - before[s][1] + G * sys.dt());
+            impulse[0] += m * (sys.bodies.vel[s][0] - v0[0]);
+            impulse[1] += m * (sys.bodies.vel[s][1] - v0[1] + G * sys.dt());
         }
     }
     let floor = n;

@@ -263,87 +263,118 @@ fn the_floor_of_a_frictionless_pile_carries_its_weight() {
     }
 }
 
-/// Janssen: in a narrow column whose walls' friction is mobilised upward, the walls carry
-/// most of the weight and the vertical load saturates with depth: the load carried across
-/// a horizontal line, the weight above it less what the walls hold above it, grows more
-/// slowly than that weight, so the floor carries less than half of the lower half's weight
-/// and less of the whole than the mid-line does of the upper half; floor and walls together
-/// carry the whole weight. Janssen's analysis takes the wall friction at its limit, which a
-/// rained column need not reach (its wall loads depend on how it came to rest), so after
-/// the deposit the floor is let down by a tenth of a grain: the column slides down the
-/// walls and comes to rest on them, as a silo's fill does.
-#[test]
-fn a_narrow_column_with_wall_friction_saturates() {
-    let (mut system, [floor, left, right]) = rained(240, 2.0, 0.5, 0.5, 11);
-    let s = settle(&mut system, STILL, 5.0, |_| {});
-    assert!(s.settled, "{s:?}");
+/// The column of [`rained`] discs, let down by a tenth of a grain onto its walls' friction
+/// and at rest again: its height (floor to the top disc) and the share of the weight above
+/// each of `cuts` (fractions of the height; 0 is the floor) that is carried across that line,
+/// the weight above it less what the walls hold above it.
+fn janssen_column(count: usize, half_width: f64, cuts: &[f64]) -> (f64, Vec<f64>) {
+    let (mut system, [floor, left, right]) = rained(count, half_width, 0.5, 0.5, 11);
+    assert!(settle(&mut system, STILL, 5.0, |_| {}).settled, "{count}");
     system.bodies.set_velocity(floor, [0.0, -2.0]);
     for _ in 0..500 {
         system.step();
     }
     system.bodies.set_velocity(floor, [0.0, 0.0]);
-    let s = settle(&mut system, STILL, 5.0, |_| {});
-    assert!(s.settled, "the floor let down: {s:?}");
+    assert!(
+        settle(&mut system, STILL, 5.0, |_| {}).settled,
+        "{count}, let down"
+    );
     let b = &system.bodies;
     let w = total_weight(&system);
     let on_floor = -force_on(&system, floor)[1];
     let on_walls = -force_on(&system, left)[1] - force_on(&system, right)[1];
     assert!(
         close(on_floor + on_walls, w, 1e-3),
-        "{on_floor} + {on_walls} against {w}"
+        "{count}: {on_floor} + {on_walls} against {w}"
     );
-    // The mid-line of the column, and what lies and holds above it.
-    let bottom = system.bodies.pos[floor][1] + 1.0;
+    let bottom = b.pos[floor][1] + 1.0;
     let top = (0..b.discs)
         .map(|s| b.pos[s][1] + b.radius[s])
         .fold(f64::NEG_INFINITY, f64::max);
-    let mid = 0.5 * (bottom + top);
-    let above: f64 = (0..b.discs)
-        .filter(|&s| b.pos[s][1] > mid)
-        .map(|s| b.mass_y(s) * G)
-        .sum();
     let h = system.dt();
-    let mut walls_above = 0.0;
-    let (mut wall_contacts, mut at_limit) = (0, 0);
-    for c in system.contact_impulses() {
-        if c.b != left && c.b != right {
-            continue;
-        }
-        wall_contacts += 1;
-        if c.impulse[1].abs() >= 0.99 * c.mu * c.impulse[0] {
-            at_limit += 1;
-        }
-        if b.pos[c.a][1] > mid {
-            // The vertical force the wall puts on the disc: minus the one on the wall.
-            let [nx, ny] = c.normal;
-            walls_above -= (c.impulse[0] * ny + c.impulse[1] * nx) / h;
+    let shares = cuts
+        .iter()
+        .map(|&f| {
+            if f == 0.0 {
+                return on_floor / w;
+            }
+            let y = bottom + f * (top - bottom);
+            let above: f64 = (0..b.discs)
+                .filter(|&s| b.pos[s][1] > y)
+                .map(|s| b.mass_y(s) * G)
+                .sum();
+            // The walls' vertical force on the discs above the line.
+            let walls: f64 = system
+                .contact_impulses()
+                .filter(|c| (c.b == left || c.b == right) && b.pos[c.a][1] > y)
+                .map(|c| -(c.impulse[0] * c.normal[1] + c.impulse[1] * c.normal[0]) / h)
+                .sum();
+            (above - walls) / above
+        })
+        .collect();
+    (top - bottom, shares)
+}
+
+/// Janssen's share of the weight above depth `z` carried across it, with screening length
+/// `lambda`: `lambda/z (1 - exp(-z/lambda))`.
+fn janssen_share(z: f64, lambda: f64) -> f64 {
+    lambda / z * (1.0 - (-z / lambda).exp())
+}
+
+/// Janssen: in a column with wall friction mobilised upward, the walls carry a share of
+/// the weight that grows with depth, `F(z)/W(z) = lambda/z (1 - exp(-z/lambda))`, so the
+/// floor's load saturates as the column grows. Two columns 8 `d_g` wide, of 150 and 300
+/// discs (`mu = 0.5`): the screening length `lambda` fitted to the taller one's floor load
+/// predicts the share carried across its mid-line and both of the shorter one's, and floor
+/// and walls together carry the whole weight. Janssen's analysis takes the wall friction
+/// at its limit, which a rained column need not reach (its wall loads depend on how it came
+/// to rest: rained 8 wide, 150 discs put 1.14 of their weight on the floor, the walls
+/// pulling down), so after the deposit the floor is let down by a tenth of a grain and the
+/// column slides onto its walls' friction, as a silo's fill does.
+#[test]
+fn a_column_with_wall_friction_saturates_as_janssen_says() {
+    let cuts = [0.0, 0.5];
+    let (tall_h, tall) = janssen_column(300, 4.0, &cuts);
+    let (short_h, short) = janssen_column(150, 4.0, &cuts);
+    // The share of the floor rises with lambda: bisection.
+    let (mut lo, mut hi) = (0.1f64, 1e4f64);
+    for _ in 0..200 {
+        let mid = (lo * hi).sqrt();
+        if janssen_share(tall_h, mid) < tall[0] {
+            lo = mid;
+        } else {
+            hi = mid;
         }
     }
-    let across_mid = above - walls_above;
+    let lambda = lo;
+    let predicted = [
+        janssen_share(tall_h / 2.0, lambda),
+        janssen_share(short_h, lambda),
+        janssen_share(short_h / 2.0, lambda),
+    ];
+    let measured = [tall[1], short[0], short[1]];
     eprintln!(
-        "Janssen, 240 discs in a column 4 d_g wide and {:.1} tall: the floor carries {:.4} of \
-         the weight, the walls {:.4} (sum {:.8}); across the mid-line {:.4} of the weight above \
-         it; the lower half adds {:.4} of its weight to the floor; {at_limit} of \
-         {wall_contacts} wall contacts within 1% of the Coulomb limit",
-        top - bottom,
-        on_floor / w,
-        on_walls / w,
-        (on_floor + on_walls) / w,
-        across_mid / above,
-        (on_floor - across_mid) / (w - above)
+        "Janssen, 8 d_g wide: 300 discs ({tall_h:.1} tall) floor {:.4}, mid-line {:.4}; 150 \
+         discs ({short_h:.1} tall) floor {:.4}, mid-line {:.4}; lambda = {lambda:.1} d_g \
+         (K = {:.3}) predicts {predicted:.4?}",
+        tall[0],
+        tall[1],
+        short[0],
+        short[1],
+        8.0 / (2.0 * 0.5 * lambda)
     );
-    // Hydrostatic: 1 everywhere; Janssen: the share falls with depth.
-    assert!(on_floor < 0.5 * w, "the floor carries {on_floor} of {w}");
+    // Hydrostatic: every share 1; the walls carry a good part of the taller column.
+    assert!(tall[0] < 0.7, "{tall:?}");
     assert!(
-        on_floor / w < across_mid / above,
-        "{on_floor} {w} {across_mid} {above}"
+        short[0] > tall[0] && tall[1] > tall[0],
+        "{short:?} {tall:?}"
     );
-    assert!(
-        on_floor - across_mid < 0.5 * (w - above),
-        "the lower half adds {} of its weight {} to the floor",
-        on_floor - across_mid,
-        w - above
-    );
+    for (p, m) in predicted.iter().zip(measured) {
+        assert!(
+            (p - m).abs() < 0.1,
+            "Janssen {predicted:?} against {measured:?}"
+        );
+    }
 }
 
 /// A lid resting on discs, one of them under its corner: the lid moves vertically only,
@@ -442,65 +473,4 @@ fn contact_dynamics_is_deterministic() {
     };
     let (a, b) = (run(), run());
     assert!(a == b);
-}
-
-/// Exploration of Janssen's column (not a known answer): prints the floor's share and the
-/// share across the mid-line for rained columns of several widths and heights.
-#[test]
-#[ignore]
-fn janssen_exploration() {
-    for (half_width, counts) in [(4.0, [150usize, 300, 600])] {
-        for count in counts {
-            for lowered in [false, true] {
-                let (mut system, [floor, left, right]) = rained(count, half_width, 0.5, 0.5, 11);
-                let s = settle(&mut system, STILL, 5.0, |_| {});
-                if lowered {
-                    system.bodies.set_velocity(floor, [0.0, -2.0]);
-                    for _ in 0..500 {
-                        system.step();
-                    }
-                    system.bodies.set_velocity(floor, [0.0, 0.0]);
-                }
-                let s2 = settle(&mut system, STILL, 5.0, |_| {});
-                let b = &system.bodies;
-                let w = total_weight(&system);
-                let on_floor = -force_on(&system, floor)[1];
-                let bottom = b.pos[floor][1] + 1.0;
-                let top = (0..b.discs)
-                    .map(|s| b.pos[s][1] + b.radius[s])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                let mid = 0.5 * (bottom + top);
-                let above: f64 = (0..b.discs)
-                    .filter(|&s| b.pos[s][1] > mid)
-                    .map(|s| b.mass_y(s) * G)
-                    .sum();
-                let h = system.dt();
-                let mut walls_above = 0.0;
-                let (mut n, mut lim) = (0, 0);
-                for c in system.contact_impulses() {
-                    if c.b != left && c.b != right {
-                        continue;
-                    }
-                    n += 1;
-                    if c.impulse[1].abs() >= 0.99 * c.mu * c.impulse[0] {
-                        lim += 1;
-                    }
-                    if b.pos[c.a][1] > mid {
-                        let [nx, ny] = c.normal;
-                        walls_above -= (c.impulse[0] * ny + c.impulse[1] * nx) / h;
-                    }
-                }
-                eprintln!(
-                    "width {} count {count} lowered {lowered}: settled {} {} height {:.1} floor {:.4} mid {:.4} lim {lim}/{n} floor load {:.1}",
-                    2.0 * half_width,
-                    s.settled,
-                    s2.settled,
-                    top - bottom,
-                    on_floor / w,
-                    (above - walls_above) / above,
-                    on_floor
-                );
-            }
-        }
-    }
 }
