@@ -164,6 +164,7 @@ def main(path_in, path_out):
                 if key[1] == "floor":
                     floor_rn += float(lam[0])
         speed = np.hypot(v[:, 0], v[:, 1]) + np.abs(v[:, 2]) * np.array(radii)
+        residual = float(so.dparam[sn.SICONOS_DPARAM_RESIDU])
         rows.append(
             {
                 "max_point_speed": float(speed.max()) if n else 0.0,
@@ -171,7 +172,8 @@ def main(path_in, path_out):
                 "floor_normal_impulse": floor_rn,
                 "active": active,
                 "iterations": int(so.iparam[sn.SICONOS_IPARAM_ITER_DONE]),
-                "error": float(so.dparam[sn.SICONOS_DPARAM_RESIDU]),
+                # No contact problem solved: no residual (JSON has no infinity).
+                "error": residual if math.isfinite(residual) else None,
             }
         )
     out = {

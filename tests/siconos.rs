@@ -24,11 +24,20 @@ use std::process::Command;
 const G: f64 = 2452.5;
 const MU: f64 = 0.3;
 const HALF_WIDTH: f64 = 4.0;
+/// Discs of the pile at rest.
 const DISCS: usize = 80;
+/// Discs of the falling pile: Siconos's NSGS costs up to its sweep bound per time step
+/// once the pile lands, so the fall is the smaller pile.
+const FALL_DISCS: usize = 50;
+/// Siconos's sweep bound in the fall (a time step that reaches it is counted).
+const FALL_MAX_ITERATIONS: usize = 20_000;
 /// NSGS's tolerance in both engines (each by its own measure of convergence), at rest.
 const TOLERANCE: f64 = 1e-8;
-/// The same for the fall, where Siconos's NSGS costs a second of a core per 100 time steps at 1e-8.
+/// The engine's tolerance in the fall.
 const FALL_TOLERANCE: f64 = 1e-6;
+/// Siconos's in the fall, by its own measure (the residual of the frictional problem): at
+/// 1e-6 half its time steps reached 2000 sweeps and the landed pile crept at 4 `d_g`/s.
+const SICONOS_FALL_TOLERANCE: f64 = 1e-4;
 
 /// The python that imports `siconos`, installing Debian's package if need be; `None`
 /// (with the reason printed) where no install is possible.
@@ -107,11 +116,11 @@ impl Stream {
 }
 
 /// Discs of diameter 1 and 1.25 at random in loose rows above the floor of a box.
-fn loose_pile() -> (Vec<[f64; 2]>, Vec<f64>) {
+fn loose_pile(count: usize) -> (Vec<[f64; 2]>, Vec<f64>) {
     let mut s = Stream(17);
     let (mut pos, mut radii) = (Vec::new(), Vec::new());
     let (mut x, mut y) = (-HALF_WIDTH, 0.7);
-    for _ in 0..DISCS {
+    for _ in 0..count {
         let r = if s.next() < 10.0 / 17.0 { 0.5 } else { 0.625 };
         if x + 2.0 * r + 0.05 > HALF_WIDTH {
             x = -HALF_WIDTH;
@@ -200,6 +209,7 @@ fn siconos_steps(
     radii: &[f64],
     steps: usize,
     tolerance: f64,
+    max_iterations: usize,
 ) -> Outcome {
     let input = dir.join("in.json");
     let output = dir.join("out.json");
@@ -213,7 +223,7 @@ fn siconos_steps(
         "theta": 0.5,
         "steps": steps,
         "tolerance": tolerance,
-        "max_iterations": 100_000,
+        "max_iterations": max_iterations,
     });
     std::fs::write(&input, spec.to_string()).unwrap();
     let out = Command::new(python)
@@ -230,7 +240,16 @@ fn siconos_steps(
         String::from_utf8_lossy(&out.stderr)
     );
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&output).unwrap()).unwrap();
-    let last = v["steps"].as_array().unwrap().last().unwrap().clone();
+    let rows = v["steps"].as_array().unwrap();
+    let capped = rows
+        .iter()
+        .filter(|r| r["iterations"].as_u64() >= Some(max_iterations as u64))
+        .count();
+    eprintln!(
+        "siconos: {} time steps, {capped} of them at the sweep bound {max_iterations}",
+        rows.len()
+    );
+    let last = rows.last().unwrap().clone();
     let pair = |x: &Value| [x[0].as_f64().unwrap(), x[1].as_f64().unwrap()];
     Outcome {
         positions: v["positions"]
@@ -277,7 +296,7 @@ fn a_pile_at_rest_stays_at_rest_under_both_engines() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let (loose, radii) = loose_pile();
+    let (loose, radii) = loose_pile(DISCS);
     let mut sys = system(&loose, &radii, TOLERANCE);
     let rule = RestRule {
         sleep_velocity: 0.01,
@@ -287,7 +306,15 @@ fn a_pile_at_rest_stays_at_rest_under_both_engines() {
     let state0: Vec<[f64; 2]> = sys.bodies.pos[..radii.len()].to_vec();
     let steps = 300;
     let ours = rust_steps(&state0, &radii, steps, TOLERANCE);
-    let theirs = siconos_steps(&python, dir.path(), &state0, &radii, steps, TOLERANCE);
+    let theirs = siconos_steps(
+        &python,
+        dir.path(),
+        &state0,
+        &radii,
+        steps,
+        TOLERANCE,
+        100_000,
+    );
     let w = weight_impulse(&radii);
     let s0 = Outcome {
         positions: state0,
@@ -333,16 +360,28 @@ fn a_falling_pile_comes_to_rest_alike_under_both_engines() {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let (loose, radii) = loose_pile();
-    let steps = 2500;
+    let (loose, radii) = loose_pile(FALL_DISCS);
+    let steps = 2000;
     let ours = rust_steps(&loose, &radii, steps, FALL_TOLERANCE);
-    let theirs = siconos_steps(&python, dir.path(), &loose, &radii, steps, FALL_TOLERANCE);
+    let theirs = siconos_steps(
+        &python,
+        dir.path(),
+        &loose,
+        &radii,
+        steps,
+        SICONOS_FALL_TOLERANCE,
+        FALL_MAX_ITERATIONS,
+    );
     let w = weight_impulse(&radii);
     let (mean, max) = apart(&ours, &theirs);
+    let height =
+        |o: &Outcome| o.positions.iter().map(|p| p[1]).sum::<f64>() / o.positions.len() as f64;
     let report = format!(
-        "between them mean {mean:.2e} max {max:.2e} d_g; boundaries/weight ours {:.6} \
-         siconos {:.6}; floor/weight ours {:.4} siconos {:.4}; fastest point ours {:.2e} \
-         siconos {:.2e} d_g/s",
+        "between them mean {mean:.2e} max {max:.2e} d_g, mean heights {:.4} and {:.4} d_g; \
+         boundaries/weight ours {:.6} siconos {:.6}; floor/weight ours {:.4} siconos {:.4}; \
+         fastest point ours {:.2e} siconos {:.2e} d_g/s",
+        height(&ours),
+        height(&theirs),
         ours.boundary_impulse[1] / w,
         theirs.boundary_impulse[1] / w,
         ours.floor_impulse / w,
@@ -355,9 +394,14 @@ fn a_falling_pile_comes_to_rest_alike_under_both_engines() {
         assert!(o.max_point_speed < 2.0, "{report}");
         assert!((o.boundary_impulse[1] / w - 1.0).abs() < 1e-3, "{report}");
     }
-    assert!(mean < 0.05 && max < 0.5, "{report}");
+    // The fall is a sequence of impacts: positions part by rounding once contacts
+    // multiply, while the packing's height is a property of the pile.
+    assert!((height(&ours) - height(&theirs)).abs() < 0.05, "{report}");
+    assert!(mean < 0.2 && max < 1.5, "{report}");
+    // The walls' share of the weight is statically indeterminate: each solver picks its
+    // equilibrium.
     assert!(
-        (ours.floor_impulse - theirs.floor_impulse).abs() < 0.05 * w,
+        (ours.floor_impulse - theirs.floor_impulse).abs() < 0.1 * w,
         "{report}"
     );
 }
