@@ -16,6 +16,8 @@ mod scenes;
 #[cfg(feature = "physics")]
 mod accuracy;
 #[cfg(feature = "physics")]
+mod contact_dynamics;
+#[cfg(feature = "physics")]
 mod dem;
 #[cfg(feature = "physics")]
 mod ensemble;
@@ -29,6 +31,8 @@ mod packing;
 mod python;
 #[cfg(feature = "physics")]
 mod render;
+#[cfg(feature = "physics")]
+mod siconos;
 #[cfg(feature = "physics")]
 mod simulation;
 #[cfg(feature = "physics")]
