@@ -228,7 +228,9 @@ fn page(
             s,
             "<tr><td><a href=\"{0}\"><code>{0}</code></a></td><td>{1}</td></tr>",
             escape(&name),
-            escape(&caption(&name).unwrap_or_else(|| "(no caption)".into()))
+            with_subscripts(&escape(
+                &caption(&name).unwrap_or_else(|| "(no caption)".into())
+            ))
         );
     }
     s.push_str("</table>\n");
