@@ -247,7 +247,7 @@ fn waiting_order_line(w: &crate::analysis::ensemble::WaitingResult) -> String {
     }
     if let Some(c) = &w.clustering {
         parts.push(format!(
-            "an event followed by another in {:.2} of cases (rate {:.2}), against {:.2} shuffled in runs (p = {}) and {:.2} in quarters (p = {})",
+            "an event followed by another in {:.2} of cases (rate {:.2}), against {:.2} shuffled in runs (p {}) and {:.2} in quarters (p {})",
             c.followed,
             c.rate,
             c.followed_shuffled_in_runs,
@@ -270,13 +270,14 @@ fn waiting_order_line(w: &crate::analysis::ensemble::WaitingResult) -> String {
     format!("                   {}\n", parts.join("; "))
 }
 
-/// A permutation p-value: its resolution is one over the permutations.
+/// A permutation p-value after `p`: `= 0.009`, or `< 0.0010` at its resolution (one over
+/// the permutations).
 fn p_value_text(p: f64) -> String {
     let floor = 1.0 / (crate::analysis::waiting::CLUSTERING_PERMUTATIONS + 1) as f64;
     if p <= floor * 1.0001 {
         format!("< {:.4}", 2.0 * floor)
     } else {
-        format!("{p:.3}")
+        format!("= {p:.3}")
     }
 }
 
