@@ -5,7 +5,7 @@
 
 use super::{label_of, tag_of, Writer};
 use crate::analysis::avalanche::LARGE_AVALANCHE;
-use crate::analysis::ensemble::Ensemble;
+use crate::analysis::ensemble::{Ensemble, Results};
 use crate::analysis::force_stats::{
     force_pdf, janssen_of, mean_slices, RunForces, FORCE_TAIL_FROM,
 };
@@ -27,7 +27,11 @@ const STRESS_UNIT: &str = "m_g g / d_g";
 
 /// Draws every force figure; returns one line for each width whose runs lack force files
 /// (what was left out and why).
-pub(super) fn draw_forces(ensembles: &[Ensemble], w: &mut Writer) -> Vec<String> {
+pub(super) fn draw_forces(
+    ensembles: &[Ensemble],
+    results: &Results,
+    w: &mut Writer,
+) -> Vec<String> {
     let mut notes = Vec::new();
     for e in ensembles {
         let with = e.runs.iter().filter(|r| r.forces.is_some()).count();
@@ -48,8 +52,8 @@ pub(super) fn draw_forces(ensembles: &[Ensemble], w: &mut Writer) -> Vec<String>
         draw_load_series(ensembles, e, w);
         draw_stress_maps(ensembles, e, w);
     }
-    draw_force_pdf(ensembles, w);
-    draw_janssen(ensembles, w);
+    draw_force_pdf(ensembles, results, w);
+    draw_janssen(ensembles, results, w);
     draw_axis_pressure(ensembles, w);
     for e in ensembles {
         draw_structure_maps(ensembles, e, w);
@@ -146,10 +150,10 @@ struct ForcePdfRow {
 
 /// `P(f / <f>)` of the disc–disc contacts on log-linear axes, every width, with the fitted
 /// exponential tail.
-fn draw_force_pdf(ensembles: &[Ensemble], w: &mut Writer) {
+fn draw_force_pdf(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
-    for e in ensembles {
+    for (e, r) in ensembles.iter().zip(&results.widths) {
         let runs: Vec<&RunForces> = e.runs.iter().filter_map(|r| r.forces.as_ref()).collect();
         let points = force_pdf(&runs);
         if points.is_empty() {
@@ -167,7 +171,7 @@ fn draw_force_pdf(ensembles: &[Ensemble], w: &mut Writer) {
             .iter()
             .map(|r| r.force_counts.iter().sum::<u64>())
             .sum();
-        let decay = e.force_results().map(|f| f.force_decay);
+        let decay = r.forces.as_ref().map(|f| f.force_decay);
         let exponential = decay.filter(|d| d.value > 0.0 && excess > 0.0).map(|d| {
             let beta = d.value;
             ExponentialFit {
@@ -214,10 +218,10 @@ struct JanssenRow {
 
 /// The mean vertical stress of state 0 against depth below the lids, every width, with
 /// Janssen's fit.
-fn draw_janssen(ensembles: &[Ensemble], w: &mut Writer) {
+fn draw_janssen(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
-    for e in ensembles {
+    for (e, r) in ensembles.iter().zip(&results.widths) {
         let runs = e.runs_with_forces();
         if runs.is_empty() {
             continue;
@@ -270,8 +274,9 @@ fn draw_janssen(ensembles: &[Ensemble], w: &mut Writer) {
                 label_of(ensembles, e),
                 plot::style::format_with_error(
                     f.saturation_length,
-                    e.force_results()
-                        .and_then(|r| r.janssen)
+                    r.forces
+                        .as_ref()
+                        .and_then(|f| f.janssen)
                         .map_or(f64::NAN, |j| j.saturation_length.error)
                 )
             ),

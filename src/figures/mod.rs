@@ -585,7 +585,7 @@ fn draw_all(
     draw_avalanches(ensembles, results, w);
     draw_waiting(ensembles, results, w);
     draw_arches(ensembles, w);
-    forces::draw_forces(ensembles, w)
+    forces::draw_forces(ensembles, results, w)
 }
 
 /// A grid's bins as map data, each bin's value given by `value(ix, iy)`.
