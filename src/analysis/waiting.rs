@@ -271,12 +271,6 @@ pub fn analyse_waiting_times(
             ThresholdRule::Fixed(t) => Some(t),
         })
         .collect();
-    let times: Vec<u32> = runs
-        .iter()
-        .zip(&run_thresholds)
-        .filter_map(|(r, t)| t.map(|t| waiting_times(r, t)))
-        .flatten()
-        .collect();
     let mut windowed = WindowedWaits::default();
     for (r, t) in runs.iter().zip(&run_thresholds) {
         if let Some(t) = t {
@@ -285,6 +279,8 @@ pub fn analyse_waiting_times(
             windowed.at_least.extend(w.at_least);
         }
     }
+    // The pooled times are the complete waits, run after run.
+    let times = windowed.complete.clone();
     WaitingAnalysis {
         threshold: rule,
         count: times.len(),

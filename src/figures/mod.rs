@@ -899,10 +899,11 @@ fn draw_waiting(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         let mut curves = Vec::new();
         let mut pdf = Vec::new();
         let mut survival = Vec::new();
-        for (e, r) in ensembles.iter().zip(&results.widths) {
-            let wa = e.waiting(above_50);
+        let analyses: Vec<WaitingAnalysis> =
+            ensembles.iter().map(|e| e.waiting(above_50)).collect();
+        for ((e, r), wa) in ensembles.iter().zip(&results.widths).zip(&analyses) {
             pdf.extend(pdf_rows(e.width, &wa.pdf(1.0)));
-            let rows = survival_rows(e.width, &wa);
+            let rows = survival_rows(e.width, wa);
             let res = if above_50 {
                 &r.waiting_above_50
             } else {
@@ -937,7 +938,7 @@ fn draw_waiting(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         w.png(&format!("{name}.png"), |p| {
             plot::survival::survival(p, &title, "waiting time t (steps)", &curves)
         });
-        draw_waiting_pdfs(ensembles, results, above_50, name, &title, w);
+        draw_waiting_pdfs(ensembles, results, &analyses, above_50, name, &title, w);
         w.csv(&format!("{name}_pdf.csv"), &pdf);
         w.csv(&format!("{name}_survival.csv"), &survival);
     }
@@ -951,6 +952,7 @@ fn draw_waiting(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
 fn draw_waiting_pdfs(
     ensembles: &[Ensemble],
     results: &Results,
+    analyses: &[WaitingAnalysis],
     above_50: bool,
     name: &str,
     title: &str,
@@ -958,8 +960,7 @@ fn draw_waiting_pdfs(
 ) {
     let mut log_curves = Vec::new();
     let mut lin_curves = Vec::new();
-    for (e, r) in ensembles.iter().zip(&results.widths) {
-        let wa = e.waiting(above_50);
+    for ((e, r), wa) in ensembles.iter().zip(&results.widths).zip(analyses) {
         let times: Vec<f64> = wa.times.iter().map(|&t| f64::from(t)).collect();
         let longest = times.iter().copied().fold(0.0, f64::max);
         let c = wa.comparison.as_ref();
