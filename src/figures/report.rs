@@ -490,9 +490,12 @@ fn file_name(p: &Path) -> String {
 /// Escaped text with the units written as the figures write them: the `g` of `d_g` and
 /// `m_g` as a subscript.
 fn with_subscripts(escaped: &str) -> String {
-    escaped
-        .replace("d_g", "d<sub>g</sub>")
-        .replace("m_g", "m<sub>g</sub>")
+    crate::plot::subscripts::UNITS
+        .iter()
+        .fold(escaped.to_string(), |text, unit| {
+            let (base, sub) = unit.split_once('_').expect("a unit holds `_`");
+            text.replace(unit, &format!("{base}<sub>{sub}</sub>"))
+        })
 }
 
 fn escape(text: &str) -> String {

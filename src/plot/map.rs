@@ -203,8 +203,7 @@ pub fn field_map(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, (w, h)))
-            .into_drawing_area();
+        let root = crate::plot::canvas(tmp, (w, h));
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.clone().shrink(

@@ -60,6 +60,20 @@ impl PlotError {
     }
 }
 
+/// The drawing area of a figure of `size` pixels written to `path`: the bitmap, with the
+/// units' subscripts set ([`subscripts`]). Every figure starts from it.
+pub(crate) fn canvas(
+    path: &Path,
+    size: (u32, u32),
+) -> plotters::drawing::DrawingArea<
+    subscripts::Subscripts<plotters::backend::BitMapBackend<'_>>,
+    plotters::coord::Shift,
+> {
+    use plotters::drawing::IntoDrawingArea;
+    subscripts::Subscripts::new(plotters::backend::BitMapBackend::new(path, size))
+        .into_drawing_area()
+}
+
 /// Draws a figure through the one atomic writer ([`crate::output::atomic`]): `draw`
 /// receives a temporary path beside `path` with the same extension (so the encoder picks
 /// the same format); the file appears under `path` only once `draw` has succeeded.

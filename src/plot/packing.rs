@@ -204,8 +204,7 @@ pub fn packing_snapshot(
     let size = layout.figure_size();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, size))
-            .into_drawing_area();
+        let root = crate::plot::canvas(tmp, size);
         let raster = rasterise(
             layout,
             scale,

@@ -150,9 +150,7 @@ pub fn pdf_loglog(
     let y_decades = (y1 / y0).log10();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root =
-            crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, style::FIGURE_SIZE))
-                .into_drawing_area();
+        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
@@ -282,9 +280,7 @@ pub fn pdf_semilog(
     let y_decades = (y1 / y0).log10();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root =
-            crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, style::FIGURE_SIZE))
-                .into_drawing_area();
+        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);

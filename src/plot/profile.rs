@@ -102,9 +102,7 @@ pub fn profiles_of(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root =
-            crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, style::FIGURE_SIZE))
-                .into_drawing_area();
+        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);

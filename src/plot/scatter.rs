@@ -98,9 +98,7 @@ pub fn parameter_vs(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root =
-            crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, style::FIGURE_SIZE))
-                .into_drawing_area();
+        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
@@ -274,8 +272,7 @@ pub fn regions_vs_width(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, (w, h)))
-            .into_drawing_area();
+        let root = crate::plot::canvas(tmp, (w, h));
         let (areas, legend) =
             style::panels_over_legend(&root, title, &entries, data.len() as u32, PANEL_GAP)
                 .map_err(e)?;

@@ -73,8 +73,7 @@ pub fn time_series(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Plo
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, size))
-            .into_drawing_area();
+        let root = crate::plot::canvas(tmp, size);
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(&root, title).map_err(e)?;
         let body = root.margin(style::TITLE_HEIGHT, 0, 10, 30);

@@ -14,7 +14,7 @@ use plotters_backend::{
 };
 
 /// The units whose last letter is a subscript, as figures spell them in plain text.
-const UNITS: [&str; 2] = ["d_g", "m_g"];
+pub const UNITS: [&str; 2] = ["d_g", "m_g"];
 /// Size of a subscript against the text around it.
 const SUBSCRIPT_SCALE: f64 = 0.7;
 /// How far a subscript's baseline sits below the text's, in the text's size.

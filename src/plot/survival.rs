@@ -112,8 +112,7 @@ pub fn survival(
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
         let (w, h) = style::TWO_PANEL_SIZE;
-        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, (w, h)))
-            .into_drawing_area();
+        let root = crate::plot::canvas(tmp, (w, h));
         let (areas, legend) =
             style::panels_over_legend(&root, title, &entries, 2, PANEL_GAP).map_err(e)?;
         let (left, right) = (&areas[0], &areas[1]);

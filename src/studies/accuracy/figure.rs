@@ -54,8 +54,7 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
     };
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::subscripts::Subscripts::new(BitMapBackend::new(tmp, size))
-            .into_drawing_area();
+        let root = crate::plot::canvas(tmp, size);
         root.fill(&WHITE).map_err(e)?;
         style::draw_title(
             &root,
