@@ -4,20 +4,20 @@
 //! A run is folded in as soon as it is read ([`Ensemble::add_run`]) and its states are then
 //! dropped, so that 40 full-size runs never sit in memory together.
 
-use crate::analysis::arch::{Arch, ArchParams};
-use crate::analysis::arch_life::{avalanches_ending_arches, follow_arches, ArchHistory};
-use crate::analysis::avalanche::log_binned_pdf;
-use crate::analysis::avalanche::LARGE_AVALANCHE;
-use crate::analysis::displacement::{DisplacementGrid, Extent, ProfilePoint};
-use crate::analysis::free_space::Walls;
-use crate::analysis::kinematic_fit::{
-    fit_kinematic_model, fit_region, model, Estimate, FieldSample, KinematicFit, DEFAULT_FIT_Y_MIN,
-};
-use crate::analysis::powerlaw::{
+use crate::analysis::arches::arch::{Arch, ArchParams};
+use crate::analysis::arches::free_space::Walls;
+use crate::analysis::arches::life::{avalanches_ending_arches, follow_arches, ArchHistory};
+use crate::analysis::avalanches::powerlaw::{
     fit_discrete_power_law, least_squares_tail_slope, PowerLawOptions, Preferred,
 };
+use crate::analysis::avalanches::sizes::log_binned_pdf;
+use crate::analysis::avalanches::sizes::LARGE_AVALANCHE;
+use crate::analysis::avalanches::waiting::{analyse_waiting_times, ThresholdRule, WaitingAnalysis};
+use crate::analysis::field::displacement::{DisplacementGrid, Extent, ProfilePoint};
+use crate::analysis::field::kinematic_fit::{
+    fit_kinematic_model, fit_region, model, Estimate, FieldSample, KinematicFit, DEFAULT_FIT_Y_MIN,
+};
 use crate::analysis::resample::bootstrap_over_runs;
-use crate::analysis::waiting::{analyse_waiting_times, ThresholdRule, WaitingAnalysis};
 use crate::output::run_folder::RecordedRun;
 use serde::{Deserialize, Serialize};
 
@@ -121,7 +121,7 @@ pub struct ArchRow {
     pub size: usize,
     /// Distance between the centres of the two base discs, `d_g` (NaN: no arch).
     pub base_separation: f64,
-    /// Id of the standing arch in its run (see [`crate::analysis::arch_life::ArchLife`]).
+    /// Id of the standing arch in its run (see [`crate::analysis::arches::life::ArchLife`]).
     pub arch_id: Option<usize>,
     /// Age of the standing arch in rest states (0 at formation).
     pub age_states: Option<usize>,
@@ -133,7 +133,7 @@ pub struct ArchRow {
     /// Widest horizontal extent of the space the arch holds open, `d_g` (NaN: no arch).
     pub span: f64,
     /// Area of the free space above the tip, `d_g^2` (0: none; NaN: not judged)
-    /// ([`crate::analysis::free_space`]).
+    /// ([`crate::analysis::arches::free_space`]).
     pub free_area: f64,
     /// Height of the free space's highest point above the tip, `d_g` (0: none).
     pub free_height: f64,
@@ -160,9 +160,9 @@ pub struct RunSummary {
     /// Rest states whose column was fully observed, where arches could be judged.
     pub states_observed: usize,
     /// Its forces, reduced (`None`: a run without force files).
-    pub forces: Option<crate::analysis::force_stats::RunForces>,
+    pub forces: Option<crate::analysis::forces::statistics::RunForces>,
     /// The structure of its first and last state (`None`: a disc not seen).
-    pub structure: Option<crate::analysis::force_stats::RunStructure>,
+    pub structure: Option<crate::analysis::forces::statistics::RunStructure>,
 }
 
 impl RunSummary {
@@ -350,18 +350,18 @@ impl Ensemble {
             discs_seen_per_step,
             states_observed: history.observed.iter().filter(|&&o| o).count(),
             history,
-            forces: crate::analysis::force_stats::run_forces(run),
-            structure: crate::analysis::force_stats::run_structure(run),
+            forces: crate::analysis::forces::statistics::run_forces(run),
+            structure: crate::analysis::forces::statistics::run_structure(run),
         });
         if self.lid_load.is_none() {
             let d = scene.discs.small_diameter;
             let discs: f64 = run
                 .radii
                 .iter()
-                .map(|&r| crate::analysis::forces::disc_weight(r, d))
+                .map(|&r| crate::analysis::forces::loads::disc_weight(r, d))
                 .sum();
             self.lid_load = Some(scene.lids.weight * discs / scene.cell.width);
-            self.wall_mu = crate::analysis::force_stats::wall_mu(run);
+            self.wall_mu = crate::analysis::forces::statistics::wall_mu(run);
             self.cell_width = scene.cell.width;
         }
         Ok(())
@@ -381,7 +381,7 @@ impl Ensemble {
             .map(|r| r.avalanche_sizes.clone())
             .collect();
         let rule = if above_50 {
-            ThresholdRule::Fixed(crate::analysis::waiting::ARCH_WAITING_THRESHOLD)
+            ThresholdRule::Fixed(crate::analysis::avalanches::waiting::ARCH_WAITING_THRESHOLD)
         } else {
             ThresholdRule::EnsembleMean
         };
@@ -479,7 +479,9 @@ impl Ensemble {
     }
 
     /// The runs with force files, each with its avalanche sizes.
-    pub fn runs_with_forces(&self) -> Vec<(&crate::analysis::force_stats::RunForces, &[u32])> {
+    pub fn runs_with_forces(
+        &self,
+    ) -> Vec<(&crate::analysis::forces::statistics::RunForces, &[u32])> {
         self.runs
             .iter()
             .filter_map(|r| r.forces.as_ref().map(|f| (f, &r.avalanche_sizes[..])))
@@ -487,8 +489,8 @@ impl Ensemble {
     }
 
     /// The force results of the runs with force files (`None`: no run has them).
-    pub fn force_results(&self) -> Option<crate::analysis::force_stats::ForceResults> {
-        crate::analysis::force_stats::force_results(
+    pub fn force_results(&self) -> Option<crate::analysis::forces::statistics::ForceResults> {
+        crate::analysis::forces::statistics::force_results(
             &self.runs_with_forces(),
             self.lid_load.unwrap_or(f64::NAN),
             self.cell_width,
@@ -498,13 +500,13 @@ impl Ensemble {
     }
 
     /// The structure of the first and last states (`None`: no run could be measured).
-    pub fn packing_results(&self) -> Option<crate::analysis::force_stats::PackingResults> {
+    pub fn packing_results(&self) -> Option<crate::analysis::forces::statistics::PackingResults> {
         let runs: Vec<_> = self
             .runs
             .iter()
             .filter_map(|r| r.structure.as_ref())
             .collect();
-        crate::analysis::force_stats::packing_results(&runs, self.options.bootstrap)
+        crate::analysis::forces::statistics::packing_results(&runs, self.options.bootstrap)
     }
 
     /// The lids' weight per cell width, the disc–wall friction and the cell width:
@@ -626,7 +628,7 @@ impl Ensemble {
                 })
             }
         };
-        let lives = |drawn: &[usize]| -> Vec<&crate::analysis::arch_life::ArchLife> {
+        let lives = |drawn: &[usize]| -> Vec<&crate::analysis::arches::life::ArchLife> {
             drawn
                 .iter()
                 .flat_map(|&i| self.runs[i].history.lives.iter())
@@ -668,18 +670,23 @@ impl Ensemble {
             collapsed: lifetimes.len(),
             gave_way: all_lives
                 .iter()
-                .filter(|l| matches!(l.end, crate::analysis::arch_life::ArchEnd::GaveWay { .. }))
+                .filter(|l| {
+                    matches!(
+                        l.end,
+                        crate::analysis::arches::life::ArchEnd::GaveWay { .. }
+                    )
+                })
                 .count(),
             standing_at_end: all_lives
                 .iter()
-                .filter(|l| l.end == crate::analysis::arch_life::ArchEnd::Standing)
+                .filter(|l| l.end == crate::analysis::arches::life::ArchEnd::Standing)
                 .count(),
             lost_from_view: all_lives
                 .iter()
                 .filter(|l| {
                     matches!(
                         l.end,
-                        crate::analysis::arch_life::ArchEnd::Unobserved { .. }
+                        crate::analysis::arches::life::ArchEnd::Unobserved { .. }
                     )
                 })
                 .count(),
@@ -706,8 +713,9 @@ impl Ensemble {
             .unwrap_or(f64::NAN),
             waiting_between_collapses: self.collapse_waits(),
             above_100: self.avalanche_arch_ends(LARGE_AVALANCHE),
-            above_50: self
-                .avalanche_arch_ends(crate::analysis::waiting::ARCH_WAITING_THRESHOLD as u32),
+            above_50: self.avalanche_arch_ends(
+                crate::analysis::avalanches::waiting::ARCH_WAITING_THRESHOLD as u32,
+            ),
         }
     }
 
@@ -769,7 +777,7 @@ impl Ensemble {
                 (n > 0).then(|| k as f64 / n as f64)
             }
         };
-        let before: Vec<crate::analysis::arch_life::FreeSpaceRow> = self
+        let before: Vec<crate::analysis::arches::life::FreeSpaceRow> = self
             .runs
             .iter()
             .flat_map(|r| {
@@ -824,7 +832,7 @@ impl Ensemble {
     }
 
     /// Log-binned density of the pooled avalanche sizes (zeros left out: no avalanche).
-    pub fn avalanche_pdf(&self) -> Vec<crate::analysis::avalanche::PdfPoint> {
+    pub fn avalanche_pdf(&self) -> Vec<crate::analysis::avalanches::sizes::PdfPoint> {
         let samples: Vec<f64> = self
             .pooled_avalanche_sizes()
             .iter()
@@ -1002,7 +1010,7 @@ pub struct WaitingResult {
     /// Whether the events cluster in time beyond a random order in each run and in each
     /// quarter of it (`None`: fewer than two events in every run).
     #[serde(default)]
-    pub clustering: Option<crate::analysis::waiting::Clustering>,
+    pub clustering: Option<crate::analysis::avalanches::waiting::Clustering>,
     /// Share of steps above the threshold in each quarter of the withdrawal: mean over runs
     /// and its error.
     #[serde(default)]
@@ -1223,10 +1231,10 @@ pub struct WidthResults {
     pub coverage: Coverage,
     /// The forces (absent: no run of this width recorded them).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub forces: Option<crate::analysis::force_stats::ForceResults>,
+    pub forces: Option<crate::analysis::forces::statistics::ForceResults>,
     /// The packing fraction, coordination and fabric of the first and last states.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub packing: Option<crate::analysis::force_stats::PackingResults>,
+    pub packing: Option<crate::analysis::forces::statistics::PackingResults>,
 }
 
 /// `results.ron`: the results of every width analysed.

@@ -1,53 +1,34 @@
-//! Measurements on recorded rest states, never on the engine: one file per measurement of
-//! SPEC.md, "What is measured".
+//! Measurements on recorded rest states, never on the engine, one folder per concept of
+//! SPEC.md, "What is measured":
 //!
-//! - [`displacement`]: the long-term vertical displacement field on a grid, and its
-//!   profiles along horizontal and vertical lines.
-//! - [`kinematic_fit`]: the diffusive kinematic model of quasistatic silo flow and its
-//!   weighted least-squares fit to the displacement field above the tip.
-//! - [`avalanche`]: the avalanche size `N_A(k)` between consecutive rest states and
-//!   binned probability densities.
-//! - [`powerlaw`]: maximum-likelihood power-law tails with an objective lower cut-off
-//!   (Clauset, Shalizi & Newman 2009), exponential tails, and their comparison.
-//! - [`waiting`]: waiting times between avalanches larger than a threshold.
-//! - [`change_point`]: where a quantity steps between two plateaus along a swept
-//!   parameter (the critical width).
-//! - [`free_space`]: the free space above the tip, where a probe disc fits, held open
-//!   or not, on a fine grid.
-//! - [`arch`]: the arch above a narrow intruder's tip in one rest state: the ceiling of
-//!   the held-open free space, base to base.
-//! - [`arch_life`]: arches followed over their whole life, from formation to the step
-//!   that breaks them.
-//! - [`forces`]: the loads on the supports from a contact network, the balance of every
-//!   disc and lid, and the contacts at the Coulomb limit.
-//! - [`stress`]: the Love–Weber stress of the contact forces on bins and slices, and
-//!   Janssen's profile fitted to the vertical stress against depth.
-//! - [`packing_state`]: the structure of a rest state: packing fraction, coordination
-//!   number, rattlers, fabric of the contact normals.
-//! - [`force_stats`]: a run's forces reduced for its ensemble, and the ensemble's force
-//!   and structure results with errors over runs.
-//! - [`resample`]: errors of ensemble quantities by resampling whole runs.
-//! - [`neighbours`]: the one neighbour grid over disc centres.
+//! - [`field`]: the long-term displacement field, its profiles, and the kinematic silo
+//!   model fitted to it.
+//! - [`avalanches`]: the avalanche size `N_A(k)`, power-law and exponential tails, the
+//!   waiting times between large avalanches, and where a quantity steps along a sweep.
+//! - [`arches`]: the free space above the tip, the arch that bounds it, and arches
+//!   followed over their life.
+//! - [`forces`]: the loads on the supports, the balance of every body, the stress and
+//!   Janssen's profile, and a run's forces reduced for its ensemble.
+//! - [`packing`]: the structure of a rest state.
+//! - [`results`]: every result an ensemble writes (`results.ron`/`.json`): the schema
+//!   that [`ensemble`] fills and nothing else defines.
+//! - [`ensemble`]: the accumulator that gathers a width's runs and reduces them, concept
+//!   by concept, into its [`results::WidthResults`].
+//! - [`resample`] and [`neighbours`], with [`median`] here: the statistics and the
+//!   neighbour grid that every concept may use.
 //!
-//! All statistics are in `f64`; lengths in `d_g`; times in steps. No function panics on
-//! any input: empty or degenerate data give `None`, `Err` or an empty result.
+//! The concept folders use only the shared statistics and each other, never `results` or
+//! `ensemble`. All statistics are in `f64`; lengths in `d_g`; times in steps. No function
+//! panics on any input: empty or degenerate data give `None`, `Err` or an empty result.
 
-pub mod arch;
-pub mod arch_life;
-pub mod avalanche;
-pub mod change_point;
-pub mod displacement;
+pub mod arches;
+pub mod avalanches;
 pub mod ensemble;
-pub mod force_stats;
+pub mod field;
 pub mod forces;
-pub mod free_space;
-pub mod kinematic_fit;
 pub mod neighbours;
-pub mod packing_state;
-pub mod powerlaw;
+pub mod packing;
 pub mod resample;
-pub mod stress;
-pub mod waiting;
 
 /// Median of a sample (the mean of the two middle values for an even count); `None` when
 /// the sample is empty. NaN values sort last.

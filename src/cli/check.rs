@@ -46,7 +46,7 @@ pub fn execute(args: CheckArgs) -> Result<(), CliError> {
 /// State 0 of the scene's packing, measured in the bulk as `figures` measures it, with the
 /// contacts of the engine's network at rest.
 fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
-    use crate::analysis::packing_state::BULK_MARGIN;
+    use crate::analysis::packing::state::BULK_MARGIN;
     use crate::sim::packing::bulk_structure_of;
     use crate::sim::withdrawal::{state0, Progress, RunOptions};
     let options = RunOptions {

@@ -261,7 +261,7 @@ fn run_one(
 /// region, contacts from the recorded network (from gaps without one).
 fn print_state0(dir: &std::path::Path) -> Result<(), CliError> {
     let run = crate::output::run_folder::RecordedRun::load(dir)?;
-    let Some(s) = crate::analysis::force_stats::run_structure(&run) else {
+    let Some(s) = crate::analysis::forces::statistics::run_structure(&run) else {
         return Ok(());
     };
     let [first, last] = &s.states;
@@ -270,7 +270,7 @@ fn print_state0(dir: &std::path::Path) -> Result<(), CliError> {
     } else {
         format!(
             "contacts by a gap of {} d_g",
-            crate::analysis::packing_state::CONTACT_GAP
+            crate::analysis::packing::state::CONTACT_GAP
         )
     };
     for (name, st) in [("state 0:", first), ("last:", last)] {
@@ -285,7 +285,7 @@ fn print_state0(dir: &std::path::Path) -> Result<(), CliError> {
     }
     println!(
         "            in the bulk ({} d_g clear of the walls, floor, lids and intruder), {} discs; {contacts}",
-        crate::analysis::packing_state::BULK_MARGIN,
+        crate::analysis::packing::state::BULK_MARGIN,
         first.discs
     );
     Ok(())

@@ -6,7 +6,7 @@
 //! the steps start from. Then, for every step, the tip is ordered down by
 //! `intruder.step` (it gets there within one time step, as rapier's kinematic body does
 //! within one substep), the pile settles, and the rest state is recorded: positions, lids,
-//! `N_A` ([`crate::analysis::avalanche::avalanche_size`] against the previous rest state),
+//! `N_A` ([`crate::analysis::avalanches::sizes::avalanche_size`] against the previous rest state),
 //! the overlaps, and the contact network with forces = impulse / `h` in `m_g g`.
 //!
 //! The run folder is the one [`crate::sim::withdrawal`] writes (`positions.npy`,
@@ -20,8 +20,8 @@
 use super::cell::{weight_unit, Cell, CellError};
 use super::rest::{settle, RestRule, Settling};
 use super::settings::{Settings, SettingsError};
-use crate::analysis::avalanche::avalanche_size;
-use crate::analysis::forces;
+use crate::analysis::avalanches::sizes::avalanche_size;
+use crate::analysis::forces::loads;
 use crate::analysis::median;
 use crate::dem::State0;
 use crate::input::scene::Scene;
@@ -362,12 +362,12 @@ fn record(
     if kept != ContactsKept::None {
         let m = &scene.material;
         let cap_centre_y = run.cell.tip_y() - scene.intruder.width / 2.0;
-        run.loads.push(forces::loads(
+        run.loads.push(loads::loads(
             step,
             &contacts,
             scene.lids.count,
             cap_centre_y,
-            |a, b| forces::friction_between(a, b, m.friction, m.wall_friction),
+            |a, b| loads::friction_between(a, b, m.friction, m.wall_friction),
         ));
         if kept.keeps(step, scene.intruder.steps) {
             run.networks.push(&contacts);

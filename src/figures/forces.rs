@@ -4,12 +4,12 @@
 //! last state. Each with its CSV beside it.
 
 use super::{label_of, tag_of, Writer};
-use crate::analysis::avalanche::LARGE_AVALANCHE;
+use crate::analysis::avalanches::sizes::LARGE_AVALANCHE;
 use crate::analysis::ensemble::{Ensemble, Results};
-use crate::analysis::force_stats::{
+use crate::analysis::forces::statistics::{
     force_pdf, janssen_of, mean_slices, RunForces, FORCE_TAIL_FROM,
 };
-use crate::analysis::stress::StressMaps;
+use crate::analysis::forces::stress::StressMaps;
 use crate::plot::map::MapData;
 use crate::plot::pdf::{ExponentialFit, WaitingCurve};
 use crate::plot::profile::ProfileCurve;

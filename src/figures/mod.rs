@@ -10,13 +10,13 @@ pub mod sweep;
 
 use summary::{verdict, width_label};
 
-use crate::analysis::avalanche::PdfPoint;
-use crate::analysis::displacement::ProfilePoint;
+use crate::analysis::avalanches::sizes::PdfPoint;
+use crate::analysis::avalanches::waiting::WaitingAnalysis;
 use crate::analysis::ensemble::{
     AnalysisOptions, Ensemble, FitRegion, Results, WidthResults, PROFILE_Y,
 };
-use crate::analysis::kinematic_fit::KinematicFit;
-use crate::analysis::waiting::WaitingAnalysis;
+use crate::analysis::field::displacement::ProfilePoint;
+use crate::analysis::field::kinematic_fit::KinematicFit;
 use crate::output::atomic::write_atomic;
 use crate::output::progress::{bar, Progress};
 use crate::output::run_folder::{files, RecordedRun};
@@ -590,7 +590,7 @@ fn draw_all(
 
 /// A grid's bins as map data, each bin's value given by `value(ix, iy)`.
 fn map_data(
-    g: &crate::analysis::displacement::DisplacementGrid,
+    g: &crate::analysis::field::displacement::DisplacementGrid,
     value: impl Fn(usize, usize) -> Option<f64>,
 ) -> MapData {
     let ext = g.extent();
@@ -640,8 +640,13 @@ fn draw_maps(
         let Some(f) = fit else { continue };
         let residual = map_data(g, |ix, iy| {
             let (x, y) = g.centre(ix, iy);
-            let m =
-                crate::analysis::kinematic_fit::model(x, y, e.width, f.gamma_0.value, f.d_p.value);
+            let m = crate::analysis::field::kinematic_fit::model(
+                x,
+                y,
+                e.width,
+                f.gamma_0.value,
+                f.d_p.value,
+            );
             g.mean(ix, iy).map(|v| v - m).filter(|r| r.is_finite())
         });
         let title = format!(
@@ -689,7 +694,7 @@ fn draw_profiles(ensembles: &[Ensemble], fits: &[Option<KinematicFit>], w: &mut 
                     } else {
                         (p.pos, PROFILE_Y)
                     };
-                    let v = crate::analysis::kinematic_fit::model(
+                    let v = crate::analysis::field::kinematic_fit::model(
                         x,
                         y,
                         e.width,
@@ -870,10 +875,14 @@ fn survival_rows(width: f64, wa: &WaitingAnalysis) -> Vec<SurvivalRow> {
         let (exponential, power_law) = match &wa.comparison {
             Some(c) => {
                 let tf = f64::from(t);
-                let z0 = crate::analysis::powerlaw::hurwitz_zeta(c.power_law_alpha, c.x_min);
+                let z0 =
+                    crate::analysis::avalanches::powerlaw::hurwitz_zeta(c.power_law_alpha, c.x_min);
                 (
                     Some((-c.exponential_lambda * (tf - c.x_min)).exp()),
-                    Some(crate::analysis::powerlaw::hurwitz_zeta(c.power_law_alpha, tf) / z0),
+                    Some(
+                        crate::analysis::avalanches::powerlaw::hurwitz_zeta(c.power_law_alpha, tf)
+                            / z0,
+                    ),
                 )
             }
             None => (None, None),
@@ -969,7 +978,8 @@ fn draw_waiting_pdfs(
             alpha_err: f64::NAN,
             x_min: 1.0,
             x_max: longest.max(2.0),
-            density_at_x_min: 1.0 / crate::analysis::powerlaw::hurwitz_zeta(c.power_law_alpha, 1.0),
+            density_at_x_min: 1.0
+                / crate::analysis::avalanches::powerlaw::hurwitz_zeta(c.power_law_alpha, 1.0),
         });
         let exponential = c.map(|c| pdf::ExponentialFit {
             mean: 1.0 / c.exponential_lambda,
@@ -990,7 +1000,7 @@ fn draw_waiting_pdfs(
         );
         log_curves.push(pdf::PdfCurve {
             label: label.clone(),
-            points: crate::analysis::avalanche::log_binned_pmf(&wa.times, 5)
+            points: crate::analysis::avalanches::sizes::log_binned_pmf(&wa.times, 5)
                 .iter()
                 .map(|p| (p.x, p.density))
                 .collect(),
@@ -1002,7 +1012,7 @@ fn draw_waiting_pdfs(
         lin_curves.push(pdf::WaitingCurve {
             label,
             as_rate: false,
-            points: crate::analysis::avalanche::linear_binned_pdf(&times, bin)
+            points: crate::analysis::avalanches::sizes::linear_binned_pdf(&times, bin)
                 .iter()
                 .map(|p| (p.x, p.density))
                 .collect(),
@@ -1101,7 +1111,7 @@ fn draw_arch_sizes(ensembles: &[Ensemble], w: &mut Writer) {
         if sizes.is_empty() {
             continue;
         }
-        let points = crate::analysis::avalanche::linear_binned_pdf(&sizes, 1.0);
+        let points = crate::analysis::avalanches::sizes::linear_binned_pdf(&sizes, 1.0);
         rows.extend(pdf_rows(e.width, &points));
         curves.push(pdf::WaitingCurve {
             as_rate: false,
@@ -1125,7 +1135,7 @@ fn draw_arch_sizes(ensembles: &[Ensemble], w: &mut Writer) {
 
 /// Every arch's life as a table row, and the PDF of the broken arches' lifetimes.
 fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
-    use crate::analysis::arch_life::ArchEnd;
+    use crate::analysis::arches::life::ArchEnd;
     let mut curves = Vec::new();
     let mut rows = Vec::new();
     let mut lives = Vec::new();
@@ -1174,7 +1184,7 @@ fn draw_arch_lifetimes(ensembles: &[Ensemble], w: &mut Writer) {
             continue;
         }
         let unbroken = e.runs.iter().map(|r| r.history.lives.len()).sum::<usize>() - broken.len();
-        let points = crate::analysis::avalanche::log_binned_pdf(&broken, 5);
+        let points = crate::analysis::avalanches::sizes::log_binned_pdf(&broken, 5);
         rows.extend(pdf_rows(e.width, &points));
         curves.push(pdf::PdfCurve {
             line: as_line(ensembles, e),

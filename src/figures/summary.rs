@@ -10,14 +10,14 @@ pub(crate) fn width_label(d: f64) -> String {
 }
 
 /// A force quantity with its error over runs, as the summary prints it.
-fn over_runs(m: &crate::analysis::force_stats::OverRuns) -> String {
+fn over_runs(m: &crate::analysis::forces::statistics::OverRuns) -> String {
     crate::plot::style::format_with_error(m.value, m.error)
 }
 
 /// The summary's line of the intruder's load: its mean, the tip's share and fluctuation,
 /// the tip load before the avalanches with `N_A > 100` against other steps, and the
 /// correlation of the load's drop with `N_A`.
-fn intruder_load_line(f: &crate::analysis::force_stats::ForceResults) -> String {
+fn intruder_load_line(f: &crate::analysis::forces::statistics::ForceResults) -> String {
     let e = over_runs;
     let before_large = if f.large_avalanches == 0 {
         format!(
@@ -273,7 +273,7 @@ fn waiting_order_line(w: &crate::analysis::ensemble::WaitingResult) -> String {
 /// A permutation p-value after `p`: `= 0.009`, or `< 0.0010` at its resolution (one over
 /// the permutations).
 fn p_value_text(p: f64) -> String {
-    let floor = 1.0 / (crate::analysis::waiting::CLUSTERING_PERMUTATIONS + 1) as f64;
+    let floor = 1.0 / (crate::analysis::avalanches::waiting::CLUSTERING_PERMUTATIONS + 1) as f64;
     if p <= floor * 1.0001 {
         format!("< {:.4}", 2.0 * floor)
     } else {
@@ -299,7 +299,7 @@ pub(crate) fn verdict(r: &crate::analysis::ensemble::WaitingResult) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::force_stats::{Balance, ForceResults, OverRuns};
+    use crate::analysis::forces::statistics::{Balance, ForceResults, OverRuns};
 
     fn forces(runs: usize, large_avalanches: usize) -> ForceResults {
         let m = |value| OverRuns { value, error: 1.0 };

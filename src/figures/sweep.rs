@@ -1,6 +1,6 @@
 //! A sweep's summary: every fitted quantity against the swept value, and where it steps.
 
-use crate::analysis::change_point::fit_step;
+use crate::analysis::avalanches::change_point::fit_step;
 use crate::analysis::ensemble::Results;
 use crate::output::sweep_record::Sweep;
 use serde::Serialize;
@@ -98,7 +98,7 @@ pub struct SweepSummary {
 /// Draws every fitted quantity of a sweep against the first swept field (one curve; with
 /// several fields, the points of every combination at their first-field value). For the
 /// quantities with errors (`gamma_0`, `D_p`, the tail exponent) it fits the step between two
-/// plateaus ([`crate::analysis::change_point`]) and draws it; the caller writes the change
+/// plateaus ([`crate::analysis::avalanches::change_point`]) and draws it; the caller writes the change
 /// points (`figures` puts them in `sweep_change_points.csv`).
 pub fn summary_figures(
     sweep: &Sweep,

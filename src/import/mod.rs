@@ -12,7 +12,7 @@
 //!   and recorded in `run.ron`). Tracks never seen in a rest frame are left out.
 //! - `N_A(k)` in `steps.csv` counts the discs seen in both states `k-1` and `k` that moved
 //!   more than the scene's `intruder.step`
-//!   ([`crate::analysis::avalanche::avalanche_size`], for which a NaN never counts).
+//!   ([`crate::analysis::avalanches::sizes::avalanche_size`], for which a NaN never counts).
 //! - The engine's columns of `steps.csv` mean nothing here: `substeps` 0, `sim_time`,
 //!   `wall_time`, `max_overlap`, `mean_overlap`, `rest_speed` NaN, `settled` true.
 //! - `lids.npy` holds no lid (`[states, 0]`): the tracks do not follow the lids.
@@ -25,7 +25,7 @@ pub mod tracks;
 use crate::input::calibration;
 pub use crate::input::calibration::{Calibration, CalibrationError, RestFrames, Sizes, TipHeights};
 
-use crate::analysis::avalanche::avalanche_size;
+use crate::analysis::avalanches::sizes::avalanche_size;
 use crate::input::scene::Scene;
 use crate::output::progress::Progress;
 use crate::output::record_error::RecordError;

@@ -147,7 +147,7 @@ pub struct Loads {
     /// Force-carrying contacts of the state.
     pub contacts: usize,
     /// Share of them at the Coulomb limit (sliding or about to slide, see
-    /// `analysis::forces::AT_LIMIT`).
+    /// `analysis::forces::loads::AT_LIMIT`).
     pub at_coulomb_limit: f64,
     /// Net force on the intruder, `x` and `y` (negative `y`: pushed down).
     pub intruder: [f64; 2],

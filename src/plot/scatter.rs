@@ -2,7 +2,7 @@
 
 use super::style::{self, LegendEntry, LegendSample};
 use super::{write_atomically, PlotError};
-use crate::analysis::change_point::StepChange;
+use crate::analysis::avalanches::change_point::StepChange;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

@@ -17,8 +17,8 @@
 //! free space and arch of a state with [`analyse_state`] at that state's tip height. The drawing itself is
 //! done by [`crate::plot::packing`].
 
-use crate::analysis::arch::{analyse_state, ArchParams, NoArch, StateArch};
-use crate::analysis::free_space::{GridMask, Walls};
+use crate::analysis::arches::arch::{analyse_state, ArchParams, NoArch, StateArch};
+use crate::analysis::arches::free_space::{GridMask, Walls};
 use crate::output::atomic::write_atomic;
 use crate::output::contacts::Contact;
 use crate::output::progress::{bar, Progress};

@@ -184,9 +184,9 @@ pub fn bulk_structure_of(
     scene: &Scene,
     world: &World,
     radii: &[f32],
-) -> crate::analysis::packing_state::Structure {
-    use crate::analysis::force_stats::{bulk_structure, state_cell};
-    use crate::analysis::packing_state::contacts_from_network;
+) -> crate::analysis::packing::state::Structure {
+    use crate::analysis::forces::statistics::{bulk_structure, state_cell};
+    use crate::analysis::packing::state::contacts_from_network;
     let positions = world.disc_positions();
     let network = world.contacts(World::weight_unit(scene));
     let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();

@@ -3,8 +3,8 @@
 //! disc and lid is at rest by the sleep rule, or until the scene's substep bound; record the
 //! rest state. A step that reaches the bound is recorded as unsettled and counted, never hidden.
 
-use crate::analysis::avalanche::avalanche_size;
-use crate::analysis::forces;
+use crate::analysis::avalanches::sizes::avalanche_size;
+use crate::analysis::forces::loads;
 use crate::analysis::median;
 use crate::input::scene::Scene;
 use crate::output::contacts::{Contact, ContactsKept, Loads, Networks};
@@ -694,12 +694,12 @@ fn record_forces(scene: &Scene, run: &mut InProgress, step: usize) {
     let contacts = run.world.contacts(World::weight_unit(scene));
     let m = &scene.material;
     let cap_centre_y = run.world.tip_y() - scene.intruder.width / 2.0;
-    f.loads.push(forces::loads(
+    f.loads.push(loads::loads(
         step,
         &contacts,
         run.lid_states[0].len(),
         cap_centre_y,
-        |a, b| forces::friction_between(a, b, m.friction, m.wall_friction),
+        |a, b| loads::friction_between(a, b, m.friction, m.wall_friction),
     ));
     if f.kept.keeps(step, scene.intruder.steps) {
         f.networks.push(&contacts);

@@ -6,9 +6,9 @@
 //! The ringed discs of states 70, 90 and 118 were checked by eye on pictures of the
 //! states (`ARCH_PNG=DIR cargo run --release --example arch_states -- FIXTURE 2.5`).
 
-use intruder::analysis::arch::{analyse_state, ArchParams};
-use intruder::analysis::arch_life::{follow_arches, ArchEnd};
-use intruder::analysis::free_space::FreeSpaceParams;
+use intruder::analysis::arches::arch::{analyse_state, ArchParams};
+use intruder::analysis::arches::free_space::FreeSpaceParams;
+use intruder::analysis::arches::life::{follow_arches, ArchEnd};
 use intruder::output::run_folder::RunFolder;
 use std::path::Path;
 struct Fixture {
@@ -155,7 +155,7 @@ fn the_free_space_area_agrees_with_a_grid_four_times_finer() {
         let i = k - f.first;
         let a = analyse_state(&f.positions[i], &f.radii, 2.5, f.tips[i], None, &coarse);
         let b = analyse_state(&f.positions[i], &f.radii, 2.5, f.tips[i], None, &fine);
-        let lining = |s: &intruder::analysis::arch::StateArch| {
+        let lining = |s: &intruder::analysis::arches::arch::StateArch| {
             let mut l = s.free_space.as_ref().map_or(Vec::new(), |f| f.lining());
             l.sort_unstable();
             l

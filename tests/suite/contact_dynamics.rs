@@ -8,7 +8,7 @@
 use crate::common;
 
 use common::intruder_said;
-use intruder::analysis::forces;
+use intruder::analysis::forces::loads;
 use intruder::input::scene::Scene;
 use intruder::output::contacts::body;
 use intruder::output::run_folder::{RecordedRun, Source};
@@ -104,10 +104,10 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
     // The forces of every rest state balance the weight.
     let recorded = run.forces.as_ref().expect("forces recorded");
     let d = scene.discs.small_diameter;
-    let discs_weight: f64 = run.radii.iter().map(|&r| forces::disc_weight(r, d)).sum();
+    let discs_weight: f64 = run.radii.iter().map(|&r| loads::disc_weight(r, d)).sum();
     let lids_weight = scene.lids.weight * discs_weight;
     let m = &scene.material;
-    let mu_of = |a: i32, b: i32| forces::friction_between(a, b, m.friction, m.wall_friction);
+    let mu_of = |a: i32, b: i32| loads::friction_between(a, b, m.friction, m.wall_friction);
     let mut residuals = Vec::new();
     for (k, loads) in recorded.loads.iter().enumerate() {
         let net = recorded.networks.state(k);
@@ -137,17 +137,17 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
         );
         for c in net {
             assert!(c.normal_force >= 0.0, "state {k}: {c:?} pulls");
-            let r = forces::coulomb_ratio(c, mu_of);
+            let r = loads::coulomb_ratio(c, mu_of);
             assert!(r <= 1.0 + 1e-6, "state {k}: {c:?} beyond Coulomb ({r})");
             if c.a < 0 && body::lid_index(c.a).is_none() {
                 assert!(c.b >= 0, "a boundary touches a disc: {c:?}");
             }
         }
-        residuals.extend(forces::balance_residuals(net, &run.radii, d));
+        residuals.extend(loads::balance_residuals(net, &run.radii, d));
     }
     residuals.sort_by(f64::total_cmp);
-    let median = forces::quantile(&residuals, 0.5).unwrap();
-    let p99 = forces::quantile(&residuals, 0.99).unwrap();
+    let median = loads::quantile(&residuals, 0.5).unwrap();
+    let p99 = loads::quantile(&residuals, 0.99).unwrap();
     eprintln!("each disc's balance (net force over its weight): median {median:.4}, p99 {p99:.4}");
     // A disc is still below the sleep velocity, 8 times what gravity adds in a time step, so
     // its last time step's impulses hold its weight only up to its residual deceleration.

@@ -452,7 +452,7 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
     assert_dem_forces(&run, &scene, settings.friction, settings.wall_friction);
     // The avalanche sizes are those of the recorded states.
     for k in 1..4 {
-        let n_a = intruder::analysis::avalanche::avalanche_size(
+        let n_a = intruder::analysis::avalanches::sizes::avalanche_size(
             &run.positions[k - 1],
             &run.positions[k],
             scene.intruder.step,
@@ -581,14 +581,14 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
 /// coefficients), which obeys Coulomb, balances each disc's weight within what the rule of
 /// rest leaves, and whose supports carry the pile's weight.
 fn assert_dem_forces(run: &RecordedRun, scene: &Scene, mu: f64, mu_w: f64) {
-    use intruder::analysis::forces;
+    use intruder::analysis::forces::loads;
     use intruder::output::contacts::body;
     let recorded = run.forces.as_ref().expect("the DEM run records its forces");
     let lids = scene.lids.count;
     let particle = |id: i32| id >= 0 || body::lid_index(id).is_some();
     let mu_of = |a: i32, b: i32| if particle(a) && particle(b) { mu } else { mu_w };
     let d = scene.discs.small_diameter;
-    let discs_weight: f64 = run.radii.iter().map(|&r| forces::disc_weight(r, d)).sum();
+    let discs_weight: f64 = run.radii.iter().map(|&r| loads::disc_weight(r, d)).sum();
     let lids_weight = scene.lids.weight * discs_weight;
     let mut residuals = Vec::new();
     for (k, loads) in recorded.loads.iter().enumerate() {
@@ -599,7 +599,7 @@ fn assert_dem_forces(run: &RecordedRun, scene: &Scene, mu: f64, mu_w: f64) {
             net.len()
         );
         let cap_centre_y = run.steps[k].tip_y - scene.intruder.width / 2.0;
-        let again = forces::loads(k, net, lids, cap_centre_y, mu_of);
+        let again = loads::loads(k, net, lids, cap_centre_y, mu_of);
         assert_eq!(again.contacts, loads.contacts, "state {k}");
         let pairs = [
             (again.at_coulomb_limit, loads.at_coulomb_limit),
@@ -619,7 +619,7 @@ fn assert_dem_forces(run: &RecordedRun, scene: &Scene, mu: f64, mu_w: f64) {
             );
         }
         for c in net {
-            let r = forces::coulomb_ratio(c, mu_of);
+            let r = loads::coulomb_ratio(c, mu_of);
             assert!(r <= 1.0 + 1e-4, "state {k}: {c:?} beyond Coulomb ({r})");
         }
         let held = loads.floor[0] + loads.left_wall[1] + loads.right_wall[1] - loads.intruder[1];
@@ -633,11 +633,11 @@ fn assert_dem_forces(run: &RecordedRun, scene: &Scene, mu: f64, mu_w: f64) {
             (on_lids / lids_weight - 1.0).abs() < 0.1,
             "state {k}: the lids are held up by {on_lids} of {lids_weight}"
         );
-        residuals.extend(forces::balance_residuals(net, &run.radii, d));
+        residuals.extend(loads::balance_residuals(net, &run.radii, d));
     }
     residuals.sort_by(f64::total_cmp);
-    let median = forces::quantile(&residuals, 0.5).unwrap();
-    let p99 = forces::quantile(&residuals, 0.99).unwrap();
+    let median = loads::quantile(&residuals, 0.5).unwrap();
+    let p99 = loads::quantile(&residuals, 0.99).unwrap();
     assert!(
         median < 0.1 && p99 < 0.5,
         "balance: median {median}, p99 {p99}"

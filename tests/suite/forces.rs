@@ -7,7 +7,7 @@
 use crate::common;
 
 use common::{small, small_run};
-use intruder::analysis::forces::{
+use intruder::analysis::forces::loads::{
     balance_residuals, coulomb_ratio, disc_weight, friction_between, loads, net_forces, quantile,
     AT_LIMIT,
 };
@@ -303,13 +303,13 @@ fn the_vertical_stress_of_each_slice_carries_the_weight_above_it() {
     // same load, from the weights and the boundaries' forces alone.
     use intruder::output::contacts::body;
     let run = &small_run().run;
-    let f = intruder::analysis::force_stats::run_forces(run).expect("forces");
+    let f = intruder::analysis::forces::statistics::run_forces(run).expect("forces");
     let s = &run.info.scene;
     let d = s.discs.small_diameter;
     let weights: Vec<f64> = run.radii.iter().map(|&r| disc_weight(r, d)).collect();
     let total: f64 = weights.iter().sum();
     let lids = s.lids.weight * total;
-    let top = intruder::analysis::force_stats::cell_of(run, 0).top_y;
+    let top = intruder::analysis::forces::statistics::cell_of(run, 0).top_y;
     let network = run.forces.as_ref().unwrap().networks.state(0);
     let mut worst = 0.0f64;
     // The inner slices: the top one straddles the lids' contacts, the bottom one the
@@ -454,13 +454,13 @@ fn runs_without_forces_leave_the_force_figures_out_saying_why() {
 fn contacts_from_gaps_agree_with_the_recorded_network() {
     // Two ways of counting a disc's contacts: the force-carrying contacts of the engine,
     // and the pairs closer than the gap tolerance.
-    use intruder::analysis::packing_state::{
+    use intruder::analysis::packing::state::{
         contacts_from_gaps, contacts_from_network, structure, BulkRegion, CoveredPoints,
         CONTACT_GAP, SAMPLE_SPACING,
     };
     let run = &small_run().run;
     let k = run.info.states - 1;
-    let cell = intruder::analysis::force_stats::cell_of(run, k);
+    let cell = intruder::analysis::forces::statistics::cell_of(run, k);
     let region = BulkRegion::of(cell);
     let p = &run.positions[k];
     let cov = CoveredPoints::new(&cell, p, &run.radii, SAMPLE_SPACING);

@@ -6,7 +6,7 @@
 //! between the rest frames, the columns in trackpy's order with pandas' index column.
 //! Nothing here simulates.
 
-use intruder::analysis::avalanche::avalanche_size;
+use intruder::analysis::avalanches::sizes::avalanche_size;
 use intruder::import::{import, Calibration, ImportError, ImportOptions};
 use intruder::input::scene::Scene;
 use intruder::output::run_folder::{RecordedRun, RunFolder, RunInfo, Source, Totals};

@@ -6,8 +6,10 @@
 use crate::common;
 
 use common::small;
-use intruder::analysis::forces::{coulomb_ratio, disc_weight, friction_between, loads, AT_LIMIT};
-use intruder::analysis::packing_state::Structure;
+use intruder::analysis::forces::loads::{
+    coulomb_ratio, disc_weight, friction_between, loads, AT_LIMIT,
+};
+use intruder::analysis::packing::state::Structure;
 use intruder::input::scene::{Protocol, Scene};
 use intruder::sim::packing::bulk_structure_of;
 use intruder::sim::withdrawal::{state0, Progress, RunOptions};

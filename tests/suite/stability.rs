@@ -6,7 +6,7 @@
 use crate::common;
 
 use common::{run_scene, small};
-use intruder::analysis::arch::{detect_arch, ArchParams};
+use intruder::analysis::arches::arch::{detect_arch, ArchParams};
 use intruder::input::contact_load::{ContactLoad, SOFT_CONTACT_OVERLAP};
 use intruder::input::scene::Scene;
 use intruder::output::run_folder::files;

@@ -7,7 +7,7 @@
 use super::metrics;
 use super::{AccuracyError, AccuracyReport, Rung, RungReport};
 use crate::analysis::ensemble::{FitRegion, WidthResults};
-use crate::analysis::force_stats::ForceResults;
+use crate::analysis::forces::statistics::ForceResults;
 use crate::output::atomic::write_atomic;
 use crate::output::run_folder::RecordedRun;
 use std::fmt::Write as _;
@@ -319,8 +319,8 @@ fn structure(
     e: &Compared,
     initial: bool,
     q: impl Fn(
-        &crate::analysis::force_stats::StructureResults,
-    ) -> &crate::analysis::force_stats::OverRuns,
+        &crate::analysis::forces::statistics::StructureResults,
+    ) -> &crate::analysis::forces::statistics::OverRuns,
     decimals: usize,
 ) -> String {
     match &e.results.packing {
@@ -335,7 +335,7 @@ fn structure(
 /// A force quantity of a width's results with its error over runs, NaN without forces.
 fn force_value(
     r: &WidthResults,
-    q: impl Fn(&ForceResults) -> &crate::analysis::force_stats::OverRuns,
+    q: impl Fn(&ForceResults) -> &crate::analysis::forces::statistics::OverRuns,
 ) -> (f64, f64) {
     r.forces
         .as_ref()

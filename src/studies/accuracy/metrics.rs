@@ -3,7 +3,7 @@
 //! from the step rows of its runs.
 
 use super::{AccuracyError, Rung, RungReport};
-use crate::analysis::arch::Arch;
+use crate::analysis::arches::arch::Arch;
 use crate::analysis::ensemble::{AnalysisOptions, Ensemble};
 use crate::output::run_folder::{RecordedRun, StepRow};
 

@@ -2,19 +2,21 @@
 //! with their errors over runs: the load on the intruder against step and before the large
 //! avalanches, the distribution of contact forces, the balance of every disc, the Coulomb
 //! limit, the stress maps and Janssen's profile, and the structure of the first and last
-//! state ([`crate::analysis::packing_state`]).
+//! state ([`crate::analysis::packing::state`]).
 //!
 //! The **load** on the intruder is the downward force the discs put on it, `-F_y` in `m_g g`;
 //! the **tip load** is the part carried by the round tip (contacts above the cap's centre).
 
-use crate::analysis::avalanche::LARGE_AVALANCHE;
-use crate::analysis::forces::{balance_residuals, disc_weight};
-use crate::analysis::packing_state::{
+use crate::analysis::avalanches::sizes::LARGE_AVALANCHE;
+use crate::analysis::forces::loads::{balance_residuals, disc_weight};
+use crate::analysis::forces::stress::{
+    fit_janssen, slice_profile, stress_moments, JanssenFit, StressMaps,
+};
+use crate::analysis::packing::state::{
     contacts_from_gaps, contacts_from_network, structure, BulkRegion, Cell, CoveredPoints,
     Structure, StructureMaps, CONTACT_GAP, SAMPLE_SPACING,
 };
 use crate::analysis::resample::{bootstrap_over_runs, standard_deviation};
-use crate::analysis::stress::{fit_janssen, slice_profile, stress_moments, JanssenFit, StressMaps};
 use crate::output::contacts::Contact;
 use crate::output::run_folder::RecordedRun;
 use serde::{Deserialize, Serialize};

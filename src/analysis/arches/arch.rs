@@ -10,7 +10,7 @@
 //! # Rule
 //!
 //! 1. **Free space.** The region above the cap where a probe disc fits
-//!    ([`crate::analysis::free_space`]: a fine grid, probe radius 0.12 `d_g`, pores under
+//!    ([`crate::analysis::arches::free_space`]: a fine grid, probe radius 0.12 `d_g`, pores under
 //!    0.2 `d_g^2` are no free space). A state whose probe fits nowhere on the cap has no
 //!    arch ([`NoArch::Closed`]); one whose region reaches the edge of the search window
 //!    (4 `d_g` beside the intruder and below the cap's centre, 10 `d_g` above the tip) is
@@ -56,7 +56,7 @@
 //! disc's centre above the mean height of the bases' centres; its span the widest
 //! horizontal extent of the space it holds open.
 
-use crate::analysis::free_space::{
+use crate::analysis::arches::free_space::{
     free_space_near, Body, FreeSpace, FreeSpaceParams, Near, NoFreeSpace, Tip, Walls,
 };
 

@@ -7,7 +7,7 @@
 //! in it. A bin that no disc ever started in has no mean: it is reported as empty
 //! (`None`, an empty CSV field), never as zero displacement.
 
-use crate::analysis::kinematic_fit::FieldSample;
+use crate::analysis::field::kinematic_fit::FieldSample;
 use serde::{Deserialize, Serialize};
 
 /// Default bin side: one small-disc diameter.

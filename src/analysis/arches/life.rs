@@ -3,7 +3,7 @@
 //!
 //! # Rule
 //!
-//! Each rest state is judged by the rule of [`crate::analysis::arch`]: its free space
+//! Each rest state is judged by the rule of [`crate::analysis::arches::arch`]: its free space
 //! above the tip and the arch that holds it open. Then, from state to state:
 //!
 //! 1. An arch *forms* at a state that has one while none stands.
@@ -31,9 +31,9 @@
 //! (measured on the fixture of `tests/suite/arch_fixture.rs`: at most 3% while the arch stood
 //! for 55 states, 10% at the 41-disc avalanche before its end, 69% at the collapse).
 
-use crate::analysis::arch::{analyse_state, Arch, ArchParams, NoArch, StateArch};
-use crate::analysis::avalanche::DEFAULT_AVALANCHE_THRESHOLD;
-use crate::analysis::free_space::{GridMask, Walls};
+use crate::analysis::arches::arch::{analyse_state, Arch, ArchParams, NoArch, StateArch};
+use crate::analysis::arches::free_space::{GridMask, Walls};
+use crate::analysis::avalanches::sizes::DEFAULT_AVALANCHE_THRESHOLD;
 use serde::{Deserialize, Serialize};
 
 /// Largest move of an arch's disc over a step, `d_g`, for the arch to stand through a
@@ -535,7 +535,7 @@ pub fn avalanches_ending_arches(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::arch::tests::{ring, state};
+    use crate::analysis::arches::arch::tests::{ring, state};
 
     /// The ring of six discs over a D = 2.5 tip, with a roof of discs resting on it.
     fn ring_state() -> (Vec<[f32; 2]>, Vec<f32>) {
@@ -584,7 +584,7 @@ mod tests {
     fn a_space_filled_whole_is_a_full_collapse() {
         let (p, r) = ring_state();
         // Every ring disc falls onto the tip: packed over the cap, no free space left.
-        let tip = crate::analysis::free_space::Tip {
+        let tip = crate::analysis::arches::free_space::Tip {
             width: 2.5,
             tip_y: -0.0625,
         };

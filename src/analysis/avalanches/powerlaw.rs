@@ -619,7 +619,7 @@ pub fn compare_exponential_power_law_continuous(data: &[f64], x_min: f64) -> Opt
 /// maximum-likelihood exponent remains the headline number. `None` with fewer than three
 /// bins in the tail.
 pub fn least_squares_tail_slope(
-    pdf: &[crate::analysis::avalanche::PdfPoint],
+    pdf: &[crate::analysis::avalanches::sizes::PdfPoint],
     x_min: f64,
 ) -> Option<(f64, f64)> {
     let pts: Vec<(f64, f64)> = pdf
@@ -847,7 +847,7 @@ mod tests {
 
     #[test]
     fn least_squares_slope_of_an_exact_power_law_density() {
-        use crate::analysis::avalanche::PdfPoint;
+        use crate::analysis::avalanches::sizes::PdfPoint;
         let pdf: Vec<PdfPoint> = (0..12)
             .map(|j| {
                 let x = 10f64.powf(j as f64 / 5.0);
