@@ -29,6 +29,7 @@ pub mod forces;
 pub mod neighbours;
 pub mod packing;
 pub mod resample;
+pub mod results;
 
 /// Median of a sample (the mean of the two middle values for an even count); `None` when
 /// the sample is empty. NaN values sort last.

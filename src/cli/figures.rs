@@ -43,7 +43,7 @@ pub struct FiguresArgs {
     band: f64,
     /// Significance level of the waiting-time verdicts: exponential or power law only
     /// when Vuong's p-value is below it, else undetermined.
-    #[arg(long, default_value_t = crate::analysis::ensemble::SIGNIFICANCE_LEVEL)]
+    #[arg(long, default_value_t = crate::analysis::avalanches::waiting::SIGNIFICANCE_LEVEL)]
     significance: f64,
     /// Colour scale of the displacement maps: `symlog` (resolves the core's few d_g and
     /// the far field's tenths) or `p99` (linear up to the 99th percentile of |Δy|).

@@ -261,7 +261,7 @@ fn run_one(
 /// region, contacts from the recorded network (from gaps without one).
 fn print_state0(dir: &std::path::Path) -> Result<(), CliError> {
     let run = crate::output::run_folder::RecordedRun::load(dir)?;
-    let Some(s) = crate::analysis::forces::statistics::run_structure(&run) else {
+    let Some(s) = crate::analysis::packing::structure::run_structure(&run) else {
         return Ok(());
     };
     let [first, last] = &s.states;

@@ -5,11 +5,11 @@
 
 use super::{label_of, tag_of, Writer};
 use crate::analysis::avalanches::sizes::LARGE_AVALANCHE;
-use crate::analysis::ensemble::{Ensemble, Results};
-use crate::analysis::forces::statistics::{
-    force_pdf, janssen_of, mean_slices, RunForces, FORCE_TAIL_FROM,
-};
+use crate::analysis::ensemble::forces::{force_pdf, mean_slices};
+use crate::analysis::ensemble::Ensemble;
+use crate::analysis::forces::statistics::{janssen_of, RunForces, FORCE_TAIL_FROM};
 use crate::analysis::forces::stress::StressMaps;
+use crate::analysis::results::Results;
 use crate::plot::map::MapData;
 use crate::plot::pdf::{ExponentialFit, WaitingCurve};
 use crate::plot::profile::ProfileCurve;

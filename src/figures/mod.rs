@@ -12,11 +12,10 @@ use summary::{verdict, width_label};
 
 use crate::analysis::avalanches::sizes::PdfPoint;
 use crate::analysis::avalanches::waiting::WaitingAnalysis;
-use crate::analysis::ensemble::{
-    AnalysisOptions, Ensemble, FitRegion, Results, WidthResults, PROFILE_Y,
-};
+use crate::analysis::ensemble::{AnalysisOptions, Ensemble, PROFILE_Y};
 use crate::analysis::field::displacement::ProfilePoint;
 use crate::analysis::field::kinematic_fit::KinematicFit;
+use crate::analysis::results::{FitRegion, Results, WidthResults};
 use crate::output::atomic::write_atomic;
 use crate::output::progress::{bar, Progress};
 use crate::output::run_folder::{files, RecordedRun};
@@ -764,7 +763,7 @@ fn draw_parameters(results: &Results, w: &mut Writer) {
         )
     });
     let series =
-        |pick: fn(&crate::analysis::ensemble::RegionFit) -> crate::analysis::ensemble::Measured| {
+        |pick: fn(&crate::analysis::results::RegionFit) -> crate::analysis::results::Measured| {
             FitRegion::ALL
                 .iter()
                 .map(|&region| RegionSeries {

@@ -6,7 +6,8 @@
 //! The page is one self-contained file: the figures are embedded as data URIs, the style
 //! is inline, and there is no script and no link to the network.
 
-use crate::analysis::ensemble::{Ensemble, Measured, Results, WidthResults};
+use crate::analysis::ensemble::Ensemble;
+use crate::analysis::results::{Measured, Results, WidthResults};
 use crate::output::run_folder::{RunFolder, RunInfo, Source};
 use base64::Engine as _;
 use std::fmt::Write as _;

@@ -1,7 +1,7 @@
 //! The text summary `figures` prints and the report shows: per width, each headline
 //! number with its error over runs, in the words of the study.
 
-use crate::analysis::ensemble::{FitRegion, Results};
+use crate::analysis::results::{FitRegion, Results};
 
 /// Label of a width in legends and file names: "10", "2.5".
 pub(crate) fn width_label(d: f64) -> String {
@@ -10,14 +10,14 @@ pub(crate) fn width_label(d: f64) -> String {
 }
 
 /// A force quantity with its error over runs, as the summary prints it.
-fn over_runs(m: &crate::analysis::forces::statistics::OverRuns) -> String {
+fn over_runs(m: &crate::analysis::results::OverRuns) -> String {
     crate::plot::style::format_with_error(m.value, m.error)
 }
 
 /// The summary's line of the intruder's load: its mean, the tip's share and fluctuation,
 /// the tip load before the avalanches with `N_A > 100` against other steps, and the
 /// correlation of the load's drop with `N_A`.
-fn intruder_load_line(f: &crate::analysis::forces::statistics::ForceResults) -> String {
+fn intruder_load_line(f: &crate::analysis::results::ForceResults) -> String {
     let e = over_runs;
     let before_large = if f.large_avalanches == 0 {
         format!(
@@ -234,7 +234,7 @@ pub fn summary(results: &Results) -> String {
 /// The second line of a waiting-time threshold in the summary: the verdict blind to the
 /// run's window, the clustering of the events against their order shuffled in each run and
 /// in each quarter, and the rate by quarter.
-fn waiting_order_line(w: &crate::analysis::ensemble::WaitingResult) -> String {
+fn waiting_order_line(w: &crate::analysis::results::WaitingResult) -> String {
     let mut parts = Vec::new();
     if w.uncensored_p_value.is_finite() {
         parts.push(format!(
@@ -282,8 +282,8 @@ fn p_value_text(p: f64) -> String {
 }
 
 /// A waiting-time verdict with its p-value, as said in legends and the summary.
-pub(crate) fn verdict(r: &crate::analysis::ensemble::WaitingResult) -> String {
-    use crate::analysis::ensemble::MIN_WAITING_TIMES;
+pub(crate) fn verdict(r: &crate::analysis::results::WaitingResult) -> String {
+    use crate::analysis::avalanches::waiting::MIN_WAITING_TIMES;
     if r.p_value.is_finite() {
         format!("{} (p = {:.2})", r.verdict_in_words(), r.p_value)
     } else if r.count < MIN_WAITING_TIMES {
@@ -299,7 +299,7 @@ pub(crate) fn verdict(r: &crate::analysis::ensemble::WaitingResult) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::forces::statistics::{Balance, ForceResults, OverRuns};
+    use crate::analysis::results::{Balance, ForceResults, OverRuns};
 
     fn forces(runs: usize, large_avalanches: usize) -> ForceResults {
         let m = |value| OverRuns { value, error: 1.0 };

@@ -1,7 +1,7 @@
 //! A sweep's summary: every fitted quantity against the swept value, and where it steps.
 
 use crate::analysis::avalanches::change_point::fit_step;
-use crate::analysis::ensemble::Results;
+use crate::analysis::results::Results;
 use crate::output::sweep_record::Sweep;
 use serde::Serialize;
 use std::path::Path;
@@ -125,7 +125,7 @@ pub fn summary_figures(
             ..SweepSummary::default()
         });
     }
-    let mut rows: Vec<(f64, &crate::analysis::ensemble::WidthResults)> = Vec::new();
+    let mut rows: Vec<(f64, &crate::analysis::results::WidthResults)> = Vec::new();
     for p in &sweep.points {
         let Some(r) = results.widths.iter().find(|r| r.scene == p.scene) else {
             continue;
@@ -136,7 +136,7 @@ pub fn summary_figures(
         rows.push((x, r));
     }
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-    type Quantity = fn(&crate::analysis::ensemble::WidthResults) -> (f64, f64);
+    type Quantity = fn(&crate::analysis::results::WidthResults) -> (f64, f64);
     let quantities: [(&str, &str, &str, Quantity); 6] = [
         ("gamma0", "γ₀ (d_g)", "Kinematic model amplitude", |r| {
             (r.gamma_0.value, r.gamma_0.error)

@@ -185,8 +185,8 @@ pub fn bulk_structure_of(
     world: &World,
     radii: &[f32],
 ) -> crate::analysis::packing::state::Structure {
-    use crate::analysis::forces::statistics::{bulk_structure, state_cell};
     use crate::analysis::packing::state::contacts_from_network;
+    use crate::analysis::packing::structure::{bulk_structure, state_cell};
     let positions = world.disc_positions();
     let network = world.contacts(World::weight_unit(scene));
     let lid_bottoms: Vec<f32> = world.lid_boxes().iter().map(|b| b[2]).collect();

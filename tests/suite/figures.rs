@@ -7,7 +7,8 @@ use crate::common;
 use common::{
     analysis_options as options, damaged_copy, figures_of, run_scene, small, small_seeds,
 };
-use intruder::analysis::ensemble::{AnalysisOptions, Results};
+use intruder::analysis::ensemble::AnalysisOptions;
+use intruder::analysis::results::Results;
 
 #[test]
 fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
@@ -58,7 +59,7 @@ fn figures_over_two_runs_write_every_figure_and_results_that_parse() {
     assert!(w.d_p.value > 0.0 && w.d_p.error.is_finite(), "{w:?}");
     // Every region is fitted, the headline one is the default's.
     assert_eq!(w.fits.len(), 3);
-    assert_eq!(w.fit_region, intruder::analysis::ensemble::FitRegion::Whole);
+    assert_eq!(w.fit_region, intruder::analysis::results::FitRegion::Whole);
     assert_eq!(w.fits[0].gamma_0, w.gamma_0);
     // results.json holds the same structs under the same field names.
     let json = std::fs::read_to_string(out.path().join("results.json")).unwrap();

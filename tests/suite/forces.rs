@@ -309,7 +309,7 @@ fn the_vertical_stress_of_each_slice_carries_the_weight_above_it() {
     let weights: Vec<f64> = run.radii.iter().map(|&r| disc_weight(r, d)).collect();
     let total: f64 = weights.iter().sum();
     let lids = s.lids.weight * total;
-    let top = intruder::analysis::forces::statistics::cell_of(run, 0).top_y;
+    let top = intruder::analysis::packing::structure::cell_of(run, 0).top_y;
     let network = run.forces.as_ref().unwrap().networks.state(0);
     let mut worst = 0.0f64;
     // The inner slices: the top one straddles the lids' contacts, the bottom one the
@@ -460,7 +460,7 @@ fn contacts_from_gaps_agree_with_the_recorded_network() {
     };
     let run = &small_run().run;
     let k = run.info.states - 1;
-    let cell = intruder::analysis::forces::statistics::cell_of(run, k);
+    let cell = intruder::analysis::packing::structure::cell_of(run, k);
     let region = BulkRegion::of(cell);
     let p = &run.positions[k];
     let cov = CoveredPoints::new(&cell, p, &run.radii, SAMPLE_SPACING);

@@ -185,7 +185,7 @@ fn run_reports_the_packing_of_state_0() {
         .find(|l| l.starts_with("state 0:"))
         .unwrap_or_else(|| panic!("no state 0 line in {stdout}"));
     let run = RecordedRun::load(&out_dir).unwrap();
-    let s = intruder::analysis::forces::statistics::run_structure(&run).unwrap();
+    let s = intruder::analysis::packing::structure::run_structure(&run).unwrap();
     let first = &s.states[0];
     assert!(s.from_forces, "the recorded network gives the contacts");
     assert!(

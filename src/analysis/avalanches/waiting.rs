@@ -13,6 +13,13 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
+/// Fewest waiting times on which the exponential and power-law forms are compared.
+pub const MIN_WAITING_TIMES: usize = 10;
+/// Default significance level of the comparison of waiting-time forms: a verdict is
+/// `exponential` or `power_law` only when Vuong's p-value is below it (Clauset, Shalizi &
+/// Newman 2009 use 0.1), else `undetermined`.
+pub const SIGNIFICANCE_LEVEL: f64 = 0.1;
+
 /// Fixed threshold on `N_A` for the waiting times between large avalanches that are
 /// checked against arch collapses.
 pub const ARCH_WAITING_THRESHOLD: f64 = 50.0;

@@ -4,3 +4,4 @@
 //! It uses the neighbour grid at the root of `analysis`; nothing else of it.
 
 pub mod state;
+pub mod structure;

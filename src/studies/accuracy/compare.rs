@@ -6,8 +6,8 @@
 
 use super::metrics;
 use super::{AccuracyError, AccuracyReport, Rung, RungReport};
-use crate::analysis::ensemble::{FitRegion, WidthResults};
-use crate::analysis::forces::statistics::ForceResults;
+use crate::analysis::results::ForceResults;
+use crate::analysis::results::{FitRegion, WidthResults};
 use crate::output::atomic::write_atomic;
 use crate::output::run_folder::RecordedRun;
 use std::fmt::Write as _;
@@ -305,7 +305,7 @@ fn forces(e: &Compared, q: impl Fn(&ForceResults) -> String) -> String {
 fn region(
     e: &Compared,
     region: FitRegion,
-    q: impl Fn(&crate::analysis::ensemble::RegionFit) -> crate::analysis::ensemble::Measured,
+    q: impl Fn(&crate::analysis::results::RegionFit) -> crate::analysis::results::Measured,
 ) -> String {
     match e.results.fits.iter().find(|f| f.region == region) {
         Some(f) => pm(q(f).value, q(f).error, 2),
@@ -318,9 +318,7 @@ fn region(
 fn structure(
     e: &Compared,
     initial: bool,
-    q: impl Fn(
-        &crate::analysis::forces::statistics::StructureResults,
-    ) -> &crate::analysis::forces::statistics::OverRuns,
+    q: impl Fn(&crate::analysis::results::StructureResults) -> &crate::analysis::results::OverRuns,
     decimals: usize,
 ) -> String {
     match &e.results.packing {
@@ -335,7 +333,7 @@ fn structure(
 /// A force quantity of a width's results with its error over runs, NaN without forces.
 fn force_value(
     r: &WidthResults,
-    q: impl Fn(&ForceResults) -> &crate::analysis::forces::statistics::OverRuns,
+    q: impl Fn(&ForceResults) -> &crate::analysis::results::OverRuns,
 ) -> (f64, f64) {
     r.forces
         .as_ref()
