@@ -9,8 +9,8 @@
 //! (size, base discs with their centres, base separation) or why there is none; then the
 //! arches' lives.
 
-use intruder::analysis::arch::{analyse_state, ArchParams};
-use intruder::analysis::arch_life::follow_arches;
+use intruder::analysis::arches::arch::{analyse_state, ArchParams};
+use intruder::analysis::arches::life::follow_arches;
 use intruder::output::run_folder::{RecordedRun, RunFolder};
 use std::path::Path;
 
@@ -73,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     {
         params.free_space.reach = r;
     }
-    let mut previous: Option<intruder::analysis::free_space::GridMask> = None;
+    let mut previous: Option<intruder::analysis::arches::grid::GridMask> = None;
     let mut floor_before: Vec<usize> = Vec::new();
     for k in lo.max(first)..=hi.min(first + positions.len() - 1) {
         let s = k - first;
@@ -121,7 +121,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 skip[i] = true;
             }
             let filled =
-                intruder::analysis::arch_life::filled_area(old, &positions[s], &radii, &skip);
+                intruder::analysis::arches::life::filled_area(old, &positions[s], &radii, &skip);
             println!(
                 "    filled {:.3} of {:.3} d_g^2 ({:.1} %)",
                 filled,
@@ -136,7 +136,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut prev: Option<usize> = None;
                 for b in &f.boundary {
                     match b {
-                        intruder::analysis::free_space::Body::Disc(i) => {
+                        intruder::analysis::arches::free_space::Body::Disc(i) => {
                             let gap = prev.map_or(f64::NAN, |j| {
                                 let (a, c) = (p(*i), p(j));
                                 (((a[0] - c[0]) as f64).powi(2) + ((a[1] - c[1]) as f64).powi(2))

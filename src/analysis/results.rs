@@ -4,7 +4,7 @@
 //! The ensemble ([`crate::analysis::ensemble`]) fills it and nothing else defines it; the
 //! figures, the report, `compare` and the sweeps read it.
 
-use crate::analysis::avalanches::powerlaw::Preferred;
+use crate::analysis::avalanches::comparison::Preferred;
 use crate::analysis::avalanches::waiting::{ThresholdRule, WaitingAnalysis};
 use crate::analysis::field::kinematic_fit::Estimate;
 use crate::analysis::resample::bootstrap_over_runs;

@@ -9,7 +9,7 @@
 
 use super::style::{self, DivergingScale};
 use super::{write_atomically, PlotError};
-use crate::analysis::arches::free_space::GridMask;
+use crate::analysis::arches::grid::GridMask;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;

@@ -18,7 +18,8 @@
 //! done by [`crate::plot::packing`].
 
 use crate::analysis::arches::arch::{analyse_state, ArchParams, NoArch, StateArch};
-use crate::analysis::arches::free_space::{GridMask, Walls};
+use crate::analysis::arches::free_space::Walls;
+use crate::analysis::arches::grid::GridMask;
 use crate::output::atomic::write_atomic;
 use crate::output::contacts::Contact;
 use crate::output::progress::{bar, Progress};

@@ -32,7 +32,8 @@
 //! for 55 states, 10% at the 41-disc avalanche before its end, 69% at the collapse).
 
 use crate::analysis::arches::arch::{analyse_state, Arch, ArchParams, NoArch, StateArch};
-use crate::analysis::arches::free_space::{GridMask, Walls};
+use crate::analysis::arches::free_space::Walls;
+use crate::analysis::arches::grid::GridMask;
 use crate::analysis::avalanches::sizes::DEFAULT_AVALANCHE_THRESHOLD;
 use serde::{Deserialize, Serialize};
 

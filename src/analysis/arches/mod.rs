@@ -7,4 +7,5 @@
 
 pub mod arch;
 pub mod free_space;
+pub mod grid;
 pub mod life;

@@ -7,6 +7,7 @@
 //! at its root.
 
 pub mod change_point;
+pub mod comparison;
 pub mod powerlaw;
 pub mod sizes;
 pub mod waiting;

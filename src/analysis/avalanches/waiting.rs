@@ -3,10 +3,10 @@
 //! `N_A > threshold`. The threshold is the mean `<N_A>` of the run (or of the ensemble)
 //! for the avalanche statistics, and 50 for the comparison with arch collapses.
 
-use crate::analysis::avalanches::powerlaw::{
-    compare_exponential_power_law, compare_windowed_exponential_power_law, Comparison,
-    WindowedWaits,
+use crate::analysis::avalanches::comparison::{
+    compare_exponential_power_law, compare_windowed_exponential_power_law,
 };
+use crate::analysis::avalanches::comparison::{Comparison, WindowedWaits};
 use crate::analysis::avalanches::sizes::{linear_binned_pdf, PdfPoint};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
@@ -304,7 +304,7 @@ pub fn analyse_waiting_times(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::avalanches::powerlaw::Preferred;
+    use crate::analysis::avalanches::comparison::Preferred;
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
 
