@@ -3,13 +3,14 @@
 //! pressure along the axis, and the packing fraction and coordination maps of the first and
 //! last state. Each with its CSV beside it.
 
-use super::{label_of, tag_of, Writer};
+use super::names::Drawn;
+use super::pieces::avalanche_panel;
+use super::writer::Writer;
 use crate::analysis::avalanches::sizes::LARGE_AVALANCHE;
 use crate::analysis::ensemble::forces::{force_pdf, mean_slices};
 use crate::analysis::ensemble::Ensemble;
 use crate::analysis::forces::statistics::{janssen_of, RunForces, FORCE_TAIL_FROM};
 use crate::analysis::forces::stress::StressMaps;
-use crate::analysis::results::Results;
 use crate::plot::map::MapData;
 use crate::plot::pdf::{ExponentialFit, WaitingCurve};
 use crate::plot::profile::ProfileCurve;
@@ -27,15 +28,12 @@ const STRESS_UNIT: &str = "m_g g / d_g";
 
 /// Draws every force figure; returns one line for each width whose runs lack force files
 /// (what was left out and why).
-pub(super) fn draw_forces(
-    ensembles: &[Ensemble],
-    results: &Results,
-    w: &mut Writer,
-) -> Vec<String> {
+pub(super) fn draw_forces(widths: &[Drawn], w: &mut Writer) -> Vec<String> {
     let mut notes = Vec::new();
-    for e in ensembles {
+    for d in widths {
+        let e = d.ensemble;
         let with = e.runs.iter().filter(|r| r.forces.is_some()).count();
-        let label = label_of(ensembles, e);
+        let label = d.label.clone();
         if with == 0 {
             notes.push(format!(
                 "{label}: no run has force files (recorded before forces were, an experiment, a DEM run or --contacts none): the force figures and numbers are left out"
@@ -49,14 +47,14 @@ pub(super) fn draw_forces(
                 e.runs.len()
             ));
         }
-        draw_load_series(ensembles, e, w);
-        draw_stress_maps(ensembles, e, w);
+        draw_load_series(d, w);
+        draw_stress_maps(d, w);
     }
-    draw_force_pdf(ensembles, results, w);
-    draw_janssen(ensembles, results, w);
-    draw_axis_pressure(ensembles, w);
-    for e in ensembles {
-        draw_structure_maps(ensembles, e, w);
+    draw_force_pdf(widths, w);
+    draw_janssen(widths, w);
+    draw_axis_pressure(widths, w);
+    for d in widths {
+        draw_structure_maps(d, w);
     }
     notes
 }
@@ -76,8 +74,8 @@ struct LoadRow {
 
 /// The tip's and the intruder's load with `N_A` against step, for the run with the most
 /// large avalanches; every run's loads in the CSV.
-fn draw_load_series(ensembles: &[Ensemble], e: &Ensemble, w: &mut Writer) {
-    let (tag, label) = (tag_of(ensembles, e), label_of(ensembles, e));
+fn draw_load_series(d: &Drawn, w: &mut Writer) {
+    let (e, tag, label) = (d.ensemble, &d.tag, d.label.clone());
     let mut rows = Vec::new();
     for r in &e.runs {
         let Some(f) = &r.forces else { continue };
@@ -128,7 +126,7 @@ fn draw_load_series(ensembles: &[Ensemble], e: &Ensemble, w: &mut Writer) {
             series: series(&f.intruder_load),
             log_y: false,
         },
-        super::avalanche_panel("avalanche size".into(), r),
+        avalanche_panel("avalanche size".into(), r),
     ];
     w.png(&format!("intruder_load_{tag}.png"), |p| {
         plot::series::time_series(
@@ -150,10 +148,11 @@ struct ForcePdfRow {
 
 /// `P(f / <f>)` of the disc–disc contacts on log-linear axes, every width, with the fitted
 /// exponential tail.
-fn draw_force_pdf(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
+fn draw_force_pdf(widths: &[Drawn], w: &mut Writer) {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
-    for (e, r) in ensembles.iter().zip(&results.widths) {
+    for d in widths {
+        let (e, r) = (d.ensemble, d.results);
         let runs: Vec<&RunForces> = e.runs.iter().filter_map(|r| r.forces.as_ref()).collect();
         let points = force_pdf(&runs);
         if points.is_empty() {
@@ -183,7 +182,7 @@ fn draw_force_pdf(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
             }
         });
         curves.push(WaitingCurve {
-            label: label_of(ensembles, e),
+            label: d.label.clone(),
             as_rate: true,
             points,
             exponential,
@@ -218,10 +217,11 @@ struct JanssenRow {
 
 /// The mean vertical stress of state 0 against depth below the lids, every width, with
 /// Janssen's fit.
-fn draw_janssen(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
+fn draw_janssen(widths: &[Drawn], w: &mut Writer) {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
-    for (e, r) in ensembles.iter().zip(&results.widths) {
+    for d in widths {
+        let (e, r) = (d.ensemble, d.results);
         let runs = e.runs_with_forces();
         if runs.is_empty() {
             continue;
@@ -267,11 +267,11 @@ fn draw_janssen(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
         let label = match fit {
             Some(f) if f.saturation_length.is_infinite() => format!(
                 "{}: hydrostatic (no finite Janssen length)",
-                label_of(ensembles, e)
+                d.label.clone()
             ),
             Some(f) => format!(
                 "{}: Janssen, λ = {} d_g",
-                label_of(ensembles, e),
+                d.label.clone(),
                 plot::style::format_with_error(
                     f.saturation_length,
                     r.forces
@@ -280,7 +280,7 @@ fn draw_janssen(ensembles: &[Ensemble], results: &Results, w: &mut Writer) {
                         .map_or(f64::NAN, |j| j.saturation_length.error)
                 )
             ),
-            None => label_of(ensembles, e),
+            None => d.label.clone(),
         };
         let z_max = above;
         curves.push(ProfileCurve {
@@ -347,11 +347,11 @@ struct StressRow {
 
 /// `sigma_yy`, `sigma_xx` and `sigma_xy` around the tip, in its frame, mean over every
 /// state of every run.
-fn draw_stress_maps(ensembles: &[Ensemble], e: &Ensemble, w: &mut Writer) {
+fn draw_stress_maps(d: &Drawn, w: &mut Writer) {
+    let (e, tag, label) = (d.ensemble, &d.tag, d.label.clone());
     let Some(maps) = pooled_stress(e) else {
         return;
     };
-    let (tag, label) = (tag_of(ensembles, e), label_of(ensembles, e));
     let runs = e.runs.iter().filter(|r| r.forces.is_some()).count();
     let components = [maps.mean(0), maps.mean(1), maps.mean(2)];
     for (c, name, symbol) in [
@@ -404,10 +404,11 @@ struct AxisRow {
 
 /// The pressure `(sigma_xx + sigma_yy) / 2` in the column of bins over the axis, above the
 /// tip, every width: mean over runs with its standard error.
-fn draw_axis_pressure(ensembles: &[Ensemble], w: &mut Writer) {
+fn draw_axis_pressure(widths: &[Drawn], w: &mut Writer) {
     let mut curves = Vec::new();
     let mut rows = Vec::new();
-    for e in ensembles {
+    for d in widths {
+        let e = d.ensemble;
         let per_run: Vec<Vec<(f64, f64)>> = e
             .runs
             .iter()
@@ -445,7 +446,7 @@ fn draw_axis_pressure(ensembles: &[Ensemble], w: &mut Writer) {
             });
         }
         curves.push(ProfileCurve {
-            label: label_of(ensembles, e),
+            label: d.label.clone(),
             points,
             model: None,
             line: false,
@@ -478,7 +479,8 @@ struct StructureRow {
 
 /// Maps of the local packing fraction and coordination number of state 0 and of the last
 /// state, over every run.
-fn draw_structure_maps(ensembles: &[Ensemble], e: &Ensemble, w: &mut Writer) {
+fn draw_structure_maps(d: &Drawn, w: &mut Writer) {
+    let e = d.ensemble;
     let mut structures = e.runs.iter().filter_map(|r| r.structure.as_ref());
     let Some(first) = structures.next() else {
         return;
@@ -498,7 +500,7 @@ fn draw_structure_maps(ensembles: &[Ensemble], e: &Ensemble, w: &mut Writer) {
         maps[1].merge(&s.maps[1]);
         runs += 1;
     }
-    let (tag, label) = (tag_of(ensembles, e), label_of(ensembles, e));
+    let (e, tag, label) = (d.ensemble, &d.tag, d.label.clone());
     let mut rows = Vec::new();
     // The maps stop at the highest row of bins that holds a value in either state: the
     // cell's empty top is not drawn.

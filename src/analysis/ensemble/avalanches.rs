@@ -19,8 +19,14 @@ impl Ensemble {
     }
 
     /// Waiting times between avalanches above the ensemble's mean size, or above 50
-    /// (`above_50`), computed in each run and pooled, with the comparison of forms.
-    pub fn waiting(&self, above_50: bool) -> WaitingAnalysis {
+    /// (`above_50`), computed in each run and pooled, with the comparison of forms. Made
+    /// once (its permutation tests are the dearest part of the analysis) for the results
+    /// and every figure.
+    pub fn waiting(&self, above_50: bool) -> &WaitingAnalysis {
+        self.waits[usize::from(above_50)].get_or_init(|| self.analyse_waiting(above_50))
+    }
+
+    fn analyse_waiting(&self, above_50: bool) -> WaitingAnalysis {
         let per_run: Vec<Vec<u32>> = self
             .runs
             .iter()

@@ -75,29 +75,25 @@ impl Ensemble {
         self.grid.profile_vertical(0.0, PROFILE_HALF_WIDTH)
     }
 
-    /// The fitted model along the horizontal profile line, for drawing.
-    pub fn model_horizontal(&self, fit: &KinematicFit) -> Vec<(f64, f64)> {
+    /// The model of amplitude `gamma_0` and diffusion length `d_p` along the horizontal
+    /// profile line, for drawing.
+    pub fn model_horizontal(&self, gamma_0: f64, d_p: f64) -> Vec<(f64, f64)> {
         let hw = self.grid.extent().x_max;
         (0..=400)
             .map(|i| {
                 let x = -hw + 2.0 * hw * i as f64 / 400.0;
-                (
-                    x,
-                    model(x, PROFILE_Y, self.width, fit.gamma_0.value, fit.d_p.value),
-                )
+                (x, model(x, PROFILE_Y, self.width, gamma_0, d_p))
             })
             .collect()
     }
 
-    /// The fitted model along the vertical axis, for drawing (above the tip only).
-    pub fn model_vertical(&self, fit: &KinematicFit) -> Vec<(f64, f64)> {
+    /// The model of amplitude `gamma_0` and diffusion length `d_p` along the vertical axis,
+    /// for drawing (above the tip only).
+    pub fn model_vertical(&self, gamma_0: f64, d_p: f64) -> Vec<(f64, f64)> {
         (1..=400)
             .map(|i| {
                 let y = FIT_Y_MAX * i as f64 / 400.0;
-                (
-                    y,
-                    model(0.0, y, self.width, fit.gamma_0.value, fit.d_p.value),
-                )
+                (y, model(0.0, y, self.width, gamma_0, d_p))
             })
             .collect()
     }

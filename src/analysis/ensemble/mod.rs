@@ -9,7 +9,7 @@
 use crate::analysis::arches::arch::{Arch, ArchParams};
 use crate::analysis::arches::free_space::Walls;
 use crate::analysis::arches::life::{follow_arches, ArchHistory};
-use crate::analysis::avalanches::waiting::SIGNIFICANCE_LEVEL;
+use crate::analysis::avalanches::waiting::{WaitingAnalysis, SIGNIFICANCE_LEVEL};
 use crate::analysis::field::displacement::{DisplacementGrid, Extent};
 use crate::analysis::results::{Coverage, FitRegion, RegionFit, WaitingResult, WidthResults};
 use crate::output::run_folder::RecordedRun;
@@ -106,6 +106,8 @@ pub struct Ensemble {
     /// Disc–wall friction coefficient and cell width of the first run.
     wall_mu: f64,
     cell_width: f64,
+    /// The waiting-time analyses above `<N_A>` and above 50, once made.
+    waits: [std::sync::OnceLock<WaitingAnalysis>; 2],
 }
 
 /// Why a run cannot join an ensemble.
@@ -171,6 +173,7 @@ impl Ensemble {
             lid_load: None,
             wall_mu: f64::NAN,
             cell_width: scene.cell.width,
+            waits: Default::default(),
         })
     }
 
@@ -193,6 +196,7 @@ impl Ensemble {
                 found: run.radii.len(),
             });
         }
+        self.waits = Default::default();
         if let (Some(first), Some(last)) = (run.positions.first(), run.positions.last()) {
             self.grid.add_run(first, last);
         }
@@ -270,8 +274,8 @@ impl Ensemble {
             d_p: headline.d_p,
             fits,
             avalanche_tail: self.tail(),
-            waiting_above_mean: WaitingResult::new(&above_mean, self.options.significance),
-            waiting_above_50: WaitingResult::new(&above_50, self.options.significance),
+            waiting_above_mean: WaitingResult::new(above_mean, self.options.significance),
+            waiting_above_50: WaitingResult::new(above_50, self.options.significance),
             arches: self.arch_results(),
             coverage: self.coverage(),
             forces: self.force_results(),
