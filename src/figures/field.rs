@@ -3,7 +3,6 @@
 //! against the width.
 
 use super::names::Drawn;
-use super::summary::width_label;
 use super::writer::Writer;
 use crate::analysis::ensemble::PROFILE_Y;
 use crate::analysis::field::displacement::ProfilePoint;
@@ -57,13 +56,7 @@ pub(super) fn draw_maps(widths: &[Drawn], map_scale: MapScale, w: &mut Writer) {
     for d in widths {
         let (e, tag) = (d.ensemble, &d.tag);
         let g = &e.grid;
-        // The label, with the unit on a width ("D = 2.5 d_g"; a scene name stays as it is).
-        let label = d.label.clone();
-        let name = if label.ends_with(&format!("D = {}", width_label(e.width))) {
-            format!("{label} d_g")
-        } else {
-            label
-        };
+        let name = &d.heading;
         let runs = format!(
             "{} run{}",
             e.runs.len(),

@@ -11,11 +11,11 @@ use crate::analysis::ensemble::forces::{force_pdf, mean_slices};
 use crate::analysis::ensemble::Ensemble;
 use crate::analysis::forces::statistics::{janssen_of, RunForces, FORCE_TAIL_FROM};
 use crate::analysis::forces::stress::StressMaps;
+use crate::plot::colour::{DivergingScale, SequentialScale};
 use crate::plot::map::MapData;
 use crate::plot::pdf::{ExponentialFit, WaitingCurve};
 use crate::plot::profile::ProfileCurve;
 use crate::plot::series::Panel;
-use crate::plot::style::{DivergingScale, SequentialScale};
 use crate::plot::{self};
 use serde::Serialize;
 

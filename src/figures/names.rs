@@ -14,6 +14,9 @@ pub(super) struct Drawn<'a> {
     pub(super) results: &'a WidthResults,
     /// Its label in legends.
     pub(super) label: String,
+    /// Its label in titles: with the unit on a width (`D = 2.5 d_g`; a scene name stays as
+    /// it is).
+    pub(super) heading: String,
     /// Its tag in file names.
     pub(super) tag: String,
     /// Whether its data are drawn as lines.
@@ -38,12 +41,21 @@ pub(super) fn drawn<'a>(ensembles: &'a [Ensemble], results: &'a Results) -> Vec<
     ensembles
         .iter()
         .zip(&results.widths)
-        .map(|(e, r)| Drawn {
-            ensemble: e,
-            results: r,
-            label: label_of(ensembles, e),
-            tag: tag_of(ensembles, e),
-            line: as_line(ensembles, e),
+        .map(|(e, r)| {
+            let label = label_of(ensembles, e);
+            let heading = if label.ends_with(&format!("D = {}", width_label(e.width))) {
+                format!("{label} d_g")
+            } else {
+                label.clone()
+            };
+            Drawn {
+                ensemble: e,
+                results: r,
+                label,
+                heading,
+                tag: tag_of(ensembles, e),
+                line: as_line(ensembles, e),
+            }
         })
         .collect()
 }

@@ -1,6 +1,8 @@
 //! Map of the mean vertical displacement field around the intruder.
 
-use super::style::{self, ColourScale, DivergingScale, SymLogScale};
+use super::colour::{ColourScale, DivergingScale, SymLogScale};
+use super::style;
+use super::{chart, colour, marks};
 use super::{write_atomically, PlotError};
 use plotters::prelude::*;
 use std::path::Path;
@@ -166,7 +168,7 @@ pub fn displacement_map(
 }
 
 /// Draws any binned field as a heat map on the colour scale `scale` (for example a
-/// [`style::SequentialScale`] for a stress), as [`displacement_map`] draws a displacement:
+/// [`colour::SequentialScale`] for a stress), as [`displacement_map`] draws a displacement:
 /// the same axes, empty bins and colour bar, and the outline of the intruder of width
 /// `intruder.0` with its tip at `y = intruder.1`.
 ///
@@ -205,7 +207,7 @@ pub fn field_map(
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, (w, h));
         root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
+        chart::draw_title(&root, title).map_err(e)?;
         let area = root.clone().shrink(
             (left, top),
             (style::Y_LABEL_AREA + pw, ph + style::X_LABEL_AREA),
@@ -244,8 +246,8 @@ pub fn field_map(
             }))
             .map_err(e)?;
         if intruder_width.is_finite() && intruder_width > 0.0 {
-            let outline = style::clip_polygon(
-                &style::intruder_outline(intruder_width, tip_y, y0 - 1.0),
+            let outline = marks::clip_polygon(
+                &marks::intruder_outline(intruder_width, tip_y, y0 - 1.0),
                 (x0, x1, y0, y1),
             );
             if outline.len() >= 3 {
@@ -278,7 +280,7 @@ pub fn field_map(
                 ph.max(160),
             ),
         );
-        style::draw_colour_bar(&bar, scale, bar_label).map_err(e)?;
+        colour::draw_colour_bar(&bar, scale, bar_label).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     })

@@ -11,7 +11,10 @@
 //! point at all is refused with [`PlotError::NoData`]; an empty curve among others is
 //! simply not drawn.
 
+pub mod chart;
+pub mod colour;
 pub mod map;
+pub mod marks;
 pub mod packing;
 pub mod pdf;
 pub mod profile;

@@ -7,7 +7,9 @@
 //! drawing them one by one through plotters would be far slower for the ~5500 discs of a
 //! full state.
 
-use super::style::{self, DivergingScale};
+use super::colour::DivergingScale;
+use super::style;
+use super::{chart, colour, marks};
 use super::{write_atomically, PlotError};
 use crate::analysis::arches::grid::GridMask;
 use plotters::coord::Shift;
@@ -514,7 +516,7 @@ fn draw_picture<DB: DrawingBackend>(
     // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
     // one piece so that the layering reads top to bottom.
     root.fill(&WHITE)?;
-    style::draw_title(root, caption)?;
+    chart::draw_title(root, caption)?;
     let view = layout.view();
     let (x0, x1, y0, y1) = view;
     let (pw, ph) = (raster.width as u32, raster.height as u32);
@@ -568,13 +570,13 @@ fn draw_picture<DB: DrawingBackend>(
     }
     if layout.intruder_width.is_finite() && layout.intruder_width > 0.0 && tip_y.is_finite() {
         shapes.push((
-            style::intruder_outline(layout.intruder_width, tip_y, y0 - 1.0),
+            marks::intruder_outline(layout.intruder_width, tip_y, y0 - 1.0),
             style::INTRUDER_FILL,
             2,
         ));
     }
     for (shape, fill, stroke) in shapes {
-        let clipped = style::clip_polygon(&shape, view);
+        let clipped = marks::clip_polygon(&shape, view);
         if clipped.len() < 3 {
             continue;
         }
@@ -602,7 +604,7 @@ fn draw_picture<DB: DrawingBackend>(
         ),
         (style::COLOUR_BAR_WIDTH + style::COLOUR_BAR_LABELS, bar_h),
     );
-    style::draw_colour_bar(&bar, scale, COLOUR_BAR_LABEL)?;
+    colour::draw_colour_bar(&bar, scale, COLOUR_BAR_LABEL)?;
     Ok(())
 }
 

@@ -2,6 +2,7 @@
 //! waiting times on semi-log axes with exponential and power-law fits.
 
 use super::style;
+use super::{chart, colour, marks};
 use super::{write_atomically, PlotError};
 use plotters::prelude::*;
 use std::path::Path;
@@ -152,7 +153,7 @@ pub fn pdf_loglog(
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
+        chart::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
         let mut chart = ChartBuilder::on(&area)
             .x_label_area_size(style::X_LABEL_AREA)
@@ -172,7 +173,7 @@ pub fn pdf_loglog(
             .draw()
             .map_err(e)?;
         for (i, curve) in curves.iter().enumerate() {
-            let colour = style::curve_colour(i);
+            let colour = colour::curve_colour(i);
             let label = match curve.fit {
                 Some(f) if f.usable() => format!(
                     "{}: α = {}",
@@ -197,7 +198,7 @@ pub fn pdf_loglog(
                     .label(label)
                     .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
             } else {
-                style::draw_markers(
+                marks::draw_markers(
                     &mut chart,
                     &data[i],
                     i,
@@ -210,7 +211,7 @@ pub fn pdf_loglog(
         }
         chart
             .configure_series_labels()
-            .position(style::legend_position(&normalised))
+            .position(chart::legend_position(&normalised))
             .background_style(WHITE.mix(0.9))
             .border_style(RGBColor(120, 120, 120))
             .label_font(style::legend_font())
@@ -282,7 +283,7 @@ pub fn pdf_semilog(
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
+        chart::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
         let mut chart = ChartBuilder::on(&area)
             .x_label_area_size(style::X_LABEL_AREA)
@@ -302,7 +303,7 @@ pub fn pdf_semilog(
             .draw()
             .map_err(e)?;
         for (i, curve) in curves.iter().enumerate() {
-            let colour = style::curve_colour(i);
+            let colour = colour::curve_colour(i);
             let stroke = colour.stroke_width(style::LINE_WIDTH);
             if exps[i].len() >= 2 {
                 let fit = curve.exponential.expect("curve drawn only for a fit");
@@ -349,12 +350,12 @@ pub fn pdf_semilog(
                             + PathElement::new(vec![(8, 0), (12, 0)], stroke)
                     });
             }
-            style::draw_markers(&mut chart, &data[i], i, colour, Some(&curve.label), false)
+            marks::draw_markers(&mut chart, &data[i], i, colour, Some(&curve.label), false)
                 .map_err(e)?;
         }
         chart
             .configure_series_labels()
-            .position(style::legend_position(&normalised))
+            .position(chart::legend_position(&normalised))
             .background_style(WHITE.mix(0.9))
             .border_style(RGBColor(120, 120, 120))
             .label_font(style::legend_font())

@@ -1,6 +1,7 @@
 //! Displacement profiles (along `y = 3` or `x = 0`) with the fitted kinematic model.
 
 use super::style;
+use super::{chart, colour, marks};
 use super::{write_atomically, PlotError};
 use plotters::prelude::*;
 use std::path::Path;
@@ -104,7 +105,7 @@ pub fn profiles_of(
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
+        chart::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
         let mut chart = ChartBuilder::on(&area)
             .x_label_area_size(style::X_LABEL_AREA)
@@ -132,7 +133,7 @@ pub fn profiles_of(
                 .map_err(e)?;
         }
         for (i, curve) in curves.iter().enumerate() {
-            let colour = style::curve_colour(i);
+            let colour = colour::curve_colour(i);
             let points: Vec<(f64, f64)> = data[i].iter().map(|p| (p.0, p.1)).collect();
             if curve.line {
                 let stroke = colour.stroke_width(style::LINE_WIDTH + 1);
@@ -161,8 +162,8 @@ pub fn profiles_of(
                     ))
                     .map_err(e)?;
             }
-            style::draw_error_bars(&mut chart, &data[i], colour).map_err(e)?;
-            style::draw_markers(
+            marks::draw_error_bars(&mut chart, &data[i], colour).map_err(e)?;
+            marks::draw_markers(
                 &mut chart,
                 &points,
                 i,
@@ -187,7 +188,7 @@ pub fn profiles_of(
         }
         chart
             .configure_series_labels()
-            .position(style::legend_position(&normalised))
+            .position(chart::legend_position(&normalised))
             .background_style(WHITE.mix(0.9))
             .border_style(RGBColor(120, 120, 120))
             .label_font(style::legend_font())

@@ -1,6 +1,8 @@
 //! A fitted parameter (e.g. `gamma_0` or `D_p`) against the intruder width.
 
-use super::style::{self, LegendEntry, LegendSample};
+use super::chart::{LegendEntry, LegendSample};
+use super::style;
+use super::{chart, colour, marks};
 use super::{write_atomically, PlotError};
 use crate::analysis::avalanches::change_point::StepChange;
 use plotters::coord::Shift;
@@ -100,7 +102,7 @@ pub fn parameter_vs(
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
         root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
+        chart::draw_title(&root, title).map_err(e)?;
         let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
         let mut chart = ChartBuilder::on(&area)
             .x_label_area_size(style::X_LABEL_AREA)
@@ -119,12 +121,12 @@ pub fn parameter_vs(
             .axis_desc_style(style::label_font())
             .draw()
             .map_err(e)?;
-        let colour = style::curve_colour(0);
-        style::draw_error_bars(&mut chart, &data, colour).map_err(e)?;
+        let colour = colour::curve_colour(0);
+        marks::draw_error_bars(&mut chart, &data, colour).map_err(e)?;
         let markers: Vec<(f64, f64)> = data.iter().map(|p| (p.0, p.1)).collect();
-        style::draw_markers(&mut chart, &markers, 0, colour, None, false).map_err(e)?;
+        marks::draw_markers(&mut chart, &markers, 0, colour, None, false).map_err(e)?;
         if let Some(s) = step {
-            let fit = style::curve_colour(1);
+            let fit = colour::curve_colour(1);
             let (lo, hi) = (s.location_low, s.location_high);
             if lo.is_finite() && hi.is_finite() && hi > lo {
                 chart
@@ -262,7 +264,7 @@ pub fn regions_vs_width(
         .map(|(j, l)| LegendEntry {
             sample: LegendSample::Marker {
                 shape: j,
-                colour: style::curve_colour(j),
+                colour: colour::curve_colour(j),
             },
             label: l.to_string(),
         })
@@ -274,12 +276,12 @@ pub fn regions_vs_width(
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, (w, h));
         let (areas, legend) =
-            style::panels_over_legend(&root, title, &entries, data.len() as u32, PANEL_GAP)
+            chart::panels_over_legend(&root, title, &entries, data.len() as u32, PANEL_GAP)
                 .map_err(e)?;
         for (area, (y_label, series)) in areas.iter().zip(&data) {
             draw_region_panel(area, y_label, (x0, x1), series).map_err(e)?;
         }
-        style::draw_legend_band(&legend, &entries).map_err(e)?;
+        chart::draw_legend_band(&legend, &entries).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     })
@@ -323,10 +325,10 @@ fn draw_region_panel<DB: DrawingBackend>(
         .axis_desc_style(style::label_font())
         .draw()?;
     for (j, points) in series {
-        let colour = style::curve_colour(*j);
-        style::draw_error_bars(&mut chart, points, colour)?;
+        let colour = colour::curve_colour(*j);
+        marks::draw_error_bars(&mut chart, points, colour)?;
         let markers: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1)).collect();
-        style::draw_markers(&mut chart, &markers, *j, colour, None, false)?;
+        marks::draw_markers(&mut chart, &markers, *j, colour, None, false)?;
     }
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! Time series against the step number, in stacked panels sharing the step axis.
 
 use super::style;
+use super::{chart, colour};
 use super::{write_atomically, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -75,7 +76,7 @@ pub fn time_series(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Plo
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, size);
         root.fill(&WHITE).map_err(e)?;
-        style::draw_title(&root, title).map_err(e)?;
+        chart::draw_title(&root, title).map_err(e)?;
         let body = root.margin(style::TITLE_HEIGHT, 0, 10, 30);
         let (_, body_h) = body.dim_in_pixel();
         let n = panels.len() as u32;
@@ -89,7 +90,7 @@ pub fn time_series(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Plo
             };
             let (w, _) = body.dim_in_pixel();
             let area = body.clone().shrink((0, top), (w, height));
-            let colour = style::curve_colour(if n > 1 { i } else { 0 });
+            let colour = colour::curve_colour(if n > 1 { i } else { 0 });
             draw_panel(&area, panel, &data[i], &quiet[i], (x0, x1), last, colour).map_err(e)?;
         }
         root.present().map_err(e)?;

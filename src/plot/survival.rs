@@ -2,7 +2,9 @@
 //! axes (where an exponential is a straight line) and on log-log axes (where a power law
 //! is).
 
-use super::style::{self, LegendEntry, LegendSample};
+use super::chart::{LegendEntry, LegendSample};
+use super::style;
+use super::{chart, colour, marks};
 use super::{write_atomically, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -89,7 +91,7 @@ pub fn survival(
         .map(|(i, c)| LegendEntry {
             sample: LegendSample::Marker {
                 shape: i,
-                colour: style::curve_colour(i),
+                colour: colour::curve_colour(i),
             },
             label: c.label.clone(),
         })
@@ -114,7 +116,7 @@ pub fn survival(
         let (w, h) = style::TWO_PANEL_SIZE;
         let root = crate::plot::canvas(tmp, (w, h));
         let (areas, legend) =
-            style::panels_over_legend(&root, title, &entries, 2, PANEL_GAP).map_err(e)?;
+            chart::panels_over_legend(&root, title, &entries, 2, PANEL_GAP).map_err(e)?;
         let (left, right) = (&areas[0], &areas[1]);
         let series = Series {
             data: &data,
@@ -123,7 +125,7 @@ pub fn survival(
         };
         draw_log_linear(left, x_label, (x0, x1), (y0, y1), &series).map_err(e)?;
         draw_log_log(right, x_label, (lx0, lx1), (y0, y1), &series).map_err(e)?;
-        style::draw_legend_band(&legend, &entries).map_err(e)?;
+        chart::draw_legend_band(&legend, &entries).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     })
@@ -198,7 +200,7 @@ where
     CT: plotters::coord::CoordTranslate<From = (f64, f64)>,
 {
     for (i, data) in series.data.iter().enumerate() {
-        let colour = style::curve_colour(i);
+        let colour = colour::curve_colour(i);
         let stroke = colour.stroke_width(style::LINE_WIDTH);
         if series.exps[i].len() >= 2 {
             chart.draw_series(LineSeries::new(series.exps[i].iter().copied(), stroke))?;
@@ -211,7 +213,7 @@ where
                 stroke,
             ))?;
         }
-        style::draw_markers(chart, data, i, colour, None, false)?;
+        marks::draw_markers(chart, data, i, colour, None, false)?;
     }
     Ok(())
 }

@@ -25,11 +25,11 @@ use crate::output::contacts::Contact;
 use crate::output::progress::{bar, Progress};
 use crate::output::record_error::RecordError;
 use crate::output::run_folder::RecordedRun;
+use crate::plot::colour::DivergingScale;
 use crate::plot::packing::{
     packing_frames_gif_with_progress, packing_snapshot, CellOutline, Marks, PackingFrame,
     PackingLayout, Rect,
 };
-use crate::plot::style::DivergingScale;
 use crate::plot::PlotError;
 use crate::sim::world::CellGeometry;
 use std::io::Write;

@@ -1,6 +1,7 @@
 //! `speed_vs_error.png`: wall time per step against each error, one panel per error.
 
 use super::{AccuracyReport, ERROR_NAMES};
+use crate::plot::{chart, colour};
 use crate::plot::{style, write_atomically, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -56,7 +57,7 @@ pub fn speed_vs_error(path: &Path, report: &AccuracyReport) -> Result<(), PlotEr
         let e = |err| PlotError::draw(path, err);
         let root = crate::plot::canvas(tmp, size);
         root.fill(&WHITE).map_err(e)?;
-        style::draw_title(
+        chart::draw_title(
             &root,
             &format!(
                 "Speed against error: {} × {} steps per setting; dashed: noise floor",
@@ -148,7 +149,7 @@ fn draw_panel<DB: DrawingBackend>(
             [(x0, floor), (x1, floor)],
             10,
             6,
-            ShapeStyle::from(&style::curve_colour(1)).stroke_width(2),
+            ShapeStyle::from(&colour::curve_colour(1)).stroke_width(2),
         ))?;
     }
     if points.is_empty() {
@@ -160,7 +161,7 @@ fn draw_panel<DB: DrawingBackend>(
             style::label_font(),
         ))?;
     }
-    let colour = style::curve_colour(0);
+    let colour = colour::curve_colour(0);
     chart.draw_series(points.iter().map(|p| {
         EmptyElement::at((p.0, p.1))
             + Circle::new((0, 0), style::MARKER_SIZE, colour.filled())
