@@ -229,18 +229,22 @@ mod tests {
     }
 }
 
+/// The backend of every figure's bitmap: plotters' bitmap with the units' subscripts.
+pub(crate) type Bitmap<'a> = super::subscripts::Subscripts<BitMapBackend<'a>>;
+
+/// What drawing on the backend `DB` gives: `T`, or the backend's error.
+pub(crate) type Drawn<T, DB> = Result<T, DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+
+/// A chart on the backend `DB` with the axes `X` by `Y`.
+pub(crate) type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
+
 /// The page of a figure: a canvas of `size` pixels at `path`, white, with `title` in the
 /// band at its top.
 pub(crate) fn page<'a>(
     path: &'a std::path::Path,
     size: (u32, u32),
     title: &str,
-) -> Result<
-    DrawingArea<super::subscripts::Subscripts<BitMapBackend<'a>>, Shift>,
-    DrawingAreaErrorKind<
-        <super::subscripts::Subscripts<BitMapBackend<'a>> as DrawingBackend>::ErrorType,
-    >,
-> {
+) -> Drawn<DrawingArea<Bitmap<'a>, Shift>, Bitmap<'a>> {
     let root = super::canvas(path, size);
     root.fill(&WHITE)?;
     draw_title(&root, title)?;
@@ -319,10 +323,7 @@ pub(crate) fn chart_on<'a, DB, X, Y>(
     area: &'a DrawingArea<DB, Shift>,
     x: X,
     y: Y,
-) -> Result<
-    ChartContext<'a, DB, Cartesian2d<X::CoordDescType, Y::CoordDescType>>,
-    DrawingAreaErrorKind<DB::ErrorType>,
->
+) -> Drawn<Chart<'a, DB, X::CoordDescType, Y::CoordDescType>, DB>
 where
     DB: DrawingBackend,
     X: plotters::coord::ranged1d::AsRangedCoord,

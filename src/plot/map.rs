@@ -205,29 +205,23 @@ pub fn field_map(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::canvas(tmp, (w, h));
-        root.fill(&WHITE).map_err(e)?;
-        chart::draw_title(&root, title).map_err(e)?;
+        let root = chart::page(tmp, (w, h), title).map_err(e)?;
         let area = root.clone().shrink(
             (left, top),
             (style::Y_LABEL_AREA + pw, ph + style::X_LABEL_AREA),
         );
-        let mut chart = ChartBuilder::on(&area)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(style::length_label("x"))
-            .y_desc(style::length_label("y"))
-            .x_label_formatter(&style::tick_label)
-            .y_label_formatter(&style::tick_label)
-            .label_style(style::tick_font())
-            .axis_desc_style(style::label_font())
-            .draw()
-            .map_err(e)?;
+        let mut chart = chart::chart_on(&area, x0..x1, y0..y1).map_err(e)?;
+        chart::draw_axes(
+            &mut chart,
+            &chart::Axes {
+                x_label: Some(&style::length_label("x")),
+                y_label: &style::length_label("y"),
+                x_ticks: chart::Ticks::Linear,
+                y_ticks: chart::Ticks::Linear,
+                grid: None,
+            },
+        )
+        .map_err(e)?;
         chart
             .draw_series((0..ny).flat_map(|iy| {
                 (0..nx).map(move |ix| {

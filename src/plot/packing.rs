@@ -524,20 +524,17 @@ fn draw_picture<DB: DrawingBackend>(
         (LEFT_PAD, style::TITLE_HEIGHT),
         (style::Y_LABEL_AREA + pw, ph + style::X_LABEL_AREA),
     );
-    let mut chart = ChartBuilder::on(&area)
-        .x_label_area_size(style::X_LABEL_AREA)
-        .y_label_area_size(style::Y_LABEL_AREA)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_desc(style::length_label("x"))
-        .y_desc(style::length_label("y"))
-        .x_label_formatter(&style::tick_label)
-        .y_label_formatter(&style::tick_label)
-        .label_style(style::tick_font())
-        .axis_desc_style(style::label_font())
-        .draw()?;
+    let mut chart = chart::chart_on(&area, x0..x1, y0..y1)?;
+    chart::draw_axes(
+        &mut chart,
+        &chart::Axes {
+            x_label: Some(&style::length_label("x")),
+            y_label: &style::length_label("y"),
+            x_ticks: chart::Ticks::Linear,
+            y_ticks: chart::Ticks::Linear,
+            grid: None,
+        },
+    )?;
     if let Some(bitmap) = BitMapElement::with_ref(
         (
             (LEFT_PAD + style::Y_LABEL_AREA) as i32,

@@ -151,27 +151,21 @@ pub fn pdf_loglog(
     let y_decades = (y1 / y0).log10();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
-        root.fill(&WHITE).map_err(e)?;
-        chart::draw_title(&root, title).map_err(e)?;
-        let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
-        let mut chart = ChartBuilder::on(&area)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(style::log_axis(x0, x1), style::log_axis(y0, y1))
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&|v| style::log_tick_label(*v, x_decades))
-            .light_line_style(WHITE)
-            .bold_line_style(RGBColor(230, 230, 230))
-            .x_desc(x_label)
-            .y_desc("probability density")
-            .y_label_formatter(&|v| style::log_tick_label(*v, y_decades))
-            .label_style(style::tick_font())
-            .axis_desc_style(style::label_font())
-            .draw()
-            .map_err(e)?;
+        let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
+        let area = chart::body(&root);
+        let mut chart =
+            chart::chart_on(&area, style::log_axis(x0, x1), style::log_axis(y0, y1)).map_err(e)?;
+        chart::draw_axes(
+            &mut chart,
+            &chart::Axes {
+                x_label: Some(x_label),
+                y_label: "probability density",
+                x_ticks: chart::Ticks::Log { decades: x_decades },
+                y_ticks: chart::Ticks::Log { decades: y_decades },
+                grid: Some(chart::GRID_GREY),
+            },
+        )
+        .map_err(e)?;
         for (i, curve) in curves.iter().enumerate() {
             let colour = colour::curve_colour(i);
             let label = match curve.fit {
@@ -209,14 +203,7 @@ pub fn pdf_loglog(
                 .map_err(e)?;
             }
         }
-        chart
-            .configure_series_labels()
-            .position(chart::legend_position(&normalised))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(120, 120, 120))
-            .label_font(style::legend_font())
-            .draw()
-            .map_err(e)?;
+        chart::draw_legend(&mut chart, chart::legend_position(&normalised)).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     })
@@ -281,27 +268,20 @@ pub fn pdf_semilog(
     let y_decades = (y1 / y0).log10();
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
-        root.fill(&WHITE).map_err(e)?;
-        chart::draw_title(&root, title).map_err(e)?;
-        let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
-        let mut chart = ChartBuilder::on(&area)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(x0..x1, style::log_axis(y0, y1))
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .x_label_formatter(&style::tick_label)
-            .light_line_style(WHITE)
-            .bold_line_style(RGBColor(230, 230, 230))
-            .x_desc(x_label)
-            .y_desc("probability density")
-            .y_label_formatter(&|v| style::log_tick_label(*v, y_decades))
-            .label_style(style::tick_font())
-            .axis_desc_style(style::label_font())
-            .draw()
-            .map_err(e)?;
+        let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
+        let area = chart::body(&root);
+        let mut chart = chart::chart_on(&area, x0..x1, style::log_axis(y0, y1)).map_err(e)?;
+        chart::draw_axes(
+            &mut chart,
+            &chart::Axes {
+                x_label: Some(x_label),
+                y_label: "probability density",
+                x_ticks: chart::Ticks::Linear,
+                y_ticks: chart::Ticks::Log { decades: y_decades },
+                grid: Some(chart::GRID_GREY),
+            },
+        )
+        .map_err(e)?;
         for (i, curve) in curves.iter().enumerate() {
             let colour = colour::curve_colour(i);
             let stroke = colour.stroke_width(style::LINE_WIDTH);
@@ -353,14 +333,7 @@ pub fn pdf_semilog(
             marks::draw_markers(&mut chart, &data[i], i, colour, Some(&curve.label), false)
                 .map_err(e)?;
         }
-        chart
-            .configure_series_labels()
-            .position(chart::legend_position(&normalised))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(120, 120, 120))
-            .label_font(style::legend_font())
-            .draw()
-            .map_err(e)?;
+        chart::draw_legend(&mut chart, chart::legend_position(&normalised)).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     })

@@ -103,27 +103,10 @@ pub fn profiles_of(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
-        root.fill(&WHITE).map_err(e)?;
-        chart::draw_title(&root, title).map_err(e)?;
-        let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
-        let mut chart = ChartBuilder::on(&area)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE)
-            .bold_line_style(RGBColor(230, 230, 230))
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .x_label_formatter(&style::tick_label)
-            .y_label_formatter(&style::tick_label)
-            .label_style(style::tick_font())
-            .axis_desc_style(style::label_font())
-            .draw()
-            .map_err(e)?;
+        let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
+        let area = chart::body(&root);
+        let mut chart = chart::chart_on(&area, x0..x1, y0..y1).map_err(e)?;
+        chart::draw_axes(&mut chart, &chart::Axes::linear(x_label, y_label)).map_err(e)?;
         if y0 < 0.0 && y1 > 0.0 {
             chart
                 .draw_series(std::iter::once(PathElement::new(
@@ -186,14 +169,7 @@ pub fn profiles_of(
                     )
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(chart::legend_position(&normalised))
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(120, 120, 120))
-            .label_font(style::legend_font())
-            .draw()
-            .map_err(e)?;
+        chart::draw_legend(&mut chart, chart::legend_position(&normalised)).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
     })

@@ -100,27 +100,10 @@ pub fn parameter_vs(
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::canvas(tmp, style::FIGURE_SIZE);
-        root.fill(&WHITE).map_err(e)?;
-        chart::draw_title(&root, title).map_err(e)?;
-        let area = root.margin(style::TITLE_HEIGHT, 10, 10, 30);
-        let mut chart = ChartBuilder::on(&area)
-            .x_label_area_size(style::X_LABEL_AREA)
-            .y_label_area_size(style::Y_LABEL_AREA)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
-        chart
-            .configure_mesh()
-            .light_line_style(WHITE)
-            .bold_line_style(RGBColor(230, 230, 230))
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .x_label_formatter(&style::tick_label)
-            .y_label_formatter(&style::tick_label)
-            .label_style(style::tick_font())
-            .axis_desc_style(style::label_font())
-            .draw()
-            .map_err(e)?;
+        let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
+        let area = chart::body(&root);
+        let mut chart = chart::chart_on(&area, x0..x1, y0..y1).map_err(e)?;
+        chart::draw_axes(&mut chart, &chart::Axes::linear(x_label, y_label)).map_err(e)?;
         let colour = colour::curve_colour(0);
         marks::draw_error_bars(&mut chart, &data, colour).map_err(e)?;
         let markers: Vec<(f64, f64)> = data.iter().map(|p| (p.0, p.1)).collect();
@@ -167,14 +150,7 @@ pub fn parameter_vs(
                     style::format_with_error(s.above.0, s.above.1)
                 ))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], fit.stroke_width(3)));
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.9))
-                .border_style(RGBColor(120, 120, 120))
-                .label_font(style::legend_font())
-                .draw()
-                .map_err(e)?;
+            chart::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(e)?;
         }
         root.present().map_err(e)?;
         Ok(())
@@ -309,21 +285,11 @@ fn draw_region_panel<DB: DrawingBackend>(
     } else if all_negative && points().all(|p| p.1 + err(p.2) <= 0.0) {
         y1 = 0.0;
     }
-    let mut chart = ChartBuilder::on(area)
-        .x_label_area_size(style::X_LABEL_AREA)
-        .y_label_area_size(style::Y_LABEL_AREA)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(230, 230, 230))
-        .x_desc(style::length_label("D"))
-        .y_desc(y_label)
-        .x_label_formatter(&style::tick_label)
-        .y_label_formatter(&style::tick_label)
-        .label_style(style::tick_font())
-        .axis_desc_style(style::label_font())
-        .draw()?;
+    let mut chart = chart::chart_on(area, x0..x1, y0..y1)?;
+    chart::draw_axes(
+        &mut chart,
+        &chart::Axes::linear(&style::length_label("D"), y_label),
+    )?;
     for (j, points) in series {
         let colour = colour::curve_colour(*j);
         marks::draw_error_bars(&mut chart, points, colour)?;

@@ -8,6 +8,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
+/// Grey level of the panels' grid lines, a shade lighter than a single chart's.
+const PANEL_GRID_GREY: u8 = 232;
+
 /// Height of the band above each panel that holds its name.
 const PANEL_LABEL_BAND: u32 = 26;
 
@@ -74,9 +77,7 @@ pub fn time_series(path: &Path, title: &str, panels: &[Panel]) -> Result<(), Plo
 
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
-        let root = crate::plot::canvas(tmp, size);
-        root.fill(&WHITE).map_err(e)?;
-        chart::draw_title(&root, title).map_err(e)?;
+        let root = chart::page(tmp, size, title).map_err(e)?;
         let body = root.margin(style::TITLE_HEIGHT, 0, 10, 30);
         let (_, body_h) = body.dim_in_pixel();
         let n = panels.len() as u32;
@@ -114,25 +115,26 @@ fn draw_panel<DB: DrawingBackend>(
         .y_label_area_size(style::Y_LABEL_AREA)
         .margin_top(PANEL_LABEL_BAND);
     let ys = points.iter().map(|p| p.1);
+    // Panels stacked on one step axis: its description under the bottom one only.
+    let axes = chart::Axes {
+        x_label: bottom.then_some("step"),
+        y_label: &panel.y_label,
+        x_ticks: chart::Ticks::Linear,
+        y_ticks: chart::Ticks::Linear,
+        grid: Some(PANEL_GRID_GREY),
+    };
     let line = colour.stroke_width(1);
     let dot = colour.filled();
     if panel.log_y {
         let (y0, y1) = style::log_range(ys, 1.5).unwrap_or((0.5, 10.0));
-        let decades = (y1 / y0).log10();
-        let y_format = |v: &f64| style::log_tick_label(*v, decades);
         let mut chart = builder.build_cartesian_2d(x0..x1, style::log_axis(y0, y1))?;
-        let mut mesh = chart.configure_mesh();
-        mesh.x_label_formatter(&style::tick_label)
-            .y_label_formatter(&y_format)
-            .light_line_style(WHITE)
-            .bold_line_style(RGBColor(232, 232, 232))
-            .y_desc(&panel.y_label)
-            .label_style(style::tick_font())
-            .axis_desc_style(style::label_font());
-        if bottom {
-            mesh.x_desc("step");
-        }
-        mesh.draw()?;
+        chart::draw_axes(
+            &mut chart,
+            &chart::Axes {
+                y_ticks: chart::Ticks::log(y0, y1),
+                ..axes
+            },
+        )?;
         chart.draw_series(
             points
                 .iter()
@@ -151,18 +153,7 @@ fn draw_panel<DB: DrawingBackend>(
     } else {
         let (y0, y1) = style::padded_range(ys.chain([0.0]), 0.06).unwrap_or((0.0, 1.0));
         let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
-        let mut mesh = chart.configure_mesh();
-        mesh.x_label_formatter(&style::tick_label)
-            .y_label_formatter(&style::tick_label)
-            .light_line_style(WHITE)
-            .bold_line_style(RGBColor(232, 232, 232))
-            .y_desc(&panel.y_label)
-            .label_style(style::tick_font())
-            .axis_desc_style(style::label_font());
-        if bottom {
-            mesh.x_desc("step");
-        }
-        mesh.draw()?;
+        chart::draw_axes(&mut chart, &axes)?;
         chart.draw_series(LineSeries::new(points.iter().copied(), line))?;
         chart.draw_series(points.iter().map(|&p| Circle::new(p, 2, dot)))?;
     }

@@ -146,21 +146,17 @@ fn draw_log_linear<DB: DrawingBackend>(
     series: &Series,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let y_decades = (y1 / y0).log10();
-    let mut chart = ChartBuilder::on(area)
-        .x_label_area_size(style::X_LABEL_AREA)
-        .y_label_area_size(style::Y_LABEL_AREA)
-        .build_cartesian_2d(x0..x1, style::log_axis(y0, y1))?;
-    chart
-        .configure_mesh()
-        .x_label_formatter(&style::tick_label)
-        .y_label_formatter(&|v| style::log_tick_label(*v, y_decades))
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(230, 230, 230))
-        .x_desc(x_label)
-        .y_desc(Y_LABEL)
-        .label_style(style::tick_font())
-        .axis_desc_style(style::label_font())
-        .draw()?;
+    let mut chart = chart::chart_on(area, x0..x1, style::log_axis(y0, y1))?;
+    chart::draw_axes(
+        &mut chart,
+        &chart::Axes {
+            x_label: Some(x_label),
+            y_label: Y_LABEL,
+            x_ticks: chart::Ticks::Linear,
+            y_ticks: chart::Ticks::Log { decades: y_decades },
+            grid: Some(chart::GRID_GREY),
+        },
+    )?;
     draw_series(&mut chart, series)
 }
 
@@ -172,21 +168,17 @@ fn draw_log_log<DB: DrawingBackend>(
     series: &Series,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (x_decades, y_decades) = ((x1 / x0).log10(), (y1 / y0).log10());
-    let mut chart = ChartBuilder::on(area)
-        .x_label_area_size(style::X_LABEL_AREA)
-        .y_label_area_size(style::Y_LABEL_AREA)
-        .build_cartesian_2d(style::log_axis(x0, x1), style::log_axis(y0, y1))?;
-    chart
-        .configure_mesh()
-        .x_label_formatter(&|v| style::log_tick_label(*v, x_decades))
-        .y_label_formatter(&|v| style::log_tick_label(*v, y_decades))
-        .light_line_style(WHITE)
-        .bold_line_style(RGBColor(230, 230, 230))
-        .x_desc(x_label)
-        .y_desc(Y_LABEL)
-        .label_style(style::tick_font())
-        .axis_desc_style(style::label_font())
-        .draw()?;
+    let mut chart = chart::chart_on(area, style::log_axis(x0, x1), style::log_axis(y0, y1))?;
+    chart::draw_axes(
+        &mut chart,
+        &chart::Axes {
+            x_label: Some(x_label),
+            y_label: Y_LABEL,
+            x_ticks: chart::Ticks::Log { decades: x_decades },
+            y_ticks: chart::Ticks::Log { decades: y_decades },
+            grid: Some(chart::GRID_GREY),
+        },
+    )?;
     draw_series(&mut chart, series)
 }
 
