@@ -315,6 +315,28 @@ impl<'t> Axes<'t> {
     }
 }
 
+impl Axes<'static> {
+    /// The axes of a map or a picture of the packing: `x` and `y` in `d_g`, no grid.
+    pub(crate) const PLANE: Axes<'static> = Axes {
+        x_label: Some("x (d_g)"),
+        y_label: "y (d_g)",
+        x_ticks: Ticks::Linear,
+        y_ticks: Ticks::Linear,
+        grid: None,
+    };
+}
+
+/// The area of a map or a picture of the packing on `root`: a plot of `plot` pixels whose
+/// top left corner is `corner`, with the label bands of [`chart_on`] beside it.
+pub(crate) fn plane_area<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    corner: (u32, u32),
+    plot: (u32, u32),
+) -> DrawingArea<DB, Shift> {
+    root.clone()
+        .shrink(corner, (Y_LABEL_AREA + plot.0, plot.1 + X_LABEL_AREA))
+}
+
 /// Grey level of the grid lines of the line figures.
 pub(crate) const GRID_GREY: u8 = 230;
 

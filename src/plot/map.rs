@@ -206,22 +206,9 @@ pub fn field_map(
     write_atomically(path, |tmp| {
         let e = |err| PlotError::draw(path, err);
         let root = chart::page(tmp, (w, h), title).map_err(e)?;
-        let area = root.clone().shrink(
-            (left, top),
-            (style::Y_LABEL_AREA + pw, ph + style::X_LABEL_AREA),
-        );
+        let area = chart::plane_area(&root, (left, top), (pw, ph));
         let mut chart = chart::chart_on(&area, x0..x1, y0..y1).map_err(e)?;
-        chart::draw_axes(
-            &mut chart,
-            &chart::Axes {
-                x_label: Some(&style::length_label("x")),
-                y_label: &style::length_label("y"),
-                x_ticks: chart::Ticks::Linear,
-                y_ticks: chart::Ticks::Linear,
-                grid: None,
-            },
-        )
-        .map_err(e)?;
+        chart::draw_axes(&mut chart, &chart::Axes::PLANE).map_err(e)?;
         chart
             .draw_series((0..ny).flat_map(|iy| {
                 (0..nx).map(move |ix| {

@@ -520,21 +520,9 @@ fn draw_picture<DB: DrawingBackend>(
     let view = layout.view();
     let (x0, x1, y0, y1) = view;
     let (pw, ph) = (raster.width as u32, raster.height as u32);
-    let area = root.clone().shrink(
-        (LEFT_PAD, style::TITLE_HEIGHT),
-        (style::Y_LABEL_AREA + pw, ph + style::X_LABEL_AREA),
-    );
+    let area = chart::plane_area(root, (LEFT_PAD, style::TITLE_HEIGHT), (pw, ph));
     let mut chart = chart::chart_on(&area, x0..x1, y0..y1)?;
-    chart::draw_axes(
-        &mut chart,
-        &chart::Axes {
-            x_label: Some(&style::length_label("x")),
-            y_label: &style::length_label("y"),
-            x_ticks: chart::Ticks::Linear,
-            y_ticks: chart::Ticks::Linear,
-            grid: None,
-        },
-    )?;
+    chart::draw_axes(&mut chart, &chart::Axes::PLANE)?;
     if let Some(bitmap) = BitMapElement::with_ref(
         (
             (LEFT_PAD + style::Y_LABEL_AREA) as i32,

@@ -123,8 +123,10 @@ pub fn survival(
             exps: &exps,
             powers: &powers,
         };
-        draw_log_linear(left, x_label, (x0, x1), (y0, y1), &series).map_err(e)?;
-        draw_log_log(right, x_label, (lx0, lx1), (y0, y1), &series).map_err(e)?;
+        let (linear, log) = (chart::Ticks::Linear, chart::Ticks::log(lx0, lx1));
+        draw_panel(left, x_label, x0..x1, linear, (y0, y1), &series).map_err(e)?;
+        let x = style::log_axis(lx0, lx1);
+        draw_panel(right, x_label, x, log, (y0, y1), &series).map_err(e)?;
         chart::draw_legend_band(&legend, &entries).map_err(e)?;
         root.present().map_err(e)?;
         Ok(())
@@ -138,44 +140,29 @@ struct Series<'a> {
     powers: &'a [Vec<(f64, f64)>],
 }
 
-fn draw_log_linear<DB: DrawingBackend>(
+/// One panel: the survival on a logarithmic axis against `x` (linear or logarithmic, as
+/// `x_ticks` says), fits and data.
+fn draw_panel<DB, X>(
     area: &DrawingArea<DB, Shift>,
     x_label: &str,
-    (x0, x1): (f64, f64),
+    x: X,
+    x_ticks: chart::Ticks,
     (y0, y1): (f64, f64),
     series: &Series,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let y_decades = (y1 / y0).log10();
-    let mut chart = chart::chart_on(area, x0..x1, style::log_axis(y0, y1))?;
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend,
+    X: plotters::coord::ranged1d::AsRangedCoord,
+    X::CoordDescType: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let mut chart = chart::chart_on(area, x, style::log_axis(y0, y1))?;
     chart::draw_axes(
         &mut chart,
         &chart::Axes {
             x_label: Some(x_label),
             y_label: Y_LABEL,
-            x_ticks: chart::Ticks::Linear,
-            y_ticks: chart::Ticks::Log { decades: y_decades },
-            grid: Some(chart::GRID_GREY),
-        },
-    )?;
-    draw_series(&mut chart, series)
-}
-
-fn draw_log_log<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    x_label: &str,
-    (x0, x1): (f64, f64),
-    (y0, y1): (f64, f64),
-    series: &Series,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let (x_decades, y_decades) = ((x1 / x0).log10(), (y1 / y0).log10());
-    let mut chart = chart::chart_on(area, style::log_axis(x0, x1), style::log_axis(y0, y1))?;
-    chart::draw_axes(
-        &mut chart,
-        &chart::Axes {
-            x_label: Some(x_label),
-            y_label: Y_LABEL,
-            x_ticks: chart::Ticks::Log { decades: x_decades },
-            y_ticks: chart::Ticks::Log { decades: y_decades },
+            x_ticks,
+            y_ticks: chart::Ticks::log(y0, y1),
             grid: Some(chart::GRID_GREY),
         },
     )?;
