@@ -48,7 +48,8 @@ pub fn execute(args: CheckArgs) -> Result<(), CliError> {
 fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     use crate::analysis::packing::state::BULK_MARGIN;
     use crate::sim::packing::bulk_structure_of;
-    use crate::sim::withdrawal::{state0, Progress, RunOptions};
+    use crate::sim::packing_cache::state0;
+    use crate::sim::withdrawal::{Progress, RunOptions};
     let options = RunOptions {
         packing_cache: super::packing_cache(
             scene,

@@ -5,7 +5,7 @@ use super::CliError;
 use crate::import::{import, ImportOptions};
 use crate::input::scene::Scene;
 use crate::output::progress::Progress;
-use crate::output::run_folder::Source;
+use crate::output::run_record::Source;
 use clap::Args;
 use std::path::PathBuf;
 

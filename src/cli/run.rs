@@ -2,7 +2,7 @@
 
 use super::{jobs_or_cores, progress, values, CliError};
 use crate::input::scene::Scene;
-use crate::output::run_folder::RunInfo;
+use crate::output::run_record::RunInfo;
 use crate::plot::style::plural;
 use crate::sim::withdrawal::{run, Progress, RunOptions};
 use crate::studies::batch::{self, BatchOptions};

@@ -28,9 +28,8 @@ use crate::input::scene::Scene;
 use crate::output::contacts::{ContactsKept, Loads, Networks};
 use crate::output::progress::{bar, Progress};
 use crate::output::record_error::RecordError;
-use crate::output::run_folder::{
-    files, ContactDynamicsSettings, RunFolder, RunInfo, Source, StepRow, Totals,
-};
+use crate::output::run_folder::{files, RunFolder};
+use crate::output::run_record::{ContactDynamicsSettings, RunInfo, Source, StepRow, Totals};
 use crate::sim::contacts::overlaps;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -416,7 +415,7 @@ fn write_run(
     };
     let info = RunInfo {
         scene: scene.clone(),
-        intruder_version: crate::output::run_folder::INTRUDER_VERSION.into(),
+        intruder_version: crate::output::run_record::INTRUDER_VERSION.into(),
         rapier2d_version: ENGINE.into(),
         states: run.states.len(),
         discs: radii.len(),

@@ -29,7 +29,7 @@ use super::{
 };
 use crate::input::scene::{Scene, GRAVITY};
 use crate::output::atomic::write_atomic;
-use crate::output::run_folder::DemSettings;
+use crate::output::run_record::DemSettings;
 use crate::sim::world::{areal_density, CellGeometry};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -262,7 +262,7 @@ fn data_file(scene: &Scene, state0: &State0, lids: &[LidBody]) -> String {
     let _ = writeln!(
         s,
         "intruder {}: state 0 of scene {} (lengths d_g; columns: id type diameter density x y z)\n",
-        crate::output::run_folder::INTRUDER_VERSION,
+        crate::output::run_record::INTRUDER_VERSION,
         scene.name
     );
     let _ = writeln!(s, "{atoms} atoms\n2 atom types\n");
@@ -303,7 +303,7 @@ fn deck_file(scene: &Scene) -> String {
          atom_modify map array\n\
          read_data {}\n\
          include {}\n",
-        crate::output::run_folder::INTRUDER_VERSION,
+        crate::output::run_record::INTRUDER_VERSION,
         scene.name,
         num(GRAVITY),
         files::DATA,
@@ -339,7 +339,7 @@ fn model_file(
         s,
         "# intruder {}: the model of scene {} (docs/dem.md). Read by deck.lammps after\n\
          # read_data, and by dem/driver.py after read_restart.\n",
-        crate::output::run_folder::INTRUDER_VERSION,
+        crate::output::run_record::INTRUDER_VERSION,
         scene.name
     );
     let _ = writeln!(s, "comm_modify vel yes\nthermo_modify lost error\n");
@@ -575,7 +575,7 @@ fn parameters(
         ("settings_json", format!("{:?}", files::SETTINGS_JSON)),
         (
             "intruder_version",
-            format!("{:?}", crate::output::run_folder::INTRUDER_VERSION),
+            format!("{:?}", crate::output::run_record::INTRUDER_VERSION),
         ),
     ];
     let body: Vec<String> = fields

@@ -241,8 +241,8 @@ pub fn state0_of_packing(
         origin: format!(
             "the packing of seed {} by intruder {} (rapier2d {})",
             scene.seed,
-            crate::output::run_folder::INTRUDER_VERSION,
-            crate::output::run_folder::RAPIER_VERSION
+            crate::output::run_record::INTRUDER_VERSION,
+            crate::output::run_record::RAPIER_VERSION
         ),
     })
 }

@@ -26,7 +26,7 @@ pub struct RunFolders {
 /// Whether `dir` holds the beginnings of a run without its `run.ron`.
 pub(super) fn begun(dir: &Path) -> bool {
     [
-        crate::sim::withdrawal::CHECKPOINT,
+        crate::sim::checkpoint::CHECKPOINT,
         crate::output::run_folder::LOCK,
         files::POSITIONS,
         files::STEPS,

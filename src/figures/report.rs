@@ -8,7 +8,8 @@
 
 use crate::analysis::ensemble::Ensemble;
 use crate::analysis::results::{Measured, Results, WidthResults};
-use crate::output::run_folder::{RunFolder, RunInfo, Source};
+use crate::output::run_folder::RunFolder;
+use crate::output::run_record::{RunInfo, Source};
 use base64::Engine as _;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -208,7 +209,7 @@ fn page(
          disc's diameter; an error after ± is the standard error over runs.</p>",
         results.widths.len(),
         if results.widths.len() == 1 { "" } else { "s" },
-        escape(crate::output::run_folder::INTRUDER_VERSION),
+        escape(crate::output::run_record::INTRUDER_VERSION),
     );
     summary_table(&mut s, results);
     let _ = writeln!(

@@ -8,5 +8,6 @@ pub mod contacts;
 pub mod progress;
 pub mod record_error;
 pub mod run_folder;
+pub mod run_record;
 pub mod sealed;
 pub mod sweep_record;

@@ -11,7 +11,8 @@ use common::intruder_said;
 use intruder::analysis::forces::loads;
 use intruder::input::scene::Scene;
 use intruder::output::contacts::body;
-use intruder::output::run_folder::{RecordedRun, Source};
+use intruder::output::run_folder::RecordedRun;
+use intruder::output::run_record::Source;
 use std::path::Path;
 
 /// The small scene of D = 2.5 (arches form above its tip), with a few steps.

@@ -12,7 +12,8 @@ use crate::common;
 
 use common::{intruder_said, ROOT};
 use intruder::input::scene::{Scene, GRAVITY};
-use intruder::output::run_folder::{RecordedRun, Source};
+use intruder::output::run_folder::RecordedRun;
+use intruder::output::run_record::Source;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -404,7 +405,7 @@ fn a_few_dem_steps_make_a_run_folder_the_project_reads() {
     assert_eq!(run.positions.len(), 4);
     assert_eq!(run.info.discs, scene.discs.count);
     let json = std::fs::read_to_string(run_dir.join("run.json")).unwrap();
-    let json: intruder::output::run_folder::RunInfo = serde_json::from_str(&json).unwrap();
+    let json: intruder::output::run_record::RunInfo = serde_json::from_str(&json).unwrap();
     assert_eq!(json, run.info, "run.json holds run.ron's record");
     let Source::Dem {
         engine,

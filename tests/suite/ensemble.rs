@@ -9,7 +9,8 @@ use common::{intruder, positions, small, small_seeds};
 use intruder::input::scene::Scene;
 use intruder::output::contacts::files as force_files;
 use intruder::output::run_folder::files;
-use intruder::sim::withdrawal::{run, RunOptions, CHECKPOINT, CHECKPOINT_NETWORKS};
+use intruder::sim::checkpoint::{CHECKPOINT, CHECKPOINT_NETWORKS};
+use intruder::sim::withdrawal::{run, RunOptions};
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 

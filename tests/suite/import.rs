@@ -9,7 +9,8 @@
 use intruder::analysis::avalanches::sizes::avalanche_size;
 use intruder::import::{import, Calibration, ImportError, ImportOptions};
 use intruder::input::scene::Scene;
-use intruder::output::run_folder::{RecordedRun, RunFolder, RunInfo, Source, Totals};
+use intruder::output::run_folder::{RecordedRun, RunFolder};
+use intruder::output::run_record::{RunInfo, Source, Totals};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};

@@ -156,7 +156,7 @@ fn a_damaged_run_folder_is_refused_naming_the_file() {
 fn run_json_holds_the_record_of_run_ron() {
     let small = small_run();
     let text = std::fs::read_to_string(small.run_dir.join(files::RUN_JSON)).unwrap();
-    let json: intruder::output::run_folder::RunInfo = serde_json::from_str(&text).unwrap();
+    let json: intruder::output::run_record::RunInfo = serde_json::from_str(&text).unwrap();
     assert_eq!(json, small.run.info);
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(value["scene"]["intruder"]["width"], 5.0);

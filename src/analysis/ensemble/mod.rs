@@ -164,7 +164,7 @@ impl Ensemble {
             group: None,
             experiment: matches!(
                 first.info.source,
-                crate::output::run_folder::Source::Experiment { .. }
+                crate::output::run_record::Source::Experiment { .. }
             ),
             discs: first.radii.len(),
             grid,

@@ -265,7 +265,7 @@ fn bulk_stress_ratio(region: BulkRegion, positions: &[[f32; 2]], moments: &[[f64
 /// The friction coefficient between a disc and a wall: as rapier combines the two surfaces'
 /// (their mean), or the DEM's own wall coefficient for a run of the DEM yardstick.
 pub fn wall_mu(run: &RecordedRun) -> f64 {
-    if let crate::output::run_folder::Source::Dem { settings, .. } = &run.info.source {
+    if let crate::output::run_record::Source::Dem { settings, .. } = &run.info.source {
         return settings.wall_friction;
     }
     let m = &run.info.scene.material;

@@ -125,7 +125,7 @@ fn engine(run: &RecordedRun) -> String {
 /// The settings of the reference, for the notes under the table: a rapier run's solver,
 /// or another code's contact model, time step and rule of rest.
 fn describe_reference(run: &RecordedRun) -> String {
-    use crate::output::run_folder::Source;
+    use crate::output::run_record::Source;
     match &run.info.source {
         Source::Dem {
             engine,

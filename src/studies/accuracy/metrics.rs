@@ -5,7 +5,8 @@
 use super::{AccuracyError, Rung, RungReport};
 use crate::analysis::arches::arch::Arch;
 use crate::analysis::ensemble::{AnalysisOptions, Ensemble};
-use crate::output::run_folder::{RecordedRun, StepRow};
+use crate::output::run_folder::RecordedRun;
+use crate::output::run_record::StepRow;
 
 /// The errors of one ensemble against another.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

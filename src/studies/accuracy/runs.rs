@@ -48,8 +48,8 @@ fn reusable(dir: &Path, scene: &Scene) -> bool {
     folder.is_finished()
         && folder.read_info().is_ok_and(|info| {
             info.scene == *scene
-                && info.intruder_version == crate::output::run_folder::INTRUDER_VERSION
-                && info.rapier2d_version == crate::output::run_folder::RAPIER_VERSION
+                && info.intruder_version == crate::output::run_record::INTRUDER_VERSION
+                && info.rapier2d_version == crate::output::run_record::RAPIER_VERSION
         })
 }
 
