@@ -359,20 +359,12 @@ fn record(
     run.states.push(positions);
     run.lid_states.push(run.cell.lid_bottoms());
     if kept != ContactsKept::None {
-        let m = &scene.material;
-        let cap_centre_y = run.cell.tip_y() - scene.intruder.width / 2.0;
-        run.loads.push(loads::loads(
-            step,
-            &contacts,
-            scene.lids.count,
-            cap_centre_y,
-            |a, b| loads::friction_between(a, b, m.friction, m.wall_friction),
-        ));
-        if kept.keeps(step, scene.intruder.steps) {
-            run.networks.push(&contacts);
-        } else {
-            run.networks.push(&[]);
-        }
+        let tip_y = run.cell.tip_y();
+        let lids = scene.lids.count;
+        run.loads
+            .push(loads::state_loads(scene, step, &contacts, lids, tip_y));
+        run.networks
+            .push_kept(kept, step, scene.intruder.steps, &contacts);
     }
 }
 

@@ -195,6 +195,22 @@ pub struct Networks {
 }
 
 impl Networks {
+    /// Appends the contacts of rest state `step` of `steps` if `kept` keeps its network,
+    /// else an empty state.
+    pub fn push_kept(
+        &mut self,
+        kept: ContactsKept,
+        step: usize,
+        steps: usize,
+        contacts: &[Contact],
+    ) {
+        if kept.keeps(step, steps) {
+            self.push(contacts);
+        } else {
+            self.push(&[]);
+        }
+    }
+
     /// The contacts of rest state `k` (empty if it was not kept or does not exist).
     pub fn state(&self, k: usize) -> &[Contact] {
         match (self.offsets.get(k), self.offsets.get(k + 1)) {

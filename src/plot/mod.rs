@@ -140,6 +140,24 @@ pub(crate) mod test_util {
         set.len()
     }
 
+    /// Draws one figure as the only file of the test `test` and checks that it is whole: a
+    /// PNG of `size` pixels with more than `colours` distinct colours (a blank or one-colour
+    /// figure has very few), and no temporary left beside it. Returns its path.
+    pub fn assert_drawn(
+        test: &str,
+        size: (u32, u32),
+        colours: usize,
+        draw: impl FnOnce(&Path) -> Result<(), super::PlotError>,
+    ) -> PathBuf {
+        let dir = out_dir(test);
+        let path = dir.join("figure.png");
+        draw(&path).unwrap();
+        assert_eq!(png_size(&path), size);
+        assert!(distinct_colours(&path) > colours, "{}", path.display());
+        no_temporary_left(&dir);
+        path
+    }
+
     /// No temporary file is left beside the figures.
     pub fn no_temporary_left(dir: &Path) {
         for entry in std::fs::read_dir(dir).unwrap() {

@@ -410,27 +410,21 @@ mod tests {
 
     #[test]
     fn loglog_pdf_is_a_png_of_the_figure_size() {
-        let dir = out_dir("pdf_loglog");
-        let path = dir.join("pdf.png");
-        pdf_loglog(&path, "PDF of N_A", "N_A", &synthetic_pdfs()).unwrap();
-        assert_eq!(png_size(&path), style::FIGURE_SIZE);
-        assert!(distinct_colours(&path) > 10);
-        no_temporary_left(&dir);
+        assert_drawn("pdf_loglog", style::FIGURE_SIZE, 10, |path| {
+            pdf_loglog(path, "PDF of N_A", "N_A", &synthetic_pdfs())
+        });
     }
 
     #[test]
     fn semilog_pdf_is_a_png_of_the_figure_size() {
-        let dir = out_dir("pdf_semilog");
-        let path = dir.join("wait.png");
-        pdf_semilog(
-            &path,
-            "Waiting times",
-            "waiting time (steps)",
-            &synthetic_waiting(),
-        )
-        .unwrap();
-        assert_eq!(png_size(&path), style::FIGURE_SIZE);
-        no_temporary_left(&dir);
+        assert_drawn("pdf_semilog", style::FIGURE_SIZE, 1, |path| {
+            pdf_semilog(
+                path,
+                "Waiting times",
+                "waiting time (steps)",
+                &synthetic_waiting(),
+            )
+        });
     }
 
     #[test]

@@ -207,12 +207,9 @@ mod tests {
 
     #[test]
     fn profiles_plot_is_a_png_of_the_figure_size() {
-        let dir = out_dir("profiles");
-        let path = dir.join("profiles.png");
-        profiles(&path, "Δy along y = 3", "x (d_g)", &synthetic_profiles()).unwrap();
-        assert_eq!(png_size(&path), style::FIGURE_SIZE);
-        assert!(distinct_colours(&path) > 20);
-        no_temporary_left(&dir);
+        assert_drawn("profiles", style::FIGURE_SIZE, 20, |path| {
+            profiles(path, "Δy along y = 3", "x (d_g)", &synthetic_profiles())
+        });
     }
 
     #[test]

@@ -263,18 +263,14 @@ mod tests {
 
     #[test]
     fn survival_is_a_png_of_two_panels() {
-        let dir = out_dir("survival");
-        let path = dir.join("survival.png");
-        survival(
-            &path,
-            "Waiting times between avalanches",
-            "waiting time t (steps)",
-            &synthetic_survival(),
-        )
-        .unwrap();
-        assert_eq!(png_size(&path), style::TWO_PANEL_SIZE);
-        assert!(distinct_colours(&path) > 10);
-        no_temporary_left(&dir);
+        assert_drawn("survival", style::TWO_PANEL_SIZE, 10, |path| {
+            survival(
+                path,
+                "Waiting times between avalanches",
+                "waiting time t (steps)",
+                &synthetic_survival(),
+            )
+        });
     }
 
     #[test]

@@ -256,20 +256,11 @@ fn record_forces(scene: &Scene, run: &mut InProgress, step: usize) {
         return;
     }
     let contacts = run.world.contacts(World::weight_unit(scene));
-    let m = &scene.material;
-    let cap_centre_y = run.world.tip_y() - scene.intruder.width / 2.0;
-    f.loads.push(loads::loads(
-        step,
-        &contacts,
-        run.lid_states[0].len(),
-        cap_centre_y,
-        |a, b| loads::friction_between(a, b, m.friction, m.wall_friction),
-    ));
-    if f.kept.keeps(step, scene.intruder.steps) {
-        f.networks.push(&contacts);
-    } else {
-        f.networks.push(&[]);
-    }
+    let (tip_y, lids) = (run.world.tip_y(), run.lid_states[0].len());
+    f.loads
+        .push(loads::state_loads(scene, step, &contacts, lids, tip_y));
+    f.networks
+        .push_kept(f.kept, step, scene.intruder.steps, &contacts);
 }
 
 /// The withdrawal: every step not yet made, each settled to rest and recorded, with a

@@ -11,6 +11,25 @@ use crate::output::contacts::{body, Contact, Loads};
 /// for the normal impulse changing from substep to substep while the contact slides.
 pub const AT_LIMIT: f64 = 0.999;
 
+/// The loads of rest state `step` of a run of `scene` with `lids` lids and the tip at
+/// `tip_y`, each contact's friction coefficient as the engine combines the material's.
+pub fn state_loads(
+    scene: &crate::input::scene::Scene,
+    step: usize,
+    contacts: &[Contact],
+    lids: usize,
+    tip_y: f64,
+) -> Loads {
+    let m = &scene.material;
+    loads(
+        step,
+        contacts,
+        lids,
+        tip_y - scene.intruder.width / 2.0,
+        |a, b| friction_between(a, b, m.friction, m.wall_friction),
+    )
+}
+
 /// The loads of one rest state `step` with `lids` lids, the intruder's round tip having its
 /// centre at height `cap_centre_y` (`d_g`): every load the contacts put on the supports.
 pub fn loads(
