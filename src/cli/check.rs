@@ -49,7 +49,7 @@ fn print_state0(scene: &Scene, args: &CheckArgs) -> Result<(), CliError> {
     use crate::analysis::packing::state::BULK_MARGIN;
     use crate::sim::packing::bulk_structure_of;
     use crate::sim::packing_cache::state0;
-    use crate::sim::withdrawal::{Progress, RunOptions};
+    use crate::sim::run_state::{Progress, RunOptions};
     let options = RunOptions {
         packing_cache: super::packing_cache(
             scene,

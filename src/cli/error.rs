@@ -11,7 +11,7 @@ pub enum CliError {
     Scene(#[from] crate::input::scene::SceneError),
     /// A run could not be made.
     #[error(transparent)]
-    Run(#[from] crate::sim::withdrawal::RunError),
+    Run(#[from] crate::sim::run_state::RunError),
     /// A run folder could not be read or written.
     #[error(transparent)]
     Record(#[from] crate::output::record_error::RecordError),

@@ -19,7 +19,7 @@ pub mod values;
 
 pub use error::CliError;
 
-use crate::sim::withdrawal::Progress;
+use crate::sim::run_state::Progress;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 

@@ -4,7 +4,8 @@ use super::{jobs_or_cores, progress, values, CliError};
 use crate::input::scene::Scene;
 use crate::output::run_record::RunInfo;
 use crate::plot::style::plural;
-use crate::sim::withdrawal::{run, Progress, RunOptions};
+use crate::sim::run_state::{Progress, RunOptions};
+use crate::sim::withdrawal::run;
 use crate::studies::batch::{self, BatchOptions};
 use clap::Args;
 use std::ops::RangeInclusive;
@@ -46,7 +47,7 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0)]
     max_unsettled: usize,
     /// Least wall-clock time between checkpoints of a run, s (0: after every step).
-    #[arg(long, default_value_t = crate::sim::withdrawal::DEFAULT_CHECKPOINT_INTERVAL)]
+    #[arg(long, default_value_t = crate::sim::run_state::DEFAULT_CHECKPOINT_INTERVAL)]
     checkpoint_interval: f64,
     /// No progress bars.
     #[arg(long)]

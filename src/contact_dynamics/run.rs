@@ -187,7 +187,7 @@ pub fn run(
     if folder.is_finished() && !options.force {
         return Err(CdError::Finished(out.to_owned()));
     }
-    let _lock = folder.lock()?;
+    let lock = folder.lock()?;
     // The old record goes first, so that a crash cannot leave a mix that looks finished.
     let _ = std::fs::remove_file(folder.file(files::RUN));
     let _ = std::fs::remove_file(folder.file(files::RUN_JSON));
@@ -258,6 +258,7 @@ pub fn run(
         withdrawal_wall_time,
         options.contacts,
     )?;
+    lock.release_finished();
     Ok(CdOutcome {
         info,
         steps: run.rows,

@@ -26,7 +26,7 @@ pub mod deck;
 use crate::input::scene::{Scene, GRAVITY};
 use crate::output::record_error::RecordError;
 use crate::output::run_folder::RecordedRun;
-use crate::sim::withdrawal::{Progress, RunError, RunOptions};
+use crate::sim::run_state::{Progress, RunError, RunOptions};
 use crate::sim::world::areal_density;
 use std::path::{Path, PathBuf};
 

@@ -2,8 +2,8 @@
 //! distribution of sizes, and the arches' lifetimes.
 
 use super::names::Drawn;
-use super::pieces::{avalanche_panel, pdf_rows};
-use super::writer::Writer;
+use crate::analysis::avalanches::sizes::pdf_rows;
+use crate::plot::folder::Writer;
 use crate::plot::{self, pdf, series::Panel};
 use serde::Serialize;
 
@@ -80,7 +80,7 @@ pub(super) fn draw_arch_series(d: &Drawn, w: &mut Writer) {
                 .collect(),
             log_y: false,
         },
-        avalanche_panel("avalanche size".into(), r),
+        Panel::avalanches("avalanche size".into(), &r.avalanche_sizes),
     ];
     w.png(&format!("arch_series_{tag}.png"), |p| {
         plot::series::time_series(p, &format!("Arches above the tip, {label}"), &panels)

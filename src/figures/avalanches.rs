@@ -2,9 +2,9 @@
 //! sizes with the fitted tail; `series.csv`, every run's steps with their arches.
 
 use super::names::Drawn;
-use super::pieces::{avalanche_panel, pdf_rows};
-use super::writer::Writer;
+use crate::analysis::avalanches::sizes::pdf_rows;
 use crate::analysis::results::WidthResults;
+use crate::plot::folder::Writer;
 use crate::plot::{self, pdf, series::Panel};
 use serde::Serialize;
 
@@ -48,7 +48,9 @@ pub(super) fn draw_avalanches(widths: &[Drawn], w: &mut Writer) {
     let panels: Vec<Panel> = widths
         .iter()
         .filter_map(|d| d.ensemble.runs.first().map(|r| (d, r)))
-        .map(|(d, r)| avalanche_panel(format!("{}, seed {}", d.label, r.seed), r))
+        .map(|(d, r)| {
+            Panel::avalanches(format!("{}, seed {}", d.label, r.seed), &r.avalanche_sizes)
+        })
         .collect();
     w.png("avalanche_series.png", |p| {
         plot::series::time_series(p, "Avalanche size N_A at each step", &panels)

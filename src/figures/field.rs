@@ -3,10 +3,10 @@
 //! against the width.
 
 use super::names::Drawn;
-use super::writer::Writer;
 use crate::analysis::ensemble::PROFILE_Y;
 use crate::analysis::field::displacement::ProfilePoint;
 use crate::analysis::results::{FitRegion, Results};
+use crate::plot::folder::Writer;
 use crate::plot::map::{MapData, MapScale};
 use crate::plot::scatter::RegionSeries;
 use crate::plot::{self, profile::ProfileCurve};

@@ -4,14 +4,13 @@
 //! last state. Each with its CSV beside it.
 
 use super::names::Drawn;
-use super::pieces::avalanche_panel;
-use super::writer::Writer;
 use crate::analysis::avalanches::sizes::LARGE_AVALANCHE;
 use crate::analysis::ensemble::forces::{force_pdf, mean_slices};
 use crate::analysis::ensemble::Ensemble;
 use crate::analysis::forces::statistics::{janssen_of, RunForces, FORCE_TAIL_FROM};
 use crate::analysis::forces::stress::StressMaps;
 use crate::plot::colour::{DivergingScale, SequentialScale};
+use crate::plot::folder::Writer;
 use crate::plot::map::MapData;
 use crate::plot::pdf::{ExponentialFit, WaitingCurve};
 use crate::plot::profile::ProfileCurve;
@@ -126,7 +125,7 @@ fn draw_load_series(d: &Drawn, w: &mut Writer) {
             series: series(&f.intruder_load),
             log_y: false,
         },
-        avalanche_panel("avalanche size".into(), r),
+        Panel::avalanches("avalanche size".into(), &r.avalanche_sizes),
     ];
     w.png(&format!("intruder_load_{tag}.png"), |p| {
         plot::series::time_series(

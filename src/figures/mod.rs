@@ -9,16 +9,14 @@ mod discovery;
 mod field;
 mod forces;
 mod names;
-mod pieces;
 pub mod report;
 pub mod summary;
 pub mod sweep;
 mod waits;
-mod writer;
 
+use crate::plot::folder::Writer;
 use discovery::read_ensembles;
 pub use discovery::{find_run_folders, find_runs, RunFolders};
-use writer::Writer;
 
 use crate::analysis::ensemble::{AnalysisOptions, Ensemble};
 use crate::analysis::results::Results;
@@ -164,7 +162,7 @@ pub fn figures_of_groups(
         widths: ensembles.iter().map(|e| e.results()).collect(),
     };
     let mut notes = draw_all(&ensembles, &results, map_scale, &mut writer);
-    writer.results(&results);
+    writer.ron_and_json("results", &results);
     let change_points = sweep_summaries(&roots, &results, &mut writer, &mut notes);
     match report::write(out, &results, &ensembles, &writer.written, &skipped) {
         Ok(path) => writer.written.push(path),

@@ -2,10 +2,10 @@
 //! with the two fitted forms, and their densities on log-log and lin-log axes.
 
 use super::names::Drawn;
-use super::pieces::pdf_rows;
 use super::summary::verdict;
-use super::writer::Writer;
+use crate::analysis::avalanches::sizes::pdf_rows;
 use crate::analysis::avalanches::waiting::WaitingAnalysis;
+use crate::plot::folder::Writer;
 use crate::plot::survival::SurvivalCurve;
 use crate::plot::{self, pdf};
 use serde::Serialize;

@@ -13,6 +13,7 @@
 
 pub mod chart;
 pub mod colour;
+pub mod folder;
 pub mod map;
 pub mod marks;
 pub mod packing;

@@ -30,6 +30,23 @@ pub struct Panel {
     pub log_y: bool,
 }
 
+impl Panel {
+    /// The panel `label` of a run's avalanche sizes `N_A(k)`, `k = 1, 2, ...`, on a
+    /// logarithmic axis.
+    pub fn avalanches(label: String, sizes: &[u32]) -> Panel {
+        Panel {
+            label,
+            y_label: "N_A".into(),
+            series: sizes
+                .iter()
+                .enumerate()
+                .map(|(i, &n)| ((i + 1) as f64, n as f64))
+                .collect(),
+            log_y: true,
+        }
+    }
+}
+
 /// Pixel size of a time-series figure with `n_panels` panels.
 pub fn time_series_size(n_panels: usize) -> (u32, u32) {
     (

@@ -2,8 +2,9 @@
 //! every few steps (and the contact networks beside it), read back by `--resume` and
 //! refused otherwise, so a killed run continues where it stopped, bit for bit.
 
-use super::packing_cache::PackingRecord;
-use super::withdrawal::{InProgress, RunError, RunOptions, RunOutcome};
+use super::run_state::{
+    ForceRecord, InProgress, PackingRecord, RunError, RunOptions, RunOutcome, SavedNetworks,
+};
 use crate::input::scene::Scene;
 use crate::output::contacts::{Contact, ContactsKept, Loads, Networks};
 use crate::output::record_error::RecordError;
@@ -42,27 +43,6 @@ pub(super) struct Checkpoint {
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub(super) struct CheckpointForces {
     pub(super) kept: ContactsKept,
-    pub(super) loads: Vec<Loads>,
-    pub(super) saved: SavedNetworks,
-}
-
-/// How much of [`CHECKPOINT_NETWORKS`] holds networks of the run: its first `states`
-/// networks, in its first `bytes` bytes.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub(super) struct SavedNetworks {
-    pub(super) states: usize,
-    pub(super) bytes: u64,
-}
-
-/// The forces recorded so far: which networks are kept, the network of every state
-/// (empty when not kept), the loads of every state, and how many networks the checkpoints'
-/// file holds. The networks lie end to end in one array rather than one list a state, so
-/// that keeping them does not scatter allocations among the engine's (docs/decisions.md,
-/// "`--contacts all` by default").
-#[derive(Debug, Clone)]
-pub(super) struct ForceRecord {
-    pub(super) kept: ContactsKept,
-    pub(super) networks: Networks,
     pub(super) loads: Vec<Loads>,
     pub(super) saved: SavedNetworks,
 }

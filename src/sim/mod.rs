@@ -8,5 +8,6 @@ pub mod contacts;
 pub mod packing;
 pub mod packing_cache;
 pub mod protocol;
+pub mod run_state;
 pub mod withdrawal;
 pub mod world;

@@ -2,28 +2,15 @@
 //! its preparation and kept under a key of everything it depends on, so runs that differ
 //! only in the withdrawal share it.
 
-use super::withdrawal::{RunError, RunOptions};
+use super::run_state::{PackingRecord, Progress, RunError, RunOptions};
 use crate::input::scene::Scene;
-use crate::output::progress::{bar, Progress};
+use crate::output::progress::bar;
 use crate::output::record_error::RecordError;
 use crate::output::sealed;
 use crate::sim::packing;
 use crate::sim::world::World;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// How the packing of a run was made.
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-pub struct PackingRecord {
-    /// Wall time of its making, s (of the first making, for a packing from the cache).
-    pub wall_time: f64,
-    /// Engine substeps its protocol took.
-    pub substeps: usize,
-    /// Whether every settling of its protocol came to rest within its bound.
-    pub settled: bool,
-    /// Residual speed at the accepted rest, `d_g`/s.
-    pub rest_speed: f64,
-}
 
 /// A settled packing kept in the packing cache.
 #[derive(serde::Serialize, serde::Deserialize)]

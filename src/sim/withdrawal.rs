@@ -5,110 +5,25 @@
 
 use super::checkpoint::{
     finished_before, from_checkpoint, read_checkpoint, refuse_a_checkpoint, write_checkpoint,
-    ForceRecord, SavedNetworks, CHECKPOINT, CHECKPOINT_NETWORKS,
+    CHECKPOINT, CHECKPOINT_NETWORKS,
 };
-use super::packing_cache::{packing, PackingRecord};
+use super::packing_cache::packing;
+use super::run_state::{
+    ForceRecord, InProgress, PackingRecord, Progress, RunError, RunOptions, RunOutcome,
+    SavedNetworks,
+};
 use crate::analysis::avalanches::sizes::avalanche_size;
 use crate::analysis::forces::loads;
 use crate::analysis::median;
 use crate::input::scene::Scene;
 use crate::output::contacts::{ContactsKept, Networks};
 use crate::output::progress::bar;
-use crate::output::record_error::RecordError;
 use crate::output::run_folder::RunFolder;
 use crate::output::run_record::{RunInfo, StepRow, Totals};
 use crate::sim::contacts::overlaps;
 use crate::sim::packing;
 use crate::sim::world::World;
-use std::path::PathBuf;
 use std::time::Instant;
-
-/// Why a run could not be made.
-#[derive(Debug, thiserror::Error)]
-pub enum RunError {
-    /// The run folder already holds a finished run.
-    #[error(
-        "{0}: a finished run is already there; pass --force to overwrite it, or --out to write elsewhere"
-    )]
-    Finished(PathBuf),
-    /// Writing the run failed.
-    #[error(transparent)]
-    Record(#[from] RecordError),
-    /// A file could not be written whole.
-    #[error(transparent)]
-    Write(#[from] crate::output::atomic::WriteError),
-    /// The run folder holds (part of) a run of another scene.
-    #[error("{0}: belongs to a run of another scene (or seed); use another --out, or --force to start afresh")]
-    OtherScene(PathBuf),
-    /// State 0 came to rest without a single contact: the discs do not lie on one another
-    /// or on anything, so no pile was made (a rule of rest so loose that the loose deposit
-    /// counts as at rest, or masses the engine cannot hold).
-    #[error("{}: state 0 has no contact at all: the discs rest on nothing, so the packing is no pile; \
-             check the scene's solver.sleep_velocity and discs.density", .0.display())]
-    NoContacts(PathBuf),
-    /// The run folder holds the checkpoint of an interrupted run, and neither `resume` nor
-    /// `force` says what to do with it.
-    #[error("{}: {held}; pass --resume to continue it, or --force to start afresh (or another --out)", .path.display())]
-    Interrupted {
-        /// The checkpoint.
-        path: PathBuf,
-        /// What it holds, in words.
-        held: String,
-    },
-}
-
-pub use crate::output::progress::Progress;
-
-/// Options of one run.
-#[derive(Debug, Clone)]
-pub struct RunOptions {
-    /// The run folder.
-    pub dir: PathBuf,
-    /// Overwrite a finished run in `dir`.
-    pub force: bool,
-    /// How to report progress.
-    pub progress: Progress,
-    /// Continue an interrupted run from its checkpoint; skip a finished one.
-    pub resume: bool,
-    /// Folder of the packing cache (`None`: build the packing every time).
-    pub packing_cache: Option<PathBuf>,
-    /// Least wall-clock time between two checkpoints, s (0: after every step).
-    pub checkpoint_interval: f64,
-    /// Which rest states keep their contact network (`None`: no force files).
-    pub contacts: ContactsKept,
-}
-
-impl RunOptions {
-    /// A fresh run into `dir`: no overwrite, no resume, no cache, quiet, checkpoints every 10 s.
-    pub fn new(dir: impl Into<PathBuf>) -> RunOptions {
-        RunOptions {
-            dir: dir.into(),
-            force: false,
-            progress: Progress::Quiet,
-            resume: false,
-            packing_cache: None,
-            checkpoint_interval: DEFAULT_CHECKPOINT_INTERVAL,
-            contacts: ContactsKept::default(),
-        }
-    }
-}
-
-/// Default least wall-clock time between checkpoints, s: at most this much work is lost
-/// when a run is killed.
-pub const DEFAULT_CHECKPOINT_INTERVAL: f64 = 10.0;
-
-/// What a finished run leaves in memory besides its folder.
-#[derive(Debug, Clone)]
-pub struct RunOutcome {
-    /// The provenance written to `run.ron`.
-    pub info: RunInfo,
-    /// The per-step table.
-    pub steps: Vec<StepRow>,
-    /// The state a resumed run continued from (`None`: started afresh).
-    pub resumed_from: Option<usize>,
-    /// The run was already finished (with `resume`): nothing was done.
-    pub already_finished: bool,
-}
 
 /// Runs a scene: packing, withdrawal, and the run folder. Refuses to overwrite a finished
 /// run unless `force` is set; with `resume`, skips a finished run and continues an
@@ -134,18 +49,6 @@ pub fn run_from(
         rest_speed: packing.settling.rest_speed,
     };
     run_inner(scene, options, Some((packing.world, packing.radii, record)))
-}
-
-/// A run in progress: the world and everything recorded so far.
-pub(super) struct InProgress {
-    pub(super) world: World,
-    pub(super) radii: Vec<f32>,
-    pub(super) packing: PackingRecord,
-    pub(super) states: Vec<Vec<[f32; 2]>>,
-    pub(super) lid_states: Vec<Vec<f32>>,
-    pub(super) rows: Vec<StepRow>,
-    pub(super) withdrawal_wall_time: f64,
-    pub(super) forces: ForceRecord,
 }
 
 fn run_inner(

@@ -65,6 +65,7 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
     let cd = dir.path().join("cd");
     let said = run_cd(&scene_path, &rapier, &cd);
     assert!(said.contains("sweeps per time step"), "{said}");
+    assert!(!cd.join(".lock").exists(), "a finished run leaves no lock");
 
     let run = RecordedRun::load(&cd).unwrap();
     let Source::ContactDynamics { settings } = &run.info.source else {

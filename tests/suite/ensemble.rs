@@ -10,7 +10,8 @@ use intruder::input::scene::Scene;
 use intruder::output::contacts::files as force_files;
 use intruder::output::run_folder::files;
 use intruder::sim::checkpoint::{CHECKPOINT, CHECKPOINT_NETWORKS};
-use intruder::sim::withdrawal::{run, RunOptions};
+use intruder::sim::run_state::RunOptions;
+use intruder::sim::withdrawal::run;
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 

@@ -13,7 +13,8 @@ use intruder::analysis::forces::loads::{
 };
 use intruder::output::contacts::{files as force_files, ContactsKept};
 use intruder::output::run_folder::{files, RecordedRun};
-use intruder::sim::withdrawal::{run, RunOptions};
+use intruder::sim::run_state::RunOptions;
+use intruder::sim::withdrawal::run;
 use std::path::Path;
 
 /// Bounds on a disc's balance residual `|sum of contact forces + weight|`, as a share of its

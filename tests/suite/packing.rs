@@ -13,7 +13,7 @@ use intruder::analysis::packing::state::Structure;
 use intruder::input::scene::{Protocol, Scene};
 use intruder::sim::packing::bulk_structure_of;
 use intruder::sim::packing_cache::state0;
-use intruder::sim::withdrawal::{Progress, RunOptions};
+use intruder::sim::run_state::{Progress, RunOptions};
 use intruder::sim::world::World;
 
 /// Largest relative difference allowed between the pile's weight and what the supports

@@ -6,7 +6,7 @@ use crate::common;
 
 use common::{intruder_output as intruder, small_run};
 use intruder::render::{self, AnimateOptions, SnapshotOptions};
-use intruder::sim::withdrawal::Progress;
+use intruder::sim::run_state::Progress;
 use std::path::{Path, PathBuf};
 
 /// A fresh folder beside the shared run.

@@ -69,6 +69,39 @@ pub struct PdfPoint {
     pub hi: f64,
 }
 
+/// One bin of a width's density as a row of the figures' tables (`*_pdf.csv`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PdfRow {
+    /// Intruder width, `d_g`.
+    #[serde(rename = "D")]
+    pub width: f64,
+    /// Bin centre.
+    pub x: f64,
+    /// Lower bin edge.
+    pub lo: f64,
+    /// Upper bin edge.
+    pub hi: f64,
+    /// Probability density.
+    pub density: f64,
+    /// Samples in the bin.
+    pub count: usize,
+}
+
+/// The bins `points` of the density of width `width` as table rows.
+pub fn pdf_rows(width: f64, points: &[PdfPoint]) -> Vec<PdfRow> {
+    points
+        .iter()
+        .map(|p| PdfRow {
+            width,
+            x: p.x,
+            lo: p.lo,
+            hi: p.hi,
+            density: p.density,
+            count: p.count,
+        })
+        .collect()
+}
+
 /// Probability density of positive samples in logarithmic bins, `bins_per_decade` bins
 /// per factor 10, edges at `10^(j / bins_per_decade)` for integer `j`.
 ///

@@ -54,7 +54,7 @@ pub enum AccuracyError {
     Restore(#[from] crate::sim::world::RestoreError),
     /// A run failed.
     #[error(transparent)]
-    Run(#[from] crate::sim::withdrawal::RunError),
+    Run(#[from] crate::sim::run_state::RunError),
     /// A run folder could not be read back.
     #[error(transparent)]
     Record(#[from] crate::output::record_error::RecordError),
