@@ -207,6 +207,15 @@ impl Cell {
             .collect()
     }
 
+    /// The discs' radii in the order of the run folder, `d_g`.
+    pub fn disc_radii(&self) -> Vec<f32> {
+        let radius = &self.system.bodies.radius;
+        self.slot_of_disc
+            .iter()
+            .map(|&s| radius[s as usize] as f32)
+            .collect()
+    }
+
     /// The lids as boxes `[x_min, x_max, y_min, y_max]`, `d_g`.
     pub fn lid_boxes(&self) -> Vec<[f32; 4]> {
         let b = &self.system.bodies;

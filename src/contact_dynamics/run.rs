@@ -22,14 +22,13 @@ use super::rest::{settle, RestRule, Settling};
 use super::settings::{Settings, SettingsError};
 use crate::analysis::avalanches::sizes::avalanche_size;
 use crate::analysis::forces::loads;
-use crate::analysis::median;
 use crate::dem::State0;
 use crate::input::scene::Scene;
 use crate::output::contacts::{ContactsKept, Loads, Networks};
 use crate::output::progress::{bar, Progress};
 use crate::output::record_error::RecordError;
 use crate::output::run_folder::{files, RunFolder};
-use crate::output::run_record::{ContactDynamicsSettings, RunInfo, Source, StepRow, Totals};
+use crate::output::run_record::{ContactDynamicsSettings, RunInfo, Source, StepRow};
 use crate::sim::contacts::overlaps;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -316,14 +315,7 @@ fn record(
 ) {
     let wall_time = t0.elapsed().as_secs_f64();
     let positions = run.cell.disc_positions();
-    let radii: Vec<f32> = {
-        let b = &run.cell.system.bodies;
-        run.cell
-            .slot_of_disc
-            .iter()
-            .map(|&s| b.radius[s as usize] as f32)
-            .collect()
-    };
+    let radii = run.cell.disc_radii();
     // SPEC: N_A counts the discs that moved farther than the intruder's step.
     let n_a = match run.states.last() {
         Some(prev) => avalanche_size(prev, &positions, scene.intruder.step),
@@ -379,33 +371,12 @@ fn write_run(
     kept: ContactsKept,
 ) -> Result<RunInfo, CdError> {
     let rows = &run.rows;
-    let step_rows = &rows[1..];
-    let withdrawal_substeps: usize = step_rows.iter().map(|r| r.substeps).sum();
-    let totals = Totals {
-        packing_wall_time: rows[0].wall_time,
-        packing_substeps: rows[0].substeps,
-        packing_settled: rows[0].settled,
+    let totals = crate::sim::run_state::totals_of(
+        rows,
+        (rows[0].wall_time, rows[0].substeps, rows[0].settled),
         withdrawal_wall_time,
-        withdrawal_substeps,
-        unsettled_steps: step_rows.iter().filter(|r| !r.settled).count(),
-        median_step_wall_time: median(step_rows.iter().map(|r| r.wall_time)).unwrap_or(0.0),
-        max_step_wall_time: step_rows.iter().map(|r| r.wall_time).fold(0.0, f64::max),
-        median_step_substeps: median(step_rows.iter().map(|r| r.substeps as f64)).unwrap_or(0.0),
-        wall_time_per_substep: if withdrawal_substeps > 0 {
-            step_rows.iter().map(|r| r.wall_time).sum::<f64>() / withdrawal_substeps as f64
-        } else {
-            0.0
-        },
-        max_overlap: rows.iter().map(|r| r.max_overlap).fold(0.0, f32::max),
-    };
-    let radii: Vec<f32> = {
-        let b = &run.cell.system.bodies;
-        run.cell
-            .slot_of_disc
-            .iter()
-            .map(|&s| b.radius[s as usize] as f32)
-            .collect()
-    };
+    );
+    let radii = run.cell.disc_radii();
     let info = RunInfo {
         scene: scene.clone(),
         intruder_version: crate::output::run_record::INTRUDER_VERSION.into(),

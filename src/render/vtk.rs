@@ -186,69 +186,47 @@ pub(super) fn write_contacts_vtp(
         ),
         ("tangential_force", |c: &Contact| c.tangential_force),
     ] {
-        writeln!(
-            w,
-            r#"        <DataArray type="Float32" Name="{name}" format="ascii">"#
-        )?;
+        data_array(w, "Float32", name, 1, |w| {
+            for c in network {
+                writeln!(w, "{}", finite(value(c) as f64))?;
+            }
+            Ok(())
+        })?;
+    }
+    data_array(w, "Float32", "force", 3, |w| {
         for c in network {
-            writeln!(w, "{}", finite(value(c) as f64))?;
+            let f = c.force_on_b();
+            writeln!(w, "{} {} 0", finite(f[0]), finite(f[1]))?;
         }
-        writeln!(w, "        </DataArray>")?;
-    }
-    writeln!(
-        w,
-        r#"        <DataArray type="Float32" Name="force" NumberOfComponents="3" format="ascii">"#
-    )?;
-    for c in network {
-        let f = c.force_on_b();
-        writeln!(w, "{} {} 0", finite(f[0]), finite(f[1]))?;
-    }
-    writeln!(w, "        </DataArray>")?;
+        Ok(())
+    })?;
     for (name, body) in [
         ("body_a", (|c: &Contact| c.a) as fn(&Contact) -> i32),
         ("body_b", |c: &Contact| c.b),
     ] {
-        writeln!(
-            w,
-            r#"        <DataArray type="Int32" Name="{name}" format="ascii">"#
-        )?;
-        for chunk in network.chunks(32) {
-            let text: Vec<String> = chunk.iter().map(|c| body(c).to_string()).collect();
-            writeln!(w, "{}", text.join(" "))?;
-        }
-        writeln!(w, "        </DataArray>")?;
+        data_array(w, "Int32", name, 1, |w| {
+            write_rows(w, network.iter().map(body))
+        })?;
     }
     writeln!(w, "      </CellData>")?;
     writeln!(w, "      <Points>")?;
-    writeln!(
-        w,
-        r#"        <DataArray type="Float32" Name="position" NumberOfComponents="3" format="ascii">"#
-    )?;
-    for c in network {
-        for p in [end(c.a, c), end(c.b, c)] {
-            writeln!(w, "{} {} 0", finite(p[0]), finite(p[1]))?;
+    data_array(w, "Float32", "position", 3, |w| {
+        for c in network {
+            for p in [end(c.a, c), end(c.b, c)] {
+                writeln!(w, "{} {} 0", finite(p[0]), finite(p[1]))?;
+            }
         }
-    }
-    writeln!(w, "        </DataArray>")?;
+        Ok(())
+    })?;
     writeln!(w, "      </Points>")?;
     writeln!(w, "      <Lines>")?;
-    writeln!(
-        w,
-        r#"        <DataArray type="Int32" Name="connectivity" format="ascii">"#
-    )?;
-    write_counting(w, 0, 2 * n)?;
-    writeln!(w, "        </DataArray>")?;
-    writeln!(
-        w,
-        r#"        <DataArray type="Int32" Name="offsets" format="ascii">"#
-    )?;
-    for chunk_start in (0..n).step_by(32) {
-        let text: Vec<String> = (chunk_start..(chunk_start + 32).min(n))
-            .map(|i| (2 * (i + 1)).to_string())
-            .collect();
-        writeln!(w, "{}", text.join(" "))?;
-    }
-    writeln!(w, "        </DataArray>")?;
+    data_array(w, "Int32", "connectivity", 1, |w| {
+        write_counting(w, 0, 2 * n)?;
+        Ok(())
+    })?;
+    data_array(w, "Int32", "offsets", 1, |w| {
+        write_rows(w, (0..n).map(|i| 2 * (i + 1)))
+    })?;
     writeln!(w, "      </Lines>")?;
     writeln!(w, "    </Piece>")?;
     writeln!(w, "  </PolyData>")?;
@@ -319,64 +297,46 @@ pub(super) fn write_vtp(
         w,
         r#"      <PointData Scalars="radius" Vectors="displacement">"#
     )?;
-    writeln!(
-        w,
-        r#"        <DataArray type="Float32" Name="radius" format="ascii">"#
-    )?;
-    for r in &run.radii {
-        writeln!(w, "{}", finite(*r as f64))?;
-    }
-    writeln!(w, "        </DataArray>")?;
-    for (name, reference) in [("displacement", first), ("step_displacement", before)] {
-        writeln!(
-            w,
-            r#"        <DataArray type="Float32" Name="{name}" NumberOfComponents="3" format="ascii">"#
-        )?;
-        for (p, q) in now.iter().zip(reference) {
-            writeln!(
-                w,
-                "{} {} 0",
-                finite((p[0] - q[0]) as f64),
-                finite((p[1] - q[1]) as f64)
-            )?;
+    data_array(w, "Float32", "radius", 1, |w| {
+        for r in &run.radii {
+            writeln!(w, "{}", finite(*r as f64))?;
         }
-        writeln!(w, "        </DataArray>")?;
+        Ok(())
+    })?;
+    for (name, reference) in [("displacement", first), ("step_displacement", before)] {
+        data_array(w, "Float32", name, 3, |w| {
+            for (p, q) in now.iter().zip(reference) {
+                writeln!(
+                    w,
+                    "{} {} 0",
+                    finite((p[0] - q[0]) as f64),
+                    finite((p[1] - q[1]) as f64)
+                )?;
+            }
+            Ok(())
+        })?;
     }
     for (name, flags) in [("arch", &member), ("free_space", &lining)] {
-        writeln!(
-            w,
-            r#"        <DataArray type="UInt8" Name="{name}" format="ascii">"#
-        )?;
-        for line in flags.chunks(32) {
-            let text: Vec<String> = line.iter().map(u8::to_string).collect();
-            writeln!(w, "{}", text.join(" "))?;
-        }
-        writeln!(w, "        </DataArray>")?;
+        data_array(w, "UInt8", name, 1, |w| write_rows(w, flags.iter()))?;
     }
     writeln!(w, "      </PointData>")?;
     writeln!(w, "      <Points>")?;
-    writeln!(
-        w,
-        r#"        <DataArray type="Float32" Name="position" NumberOfComponents="3" format="ascii">"#
-    )?;
-    for p in now {
-        writeln!(w, "{} {} 0", finite(p[0] as f64), finite(p[1] as f64))?;
-    }
-    writeln!(w, "        </DataArray>")?;
+    data_array(w, "Float32", "position", 3, |w| {
+        for p in now {
+            writeln!(w, "{} {} 0", finite(p[0] as f64), finite(p[1] as f64))?;
+        }
+        Ok(())
+    })?;
     writeln!(w, "      </Points>")?;
     writeln!(w, "      <Verts>")?;
-    writeln!(
-        w,
-        r#"        <DataArray type="Int32" Name="connectivity" format="ascii">"#
-    )?;
-    write_counting(w, 0, n)?;
-    writeln!(w, "        </DataArray>")?;
-    writeln!(
-        w,
-        r#"        <DataArray type="Int32" Name="offsets" format="ascii">"#
-    )?;
-    write_counting(w, 1, n)?;
-    writeln!(w, "        </DataArray>")?;
+    data_array(w, "Int32", "connectivity", 1, |w| {
+        write_counting(w, 0, n)?;
+        Ok(())
+    })?;
+    data_array(w, "Int32", "offsets", 1, |w| {
+        write_counting(w, 1, n)?;
+        Ok(())
+    })?;
     writeln!(w, "      </Verts>")?;
     writeln!(w, "    </Piece>")?;
     writeln!(w, "  </PolyData>")?;
@@ -385,13 +345,43 @@ pub(super) fn write_vtp(
 
 /// `start, start + 1, ...` (`n` integers), 32 to a line.
 pub(super) fn write_counting(w: &mut impl Write, start: usize, n: usize) -> std::io::Result<()> {
-    for chunk_start in (0..n).step_by(32) {
-        let text: Vec<String> = (chunk_start..(chunk_start + 32).min(n))
-            .map(|i| (start + i).to_string())
-            .collect();
-        writeln!(w, "{}", text.join(" "))?;
+    write_rows(w, (0..n).map(|i| start + i))
+}
+
+/// `values`, 32 to a line.
+fn write_rows<T: std::fmt::Display>(
+    w: &mut impl Write,
+    values: impl IntoIterator<Item = T>,
+) -> std::io::Result<()> {
+    let values: Vec<String> = values.into_iter().map(|v| v.to_string()).collect();
+    for line in values.chunks(32) {
+        writeln!(w, "{}", line.join(" "))?;
     }
     Ok(())
+}
+
+/// One `DataArray` of VTK's type `kind`, `components` numbers per tuple, its values
+/// written by `values`.
+fn data_array<W: Write>(
+    w: &mut W,
+    kind: &str,
+    name: &str,
+    components: u8,
+    values: impl FnOnce(&mut W) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    if components == 1 {
+        writeln!(
+            w,
+            r#"        <DataArray type="{kind}" Name="{name}" format="ascii">"#
+        )?;
+    } else {
+        writeln!(
+            w,
+            r#"        <DataArray type="{kind}" Name="{name}" NumberOfComponents="{components}" format="ascii">"#
+        )?;
+    }
+    values(w)?;
+    writeln!(w, "        </DataArray>")
 }
 
 /// A number as VTK's ASCII reader takes it: non-finite values (never in a sound run) are

@@ -142,3 +142,34 @@ pub(super) struct SavedNetworks {
     pub(super) states: usize,
     pub(super) bytes: u64,
 }
+
+/// The totals of a finished run from its rows (`rows[0]` is state 0), how its packing was
+/// made (wall time, substeps, settled) and the wall time of its withdrawal: what `run.ron`
+/// records, alike for every engine.
+pub fn totals_of(
+    rows: &[crate::output::run_record::StepRow],
+    (packing_wall_time, packing_substeps, packing_settled): (f64, usize, bool),
+    withdrawal_wall_time: f64,
+) -> crate::output::run_record::Totals {
+    let step_rows = rows.get(1..).unwrap_or(&[]);
+    let withdrawal_substeps: usize = step_rows.iter().map(|r| r.substeps).sum();
+    crate::output::run_record::Totals {
+        packing_wall_time,
+        packing_substeps,
+        packing_settled,
+        withdrawal_wall_time,
+        withdrawal_substeps,
+        unsettled_steps: step_rows.iter().filter(|r| !r.settled).count(),
+        median_step_wall_time: crate::analysis::median(step_rows.iter().map(|r| r.wall_time))
+            .unwrap_or(0.0),
+        max_step_wall_time: step_rows.iter().map(|r| r.wall_time).fold(0.0, f64::max),
+        median_step_substeps: crate::analysis::median(step_rows.iter().map(|r| r.substeps as f64))
+            .unwrap_or(0.0),
+        wall_time_per_substep: if withdrawal_substeps > 0 {
+            step_rows.iter().map(|r| r.wall_time).sum::<f64>() / withdrawal_substeps as f64
+        } else {
+            0.0
+        },
+        max_overlap: rows.iter().map(|r| r.max_overlap).fold(0.0, f32::max),
+    }
+}

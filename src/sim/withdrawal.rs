@@ -14,12 +14,11 @@ use super::run_state::{
 };
 use crate::analysis::avalanches::sizes::avalanche_size;
 use crate::analysis::forces::loads;
-use crate::analysis::median;
 use crate::input::scene::Scene;
 use crate::output::contacts::{ContactsKept, Networks};
 use crate::output::progress::bar;
 use crate::output::run_folder::RunFolder;
-use crate::output::run_record::{RunInfo, StepRow, Totals};
+use crate::output::run_record::{RunInfo, StepRow};
 use crate::sim::contacts::overlaps;
 use crate::sim::packing;
 use crate::sim::world::World;
@@ -253,25 +252,11 @@ fn take_step(
 /// The finished run's totals and provenance, and every file of its folder.
 fn write_run(scene: &Scene, folder: &RunFolder, run: &InProgress) -> Result<RunInfo, RunError> {
     let (rows, packing) = (&run.rows, &run.packing);
-    let step_rows = &rows[1..];
-    let withdrawal_substeps: usize = step_rows.iter().map(|r| r.substeps).sum();
-    let totals = Totals {
-        packing_wall_time: packing.wall_time,
-        packing_substeps: packing.substeps,
-        packing_settled: packing.settled,
-        withdrawal_wall_time: run.withdrawal_wall_time,
-        withdrawal_substeps,
-        unsettled_steps: step_rows.iter().filter(|r| !r.settled).count(),
-        median_step_wall_time: median(step_rows.iter().map(|r| r.wall_time)).unwrap_or(0.0),
-        max_step_wall_time: step_rows.iter().map(|r| r.wall_time).fold(0.0, f64::max),
-        median_step_substeps: median(step_rows.iter().map(|r| r.substeps as f64)).unwrap_or(0.0),
-        wall_time_per_substep: if withdrawal_substeps > 0 {
-            step_rows.iter().map(|r| r.wall_time).sum::<f64>() / withdrawal_substeps as f64
-        } else {
-            0.0
-        },
-        max_overlap: rows.iter().map(|r| r.max_overlap).fold(0.0, f32::max),
-    };
+    let totals = crate::sim::run_state::totals_of(
+        rows,
+        (packing.wall_time, packing.substeps, packing.settled),
+        run.withdrawal_wall_time,
+    );
     let info = RunInfo {
         scene: scene.clone(),
         intruder_version: crate::output::run_record::INTRUDER_VERSION.into(),
