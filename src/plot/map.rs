@@ -472,9 +472,13 @@ mod tests {
             y_edges: vec![0.0, 1.0],
             values: vec![None],
         };
-        assert!(matches!(
-            displacement_map(&path, &empty, "t", 5.0, MapScale::default(), "Δy (d_g)"),
-            Err(PlotError::NoData { .. })
+        assert_no_data(displacement_map(
+            &path,
+            &empty,
+            "t",
+            5.0,
+            MapScale::default(),
+            "Δy (d_g)",
         ));
         assert!(!path.exists());
         no_temporary_left(&dir);

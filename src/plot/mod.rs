@@ -159,6 +159,14 @@ pub(crate) mod test_util {
         path
     }
 
+    /// The figure was refused for having nothing to plot ([`super::PlotError::NoData`]).
+    pub fn assert_no_data(drawn: Result<(), super::PlotError>) {
+        assert!(
+            matches!(drawn, Err(super::PlotError::NoData { .. })),
+            "{drawn:?}"
+        );
+    }
+
     /// No temporary file is left beside the figures.
     pub fn no_temporary_left(dir: &Path) {
         for entry in std::fs::read_dir(dir).unwrap() {

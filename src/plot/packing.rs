@@ -726,10 +726,7 @@ mod tests {
             count += 1;
         }
         assert_eq!(count, 5);
-        assert!(matches!(
-            packing_frames_gif(&path, &layout, &radii, &[], 100),
-            Err(PlotError::NoData { .. })
-        ));
+        assert_no_data(packing_frames_gif(&path, &layout, &radii, &[], 100));
         no_temporary_left(&dir);
     }
 

@@ -437,13 +437,7 @@ mod tests {
             fit: None,
             line: false,
         };
-        assert!(matches!(
-            pdf_loglog(&path, "t", "x", &[curve]),
-            Err(PlotError::NoData { .. })
-        ));
-        assert!(matches!(
-            pdf_semilog(&path, "t", "x", &[]),
-            Err(PlotError::NoData { .. })
-        ));
+        assert_no_data(pdf_loglog(&path, "t", "x", &[curve]));
+        assert_no_data(pdf_semilog(&path, "t", "x", &[]));
     }
 }

@@ -222,13 +222,7 @@ mod tests {
             model: None,
             line: false,
         };
-        assert!(matches!(
-            profiles(&path, "t", "x", &[curve]),
-            Err(PlotError::NoData { .. })
-        ));
-        assert!(matches!(
-            profiles(&path, "t", "x", &[]),
-            Err(PlotError::NoData { .. })
-        ));
+        assert_no_data(profiles(&path, "t", "x", &[curve]));
+        assert_no_data(profiles(&path, "t", "x", &[]));
     }
 }

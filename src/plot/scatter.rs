@@ -317,10 +317,7 @@ mod tests {
         parameter_vs_width(&path, "γ₀ against D", "γ₀", &points).unwrap();
         assert_eq!(png_size(&path), style::FIGURE_SIZE);
         assert!(distinct_colours(&path) > 5);
-        assert!(matches!(
-            parameter_vs_width(&path, "t", "y", &[(f64::NAN, 1.0, 0.1)]),
-            Err(PlotError::NoData { .. })
-        ));
+        assert_no_data(parameter_vs_width(&path, "t", "y", &[(f64::NAN, 1.0, 0.1)]));
         no_temporary_left(&dir);
     }
 
@@ -353,10 +350,7 @@ mod tests {
         assert_eq!(png_size(&path), style::TWO_PANEL_SIZE);
         assert!(distinct_colours(&path) > 10);
         let empty = vec![("γ₀".to_string(), Vec::new())];
-        assert!(matches!(
-            regions_vs_width(&path, "t", &empty),
-            Err(PlotError::NoData { .. })
-        ));
+        assert_no_data(regions_vs_width(&path, "t", &empty));
         no_temporary_left(&dir);
     }
 }

@@ -255,13 +255,7 @@ mod tests {
             series: vec![(1.0, -1.0)],
             ..panels[0].clone()
         };
-        assert!(matches!(
-            time_series(&path, "t", &[negative]),
-            Err(PlotError::NoData { .. })
-        ));
-        assert!(matches!(
-            time_series(&path, "t", &[]),
-            Err(PlotError::NoData { .. })
-        ));
+        assert_no_data(time_series(&path, "t", &[negative]));
+        assert_no_data(time_series(&path, "t", &[]));
     }
 }

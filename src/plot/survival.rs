@@ -283,14 +283,8 @@ mod tests {
             exponential: Some(vec![(1.0, 1.0), (2.0, 0.5)]),
             power_law: None,
         };
-        assert!(matches!(
-            survival(&path, "t", "t", &[c]),
-            Err(PlotError::NoData { .. })
-        ));
-        assert!(matches!(
-            survival(&path, "t", "t", &[]),
-            Err(PlotError::NoData { .. })
-        ));
+        assert_no_data(survival(&path, "t", "t", &[c]));
+        assert_no_data(survival(&path, "t", "t", &[]));
         assert!(!path.exists());
         no_temporary_left(&dir);
     }
