@@ -298,7 +298,7 @@ fn waiting(w: &WidthResults, above_50: bool) -> String {
         &w.waiting_above_mean
     };
     let p = if r.p_value.is_finite() {
-        format!(", p = {:.3}", r.p_value)
+        format!(", {}", super::summary::vuong_p_text(r.p_value))
     } else {
         String::new()
     };

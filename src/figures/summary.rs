@@ -238,9 +238,9 @@ fn waiting_order_line(w: &crate::analysis::results::WaitingResult) -> String {
     let mut parts = Vec::new();
     if w.uncensored_p_value.is_finite() {
         parts.push(format!(
-            "blind to the window: {} (p = {:.2}), alpha {:.2} against {:.2}",
+            "blind to the window: {} ({}), alpha {:.2} against {:.2}",
             w.uncensored_leaning.replace('_', " "),
-            w.uncensored_p_value,
+            vuong_p_text(w.uncensored_p_value),
             w.uncensored_power_law_alpha,
             w.power_law_alpha
         ));
@@ -281,11 +281,21 @@ fn p_value_text(p: f64) -> String {
     }
 }
 
+/// Vuong's p-value as the summary, legends and report say it: two decimals, or below the
+/// smallest two decimals can show.
+pub(crate) fn vuong_p_text(p: f64) -> String {
+    if p < 0.005 {
+        "p < 0.005".into()
+    } else {
+        format!("p = {p:.2}")
+    }
+}
+
 /// A waiting-time verdict with its p-value, as said in legends and the summary.
 pub(crate) fn verdict(r: &crate::analysis::results::WaitingResult) -> String {
     use crate::analysis::avalanches::waiting::MIN_WAITING_TIMES;
     if r.p_value.is_finite() {
-        format!("{} (p = {:.2})", r.verdict_in_words(), r.p_value)
+        format!("{} ({})", r.verdict_in_words(), vuong_p_text(r.p_value))
     } else if r.count < MIN_WAITING_TIMES {
         format!(
             "{}: fewer than {MIN_WAITING_TIMES} times, neither form fitted",
@@ -326,6 +336,14 @@ mod tests {
             },
             janssen: None,
         }
+    }
+
+    /// A p-value too small for two decimals is said as a bound, never as "p = 0.00".
+    #[test]
+    fn a_tiny_p_value_is_said_as_a_bound() {
+        assert_eq!(vuong_p_text(1e-9), "p < 0.005");
+        assert_eq!(vuong_p_text(0.004), "p < 0.005");
+        assert_eq!(vuong_p_text(0.06), "p = 0.06");
     }
 
     #[test]

@@ -21,32 +21,35 @@ pub struct PowerLawTail {
     pub density_at_x_min: f64,
 }
 
+/// A fitted curve `y(x)` at 101 points `x(i)`, `i = 0..=100`.
+fn sampled(x: impl Fn(usize) -> f64, y: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
+    (0..=100).map(|i| (x(i), y(x(i)))).collect()
+}
+
+/// Whether a fit can be drawn: its numbers finite, its scale (`x_min` of a power law, the
+/// mean of an exponential) positive, a range to draw over and a positive density.
+fn drawable(numbers: [f64; 4], scale: f64, x_min: f64, x_max: f64, density: f64) -> bool {
+    numbers.iter().all(|v| v.is_finite()) && scale > 0.0 && x_max > x_min && density > 0.0
+}
+
 impl PowerLawTail {
     fn curve(&self, log_spaced: bool) -> Vec<(f64, f64)> {
-        let n = 100;
-        (0..=n)
-            .map(|i| {
-                let t = i as f64 / n as f64;
-                let x = if log_spaced {
-                    self.x_min * (self.x_max / self.x_min).powf(t)
-                } else {
-                    self.x_min + t * (self.x_max - self.x_min)
-                };
-                (
-                    x,
-                    self.density_at_x_min * (x / self.x_min).powf(-self.alpha),
-                )
-            })
-            .collect()
+        let x = |i: usize| {
+            let t = i as f64 / 100.0;
+            if log_spaced {
+                self.x_min * (self.x_max / self.x_min).powf(t)
+            } else {
+                self.x_min + t * (self.x_max - self.x_min)
+            }
+        };
+        sampled(x, |x| {
+            self.density_at_x_min * (x / self.x_min).powf(-self.alpha)
+        })
     }
 
     fn usable(&self) -> bool {
-        [self.alpha, self.x_min, self.x_max, self.density_at_x_min]
-            .iter()
-            .all(|v| v.is_finite())
-            && self.x_min > 0.0
-            && self.x_max > self.x_min
-            && self.density_at_x_min > 0.0
+        let (lo, hi, d) = (self.x_min, self.x_max, self.density_at_x_min);
+        drawable([self.alpha, lo, hi, d], lo, lo, hi, d)
     }
 }
 
@@ -64,25 +67,15 @@ pub struct ExponentialFit {
 
 impl ExponentialFit {
     fn curve(&self) -> Vec<(f64, f64)> {
-        let n = 100;
-        (0..=n)
-            .map(|i| {
-                let x = self.x_min + (self.x_max - self.x_min) * i as f64 / n as f64;
-                (
-                    x,
-                    self.density_at_x_min * (-(x - self.x_min) / self.mean).exp(),
-                )
-            })
-            .collect()
+        let x = |i: usize| self.x_min + (self.x_max - self.x_min) * i as f64 / 100.0;
+        sampled(x, |x| {
+            self.density_at_x_min * (-(x - self.x_min) / self.mean).exp()
+        })
     }
 
     fn usable(&self) -> bool {
-        [self.mean, self.x_min, self.x_max, self.density_at_x_min]
-            .iter()
-            .all(|v| v.is_finite())
-            && self.mean > 0.0
-            && self.x_max > self.x_min
-            && self.density_at_x_min > 0.0
+        let (lo, hi, d) = (self.x_min, self.x_max, self.density_at_x_min);
+        drawable([self.mean, lo, hi, d], self.mean, lo, hi, d)
     }
 }
 
