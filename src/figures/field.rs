@@ -186,6 +186,35 @@ pub(super) fn draw_parameters(results: &Results, w: &mut Writer) {
             &dp,
         )
     });
+    // The tail exponent against D with the share of states holding an arch at the right:
+    // the study's figure 4c, where the arches take over as the tail flattens.
+    let alpha: Vec<_> = results
+        .widths
+        .iter()
+        .map(|r| (r.width, r.avalanche_tail.alpha, r.avalanche_tail.error))
+        .collect();
+    let arches: Vec<_> = results
+        .widths
+        .iter()
+        .map(|r| {
+            let s = &r.arches.share_of_states;
+            (r.width, s.value, s.error)
+        })
+        .collect();
+    w.png("alpha_vs_D.png", |p| {
+        plot::scatter::parameter_and_share_vs(
+            p,
+            "Avalanche-size tail exponent and arches (error bars: over runs)",
+            &plot::style::length_label("D"),
+            "tail exponent α",
+            &alpha,
+            None,
+            Some(plot::scatter::Share {
+                label: "share of states with an arch",
+                points: &arches,
+            }),
+        )
+    });
     let series =
         |pick: fn(&crate::analysis::results::RegionFit) -> crate::analysis::results::Measured| {
             FitRegion::ALL

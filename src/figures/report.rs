@@ -105,6 +105,15 @@ pub fn caption(file: &str) -> Option<String> {
              last state."
         ));
     }
+    if file == "sweep_alpha_arches.png" {
+        return Some(
+            "The avalanche-size tail exponent against the swept value with errors over runs \
+             (left axis), its fitted step between two plateaus with the change point and its \
+             16-84% interval, and the share of rest states holding an arch (right axis, \
+             squares): the study's figure 4c."
+                .into(),
+        );
+    }
     if let Some(name) = file
         .strip_prefix("sweep_")
         .and_then(|r| r.strip_suffix(".png"))
@@ -120,6 +129,7 @@ pub fn caption(file: &str) -> Option<String> {
         "profile_y3.csv" | "profile_x0.csv" => "The profile's points: position, mean, standard error, count and the model's value.",
         "gamma0_vs_D.png" => "The headline fit's amplitude gamma_0 of the kinematic model against the intruder width D, with errors over runs.",
         "Dp_vs_D.png" => "The headline fit's diffusion length D_p of the kinematic model against the intruder width D, with errors over runs.",
+        "alpha_vs_D.png" => "The avalanche-size tail exponent against the intruder width D with errors over runs (left axis), and the share of rest states holding an arch (right axis, squares): the study's figure 4c.",
         "fit_regions.png" => "gamma_0 and D_p fitted over every fit region (whole, profiles, band) against D, side by side.",
         "avalanche_series.png" => "N_A, the number of discs that moved farther than one step (d_g/16) in a step, against step, for the first run of each width.",
         "avalanche_pdf.png" => "The probability density of N_A in logarithmic bins, log-log, with the power-law tail fitted by maximum likelihood above its objectively chosen cut-off; the exponents are in the legend.",
@@ -526,6 +536,8 @@ mod tests {
             "fit_residual_map_D5.png",
             "arch_series_D2.5.png",
             "sweep_gamma0.png",
+            "sweep_alpha_arches.png",
+            "alpha_vs_D.png",
             "profile_y3.png",
             "waiting_above_50.png",
             "results.json",

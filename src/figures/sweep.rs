@@ -173,6 +173,7 @@ pub fn summary_figures(
     ];
     let mut written = Vec::new();
     let mut change_points = Vec::new();
+    let mut alpha_step = None;
     for (name, y_label, title, get) in quantities {
         let points: Vec<(f64, f64, f64)> = rows
             .iter()
@@ -217,6 +218,38 @@ pub fn summary_figures(
             Err(crate::plot::PlotError::NoData { .. }) => {}
             Err(e) => return Err(e.to_string()),
         }
+        if name == "alpha" {
+            alpha_step = step;
+        }
+    }
+    // The exponent with its step and the arches on one figure, the study's figure 4c.
+    let alpha: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .map(|(x, r)| (*x, r.avalanche_tail.alpha, r.avalanche_tail.error))
+        .collect();
+    let arches: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .map(|(x, r)| {
+            let s = &r.arches.share_of_states;
+            (*x, s.value, s.error)
+        })
+        .collect();
+    let path = out.join("sweep_alpha_arches.png");
+    match crate::plot::scatter::parameter_and_share_vs(
+        &path,
+        &format!("Tail exponent and arches against {}", axis.field),
+        &field_label(&axis.field),
+        "tail exponent α",
+        &alpha,
+        alpha_step.as_ref(),
+        Some(crate::plot::scatter::Share {
+            label: "share of states with an arch",
+            points: &arches,
+        }),
+    ) {
+        Ok(()) => written.push(path),
+        Err(crate::plot::PlotError::NoData { .. }) => {}
+        Err(e) => return Err(e.to_string()),
     }
     Ok(SweepSummary {
         written,

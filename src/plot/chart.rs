@@ -357,6 +357,56 @@ where
         .build_cartesian_2d(x, y)
 }
 
+/// As [`chart_on`], with a band of `right` pixels at the right for a second vertical axis
+/// (none when 0).
+pub(crate) fn chart_with_right_on<'a, DB, X, Y>(
+    area: &'a DrawingArea<DB, Shift>,
+    x: X,
+    y: Y,
+    right: u32,
+) -> Drawn<Chart<'a, DB, X::CoordDescType, Y::CoordDescType>, DB>
+where
+    DB: DrawingBackend,
+    X: plotters::coord::ranged1d::AsRangedCoord,
+    Y: plotters::coord::ranged1d::AsRangedCoord,
+{
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA);
+    if right > 0 {
+        builder.right_y_label_area_size(right);
+    }
+    builder.build_cartesian_2d(x, y)
+}
+
+/// Draws the second vertical axis of `chart`, at its right, named `label`, with the tick
+/// labels and fonts of the first.
+pub(crate) fn draw_right_axis<'a, DB, X, Y, SX, SY>(
+    chart: &mut plotters::chart::DualCoordChartContext<
+        'a,
+        DB,
+        Cartesian2d<X, Y>,
+        Cartesian2d<SX, SY>,
+    >,
+    label: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend,
+    X: Ranged,
+    Y: Ranged,
+    SX: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    SY: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_secondary_axes()
+        .y_desc(label)
+        .y_label_formatter(&|v: &f64| tick_label(v))
+        .label_style(tick_font())
+        .axis_desc_style(label_font())
+        .draw()
+}
+
 /// Draws the axes of `chart` as `axes` says: descriptions, tick labels, fonts and grid.
 pub(crate) fn draw_axes<DB, X, Y>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<X, Y>>,

@@ -5,6 +5,8 @@ use super::style;
 use super::{chart, colour, marks};
 use super::{write_atomically, PlotError};
 use crate::analysis::avalanches::change_point::StepChange;
+use plotters::chart::DualCoordChartContext;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -64,6 +66,36 @@ pub fn parameter_vs(
     points: &[(f64, f64, f64)],
     step: Option<&StepChange>,
 ) -> Result<(), PlotError> {
+    parameter_and_share_vs(path, title, x_label, y_label, points, step, None)
+}
+
+/// A share (`0` to `1`) drawn beside a parameter on an axis of its own at the right.
+#[derive(Debug, Clone, Copy)]
+pub struct Share<'a> {
+    /// The right axis's name, also its legend entry.
+    pub label: &'a str,
+    /// `(x, share, error)`; points with a non-finite share are left out.
+    pub points: &'a [(f64, f64, f64)],
+}
+
+/// Top of a share's axis: a little above 1, so that a share of 1 is not drawn on the frame.
+const SHARE_TOP: f64 = 1.05;
+
+/// As [`parameter_vs`], with a share on a second axis at the right, from 0 to 1 (e.g. the
+/// share of rest states with an arch beside the tail exponent, the study's figure 4c): its
+/// points hollow squares of another colour with error bars, named in the legend.
+///
+/// Errors: no finite point of the parameter ([`PlotError::NoData`]); drawing or writing
+/// failures.
+pub fn parameter_and_share_vs(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(f64, f64, f64)],
+    step: Option<&StepChange>,
+    share: Option<Share>,
+) -> Result<(), PlotError> {
     // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
     // one piece so that the layering reads top to bottom.
     let data: Vec<(f64, f64, f64)> = points
@@ -102,59 +134,126 @@ pub fn parameter_vs(
         let e = |err| PlotError::draw(path, err);
         let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
         let area = chart::body(&root);
-        let mut chart = chart::chart_on(&area, x0..x1, y0..y1).map_err(e)?;
-        chart::draw_axes(&mut chart, &chart::Axes::linear(x_label, y_label)).map_err(e)?;
-        let colour = colour::curve_colour(0);
-        marks::draw_error_bars(&mut chart, &data, colour).map_err(e)?;
-        let markers: Vec<(f64, f64)> = data.iter().map(|p| (p.0, p.1)).collect();
-        marks::draw_markers(&mut chart, &markers, 0, colour, None, false).map_err(e)?;
-        if let Some(s) = step {
-            let fit = colour::curve_colour(1);
-            let (lo, hi) = (s.location_low, s.location_high);
-            if lo.is_finite() && hi.is_finite() && hi > lo {
-                chart
-                    .draw_series([Rectangle::new([(lo, y0), (hi, y1)], fit.mix(0.15).filled())])
-                    .map_err(e)?
-                    .label(format!("change point, 16-84% interval {lo:.2}-{hi:.2}"))
-                    .legend(move |(x, y)| {
-                        Rectangle::new([(x, y - 5), (x + 18, y + 5)], fit.mix(0.15).filled())
-                    });
+        let axes = chart::Axes::linear(x_label, y_label);
+        match share {
+            None => {
+                let mut chart = chart::chart_on(&area, x0..x1, y0..y1).map_err(e)?;
+                chart::draw_axes(&mut chart, &axes).map_err(e)?;
+                draw_parameter(&mut chart, &data, None, step, (y0, y1)).map_err(e)?;
+                if step.is_some() {
+                    chart::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(e)?;
+                }
             }
-            let x_min = data.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
-            let x_max = data.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    [(s.location, y0), (s.location, y1)],
-                    6,
-                    4,
-                    fit.stroke_width(2),
-                ))
-                .map_err(e)?
-                .label(format!("change at {:.2}", s.location))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], fit.stroke_width(2)));
-            chart
-                .draw_series([
-                    PathElement::new(
-                        [(x_min, s.below.0), (s.location, s.below.0)],
-                        fit.stroke_width(3),
-                    ),
-                    PathElement::new(
-                        [(s.location, s.above.0), (x_max, s.above.0)],
-                        fit.stroke_width(3),
-                    ),
-                ])
-                .map_err(e)?
-                .label(format!(
-                    "plateaus {} and {}",
-                    style::format_with_error(s.below.0, s.below.1),
-                    style::format_with_error(s.above.0, s.above.1)
-                ))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], fit.stroke_width(3)));
-            chart::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(e)?;
+            Some(share) => {
+                // The second axis takes the right label band before the first axes are
+                // drawn, so that their labels stay on the left.
+                let right = style::Y_LABEL_AREA;
+                let mut chart = chart::chart_with_right_on(&area, x0..x1, y0..y1, right)
+                    .map_err(e)?
+                    .set_secondary_coord(x0..x1, 0.0..SHARE_TOP);
+                chart::draw_axes(&mut chart, &axes).map_err(e)?;
+                let label = format!("{y_label} (left axis)");
+                draw_parameter(&mut chart, &data, Some(&label), step, (y0, y1)).map_err(e)?;
+                draw_share(&mut chart, share).map_err(e)?;
+                chart::draw_legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(e)?;
+            }
         }
         root.present().map_err(e)?;
         Ok(())
     })
+}
+
+/// The parameter's error bars and markers (named `label` in the legend, if given), and the
+/// step fitted to it (its interval, the change and the two plateaus, each named).
+fn draw_parameter<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    data: &[(f64, f64, f64)],
+    label: Option<&str>,
+    step: Option<&StepChange>,
+    (y0, y1): (f64, f64),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let colour = colour::curve_colour(0);
+    marks::draw_error_bars(chart, data, colour)?;
+    let markers: Vec<(f64, f64)> = data.iter().map(|p| (p.0, p.1)).collect();
+    marks::draw_markers(chart, &markers, 0, colour, label, false)?;
+    if let Some(s) = step {
+        let fit = colour::curve_colour(1);
+        let (lo, hi) = (s.location_low, s.location_high);
+        if lo.is_finite() && hi.is_finite() && hi > lo {
+            chart
+                .draw_series([Rectangle::new([(lo, y0), (hi, y1)], fit.mix(0.15).filled())])?
+                .label(format!("change point, 16-84% interval {lo:.2}-{hi:.2}"))
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 18, y + 5)], fit.mix(0.15).filled())
+                });
+        }
+        let x_min = data.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        let x_max = data.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(s.location, y0), (s.location, y1)],
+                6,
+                4,
+                fit.stroke_width(2),
+            ))?
+            .label(format!("change at {:.2}", s.location))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], fit.stroke_width(2)));
+        chart
+            .draw_series([
+                PathElement::new(
+                    [(x_min, s.below.0), (s.location, s.below.0)],
+                    fit.stroke_width(3),
+                ),
+                PathElement::new(
+                    [(s.location, s.above.0), (x_max, s.above.0)],
+                    fit.stroke_width(3),
+                ),
+            ])?
+            .label(format!(
+                "plateaus {} and {}",
+                style::format_with_error(s.below.0, s.below.1),
+                style::format_with_error(s.above.0, s.above.1)
+            ))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], fit.stroke_width(3)));
+    }
+    Ok(())
+}
+
+/// The share on the right axis: its name, error bars and hollow squares, and its legend
+/// entry.
+fn draw_share<'a, DB: DrawingBackend + 'a>(
+    chart: &mut DualCoordChartContext<
+        'a,
+        DB,
+        Cartesian2d<RangedCoordf64, RangedCoordf64>,
+        Cartesian2d<RangedCoordf64, RangedCoordf64>,
+    >,
+    share: Share,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart::draw_right_axis(chart, share.label)?;
+    let points: Vec<(f64, f64, f64)> = share
+        .points
+        .iter()
+        .copied()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    let colour = colour::curve_colour(2);
+    let line = colour.stroke_width(1);
+    let bars = points.iter().filter(|p| p.2.is_finite() && p.2 > 0.0);
+    chart.draw_secondary_series(bars.map(|&(x, y, e)| {
+        PathElement::new(vec![(x, (y - e).max(0.0)), (x, (y + e).min(1.0))], line)
+    }))?;
+    let s = style::MARKER_SIZE;
+    let square = colour.stroke_width(2);
+    chart
+        .draw_secondary_series(
+            points
+                .iter()
+                .map(|p| EmptyElement::at((p.0, p.1)) + Rectangle::new([(-s, -s), (s, s)], square)),
+        )?
+        .label(format!("{} (right axis)", share.label))
+        .legend(move |(x, y)| Rectangle::new([(x - s, y - s), (x + s, y + s)], square));
+    Ok(())
 }
 
 /// Draws fitted parameters per fit region against the intruder width, one panel per
@@ -303,6 +402,46 @@ fn draw_region_panel<DB: DrawingBackend>(
 mod tests {
     use super::*;
     use crate::plot::test_util::*;
+
+    /// The exponent with the arch share on its own axis draws both, the second in its own
+    /// colour, and is refused without a finite exponent however many shares it has.
+    #[test]
+    fn a_share_on_a_second_axis_is_drawn_beside_the_parameter() {
+        let alpha = [
+            (2.5, 1.66, 0.04),
+            (5.0, 2.0, 0.03),
+            (7.5, 2.19, 0.09),
+            (10.0, 2.56, 0.13),
+        ];
+        let arches = [
+            (2.5, 0.65, 0.03),
+            (5.0, 0.22, 0.02),
+            (7.5, 0.01, 0.01),
+            (10.0, 0.0, 0.0),
+        ];
+        let share = Share {
+            label: "share of states with an arch",
+            points: &arches,
+        };
+        let path = assert_drawn("share", style::FIGURE_SIZE, 5, |p| {
+            parameter_and_share_vs(p, "α and arches", "D (d_g)", "α", &alpha, None, Some(share))
+        });
+        let img = image::open(&path).unwrap().to_rgb8();
+        let second = colour::curve_colour(2);
+        assert!(
+            img.pixels().any(|p| p.0 == [second.0, second.1, second.2]),
+            "the share's colour is drawn"
+        );
+        assert_no_data(parameter_and_share_vs(
+            &path,
+            "t",
+            "x",
+            "y",
+            &[(f64::NAN, 1.0, 0.1)],
+            None,
+            Some(share),
+        ));
+    }
 
     #[test]
     fn parameter_plot_is_a_png_of_the_figure_size() {
