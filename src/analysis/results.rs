@@ -11,16 +11,16 @@ use crate::analysis::resample::bootstrap_over_runs;
 use serde::{Deserialize, Serialize};
 
 /// A named region of the displacement field over which the kinematic model is fitted
-/// (always between `DEFAULT_FIT_Y_MIN` and [`FIT_Y_MAX`] above the tip).
+/// (always between `DEFAULT_FIT_Y_MIN` and [`crate::analysis::ensemble::FIT_Y_MAX`] above the tip).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FitRegion {
     /// Every bin of the field, all `x`, each weighted by its number of discs.
     Whole,
     /// The two profiles together: along `y = PROFILE_Y` (all `x`) and along the axis
-    /// `x = 0` (discs within [`PROFILE_HALF_WIDTH`] of each line, in bins of the grid).
+    /// `x = 0` (discs within [`crate::analysis::ensemble::PROFILE_HALF_WIDTH`] of each line, in bins of the grid).
     Profiles,
-    /// The bins with `|x| <= k D` ([`AnalysisOptions::band_half_width`] is `k`).
+    /// The bins with `|x| <= k D` ([`crate::analysis::ensemble::AnalysisOptions::band_half_width`] is `k`).
     Band,
 }
 
@@ -267,7 +267,7 @@ pub struct CollapseWaits {
     /// Median, steps (NaN: none).
     pub median: f64,
     /// `L_power_law - L_exponential` of Vuong's comparison (NaN: fewer than
-    /// [`MIN_WAITING_TIMES`] times).
+    /// [`crate::analysis::avalanches::waiting::MIN_WAITING_TIMES`] times).
     pub log_likelihood_ratio: f64,
     /// Significance of the sign of the ratio (NaN: not compared).
     pub p_value: f64,
@@ -512,11 +512,11 @@ pub struct ForceResults {
     /// Avalanches with `N_A > 100` behind `tip_load_before_large`.
     pub large_avalanches: usize,
     /// Pearson correlation of the tip load's drop over step `k`, `L(k-1) - L(k)`, with
-    /// `N_A(k + lag)`, for the lags of [`LAGS`]: `(lag, correlation, error over runs)`.
+    /// `N_A(k + lag)`, for the lags of [`crate::analysis::forces::statistics::LAGS`]: `(lag, correlation, error over runs)`.
     pub drop_correlation: Vec<(i32, f64, f64)>,
     /// Decay rate `beta` of the exponential tail `P(f/<f>) ~ exp(-beta f/<f>)` above
-    /// [`FORCE_TAIL_FROM`] (maximum likelihood), disc–disc contacts, `<f>` the mean of the
-    /// state's band of depth ([`FORCE_BAND`]).
+    /// [`crate::analysis::forces::statistics::FORCE_TAIL_FROM`] (maximum likelihood), disc–disc contacts, `<f>` the mean of the
+    /// state's band of depth ([`crate::analysis::forces::statistics::FORCE_BAND`]).
     pub force_decay: OverRuns,
     /// Share of the contacts at the Coulomb limit, mean over states.
     pub at_coulomb_limit: OverRuns,

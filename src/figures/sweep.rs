@@ -33,7 +33,7 @@ pub fn field_label(field: &str) -> String {
 /// Bootstrap refits of a change point.
 pub const CHANGE_POINT_RESAMPLES: usize = 2000;
 
-/// Where one fitted quantity steps along the swept field ([`StepChange`]).
+/// Where one fitted quantity steps along the swept field ([`crate::analysis::avalanches::change_point::StepChange`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ChangePoint {
     /// The quantity (`alpha`).

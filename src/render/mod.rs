@@ -5,7 +5,7 @@
 //!   vertical displacement since state 0, with the walls, the lids, the intruder at its
 //!   tip height, the free space held open above the tip shaded and the discs of its arch
 //!   (if any) ringed. The colour scale is the
-//!   same for every picture of a run ([`colour_range`]).
+//!   same for every picture of a run (`pictures::colour_range`).
 //! - [`animate`]: the withdrawal as an animated GIF, one frame per rest state or every
 //!   n-th, the step and `N_A` written on each frame; the whole cell or a zoom on the
 //!   region around the intruder.

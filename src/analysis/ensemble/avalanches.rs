@@ -48,7 +48,7 @@ impl Ensemble {
     }
 
     /// The maximum-likelihood exponent of the pooled avalanche-size tail, without errors
-    /// (`None` if no tail could be fitted): the cheap form of [`WidthResults::avalanche_tail`]
+    /// (`None` if no tail could be fitted): the cheap form of [`crate::analysis::results::WidthResults::avalanche_tail`]
     /// for comparing many ensembles.
     pub fn tail_exponent(&self) -> Option<f64> {
         let options = PowerLawOptions {

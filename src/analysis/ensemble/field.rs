@@ -31,7 +31,7 @@ impl Ensemble {
         .ok()
     }
 
-    /// The kinematic model fitted over the headline region ([`AnalysisOptions::fit_region`]).
+    /// The kinematic model fitted over the headline region ([`super::AnalysisOptions::fit_region`]).
     pub fn kinematic_fit(&self) -> Option<KinematicFit> {
         self.fit(self.options.fit_region)
     }
