@@ -47,6 +47,10 @@ fn main() -> Result<(), String> {
     };
     let outcome =
         run_from(&other, packing, record.wall_time, &options).map_err(|e| e.to_string())?;
-    println!("{outcome:?}");
+    let t = &outcome.info.totals;
+    println!(
+        "{out}: {} rest states, {} unsettled steps, withdrawal {:.0} s",
+        outcome.info.states, t.unsettled_steps, t.withdrawal_wall_time
+    );
     Ok(())
 }
