@@ -9,7 +9,7 @@ use super::rest::{settle, RestRule};
 use super::settings::Settings;
 use super::stepper::System;
 
-const G: f64 = 2452.5;
+const G: f64 = crate::input::scene::GRAVITY;
 
 /// A pseudo-random stream in [0, 1), for deterministic arrangements.
 struct Stream(u64);

@@ -122,7 +122,7 @@ mod tests {
         b.add_disc([0.0, 1.0], 0.5, 1.0, true, 0.1, 0);
         b.add_imposed([0.0, -1.0], Shape::Box { half: [5.0, 1.0] }, 0.1, -1);
         let settings = Settings::default();
-        let mut system = System::new(b, [0.0, -2452.5], &settings);
+        let mut system = System::new(b, [0.0, -crate::input::scene::GRAVITY], &settings);
         let rule = RestRule {
             sleep_velocity: 2.0,
             sleep_time: 0.005,
@@ -130,7 +130,7 @@ mod tests {
         let s = settle(&mut system, rule, 1.0, |_| {});
         assert!(s.settled, "{s:?}");
         // The fall of half a d_g takes sqrt(2 * 0.5 / g) = 20.2 ms; then 5 ms of rest.
-        let fall = (2.0 * 0.5 / 2452.5f64).sqrt();
+        let fall = (2.0 * 0.5 / crate::input::scene::GRAVITY).sqrt();
         assert!(
             s.sim_time > fall + 0.005 - 1e-3 && s.sim_time < fall + 0.005 + 2e-3,
             "{s:?}"
@@ -143,7 +143,7 @@ mod tests {
         // Too short a bound: unsettled.
         let mut b = Bodies::new();
         b.add_disc([0.0, 1.0], 0.5, 1.0, true, 0.1, 0);
-        let mut falling = System::new(b, [0.0, -2452.5], &settings);
+        let mut falling = System::new(b, [0.0, -crate::input::scene::GRAVITY], &settings);
         let s = settle(&mut falling, rule, 0.01, |_| {});
         assert!(!s.settled && s.time_steps == 100, "{s:?}");
     }

@@ -21,7 +21,7 @@ use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const G: f64 = 2452.5;
+const G: f64 = intruder::input::scene::GRAVITY;
 const MU: f64 = 0.3;
 const HALF_WIDTH: f64 = 4.0;
 /// Discs of the pile at rest.
