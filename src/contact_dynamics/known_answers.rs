@@ -409,25 +409,29 @@ fn a_lid_moves_vertically_only_and_its_contacts_carry_its_weight() {
 /// (angular momentum about the contact line is conserved) and spins at `2V/(3r)`.
 #[test]
 fn the_kinematic_bar_drags_a_disc_by_friction() {
-    let r = 0.5;
-    let speed = 10.0;
-    let mut b = Bodies::new();
-    b.add_disc([1.0 + r, 0.0], r, disc_mass(r), true, 0.5, 0);
-    let bar = b.add_imposed(
-        [0.0, 0.0],
-        Shape::Capsule {
-            half_length: 50.0,
-            radius: 1.0,
-        },
-        0.5,
-        -4,
-    );
-    b.set_velocity(bar, [0.0, -speed]);
-    // Gravity presses the disc against the bar, and nothing else acts along it.
-    let mut system = System::new(b, [-G, 0.0], &Settings::default());
-    for _ in 0..300 {
-        system.step();
-    }
+    let (r, speed) = (0.5, 10.0);
+    // The disc beside the bar, both of friction `mu`, after 300 time steps; the bar's index.
+    let dragged = |mu: f64| {
+        let mut b = Bodies::new();
+        b.add_disc([1.0 + r, 0.0], r, disc_mass(r), true, mu, 0);
+        let bar = b.add_imposed(
+            [0.0, 0.0],
+            Shape::Capsule {
+                half_length: 50.0,
+                radius: 1.0,
+            },
+            mu,
+            -4,
+        );
+        b.set_velocity(bar, [0.0, -speed]);
+        // Gravity presses the disc against the bar, and nothing else acts along it.
+        let mut system = System::new(b, [-G, 0.0], &Settings::default());
+        for _ in 0..300 {
+            system.step();
+        }
+        (system, bar)
+    };
+    let (system, bar) = dragged(0.5);
     let [vx, vy, w] = system.bodies.vel[0];
     assert!(vx.abs() < 1e-9, "{vx}");
     assert!(close(vy, -speed / 3.0, 1e-9), "{vy}");
@@ -438,22 +442,7 @@ fn the_kinematic_bar_drags_a_disc_by_friction() {
         1e-12
     ));
     // A frictionless bar slides past.
-    let mut b = Bodies::new();
-    b.add_disc([1.0 + r, 0.0], r, disc_mass(r), true, 0.0, 0);
-    let bar = b.add_imposed(
-        [0.0, 0.0],
-        Shape::Capsule {
-            half_length: 50.0,
-            radius: 1.0,
-        },
-        0.0,
-        -4,
-    );
-    b.set_velocity(bar, [0.0, -speed]);
-    let mut system = System::new(b, [-G, 0.0], &Settings::default());
-    for _ in 0..300 {
-        system.step();
-    }
+    let (system, _) = dragged(0.0);
     let [vx, vy, w] = system.bodies.vel[0];
     assert!(
         vx.abs() < 1e-9 && vy.abs() < 1e-9 && w.abs() < 1e-9,
