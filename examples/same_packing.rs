@@ -19,6 +19,7 @@ fn main() -> Result<(), String> {
         return Err("usage: same_packing BASE OTHER SEED OUT PACKINGS".into());
     };
     let load = |p: &str| Scene::load(Path::new(p)).map_err(|e| e.to_string());
+    let (base_file, other_file) = (base, other);
     let (mut base, mut other) = (load(base)?, load(other)?);
     let seed: u64 = seed.parse().map_err(|e| format!("SEED: {e}"))?;
     base.seed = seed;
@@ -27,7 +28,10 @@ fn main() -> Result<(), String> {
     let mut probe = other.clone();
     probe.solver = base.solver.clone();
     if probe != base {
-        return Err("the two scenes differ beyond their solver settings".into());
+        return Err(format!(
+            "{other_file} differs from {base_file} beyond `solver`: only the solver may differ, \
+             or the packing would not be {other_file}'s own"
+        ));
     }
     let options = RunOptions {
         packing_cache: Some(packings.into()),
