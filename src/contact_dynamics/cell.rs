@@ -243,14 +243,7 @@ impl Cell {
 
     /// The boundaries a disc can press into now, for the overlap measure of `steps.csv`.
     pub fn boundaries(&self, scene: &Scene) -> Boundaries {
-        let g = CellGeometry::of(scene);
-        Boundaries {
-            half_width: g.half_width as f32,
-            floor_y: g.floor_y as f32,
-            intruder_width: g.intruder_width as f32,
-            tip_y: self.tip_y as f32,
-            lids: self.lid_boxes(),
-        }
+        CellGeometry::of(scene).boundaries(self.tip_y as f32, self.lid_boxes())
     }
 
     /// The force-carrying contacts of the last time step in the project's format: bodies

@@ -165,8 +165,7 @@ impl Detector {
             self.local.clear();
             let c = self.disc_cell[i] as usize;
             let (cx, cy) = (c % nx, c / nx);
-            let pi = bodies.pos[i];
-            let ri = bodies.radius[i];
+            let disc = Disc::of(bodies, i);
             for gy in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
                 for gx in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
                     let g = gy * nx + gx;
@@ -176,9 +175,7 @@ impl Detector {
                         if j <= i {
                             continue;
                         }
-                        if let Some(e) =
-                            disc_disc(i, j, pi, ri, bodies.pos[j], bodies.radius[j], alert)
-                        {
+                        if let Some(e) = disc_disc(disc, Disc::of(bodies, j), alert) {
                             self.local.push(e);
                         }
                     }
@@ -186,17 +183,17 @@ impl Detector {
             }
             for l in n..bodies.first_imposed() {
                 let half = bodies.lid_half[l - n];
-                if let Some(e) = disc_box(i, l, pi, ri, bodies.pos[l], half, alert) {
+                if let Some(e) = disc_box(disc, l, bodies.pos[l], half, alert) {
                     self.local.push(e);
                 }
             }
             for s in bodies.first_imposed()..bodies.len() {
                 let e = match bodies.shape(s) {
-                    Shape::Box { half } => disc_box(i, s, pi, ri, bodies.pos[s], half, alert),
+                    Shape::Box { half } => disc_box(disc, s, bodies.pos[s], half, alert),
                     Shape::Capsule {
                         half_length,
                         radius,
-                    } => disc_capsule(i, s, pi, ri, bodies.pos[s], half_length, radius, alert),
+                    } => disc_capsule(disc, s, bodies.pos[s], half_length, radius, alert),
                 };
                 if let Some(e) = e {
                     self.local.push(e);
@@ -211,36 +208,34 @@ impl Detector {
     }
 }
 
-/// The contact of discs `i < j`, if their gap is below `alert`.
-fn disc_disc(
-    i: usize,
-    j: usize,
-    pi: [f64; 2],
-    ri: f64,
-    pj: [f64; 2],
-    rj: f64,
-    alert: f64,
-) -> Option<Entry> {
-    let (dx, dy) = (pj[0] - pi[0], pj[1] - pi[1]);
-    let reach = ri + rj + alert;
-    if dx.abs() >= reach || dy.abs() >= reach {
-        return None;
+/// A disc as the detection sees it: its index, centre and radius.
+#[derive(Debug, Clone, Copy)]
+struct Disc {
+    index: usize,
+    centre: [f64; 2],
+    radius: f64,
+}
+
+impl Disc {
+    fn of(bodies: &Bodies, index: usize) -> Disc {
+        Disc {
+            index,
+            centre: bodies.pos[index],
+            radius: bodies.radius[index],
+        }
     }
-    let d2 = dx * dx + dy * dy;
-    if d2 >= reach * reach {
-        return None;
-    }
-    let d = d2.sqrt();
-    let normal = if d > 0.0 {
-        [dx / d, dy / d]
-    } else {
-        [0.0, 1.0]
-    };
+}
+
+/// The contact of discs `a` and `b` (`a.index < b.index`), if their gap is below `alert`.
+fn disc_disc(a: Disc, b: Disc, alert: f64) -> Option<Entry> {
+    let (pi, ri, pj, rj) = (a.centre, a.radius, b.centre, b.radius);
+    let offset = [pj[0] - pi[0], pj[1] - pi[1]];
+    let (normal, d) = nearer_than(offset, ri + rj + alert, [0.0, 1.0])?;
     let gap = d - ri - rj;
     let s = ri + 0.5 * gap;
     Some(Entry {
-        a: i as u32,
-        b: j as u32,
+        a: a.index as u32,
+        b: b.index as u32,
         normal,
         gap,
         point: [pi[0] + s * normal[0], pi[1] + s * normal[1]],
@@ -248,17 +243,10 @@ fn disc_disc(
     })
 }
 
-/// The contact of disc `i` (centre `c`, radius `r`) with the box `slot` (centre `bc`,
-/// half-extents `half`), if their gap is below `alert`.
-fn disc_box(
-    i: usize,
-    slot: usize,
-    c: [f64; 2],
-    r: f64,
-    bc: [f64; 2],
-    half: [f64; 2],
-    alert: f64,
-) -> Option<Entry> {
+/// The contact of `disc` with the box `slot` (centre `bc`, half-extents `half`), if their
+/// gap is below `alert`.
+fn disc_box(disc: Disc, slot: usize, bc: [f64; 2], half: [f64; 2], alert: f64) -> Option<Entry> {
+    let (c, r) = (disc.centre, disc.radius);
     let (ox, oy) = (c[0] - bc[0], c[1] - bc[1]);
     if ox.abs() >= half[0] + r + alert || oy.abs() >= half[1] + r + alert {
         return None;
@@ -286,40 +274,52 @@ fn disc_box(
             ([0.0, -s], -py - r, [c[0], bc[1] + s * half[1]])
         }
     };
-    let surface = [c[0] + r * normal[0], c[1] + r * normal[1]];
-    Some(Entry {
-        a: i as u32,
-        b: slot as u32,
-        normal,
-        gap,
-        point: [0.5 * (surface[0] + q[0]), 0.5 * (surface[1] + q[1])],
-        lever: [r, 0.0],
-    })
+    Some(against_wall(disc, slot, normal, gap, q))
 }
 
-/// The contact of disc `i` (centre `c`, radius `r`) with the vertical capsule `slot`
-/// (centre `bc`, straight half-length `half_length`, radius `radius`), if their gap is
-/// below `alert`.
-#[allow(clippy::too_many_arguments)]
+/// The contact of `disc` with the vertical capsule `slot` (centre `bc`, straight
+/// half-length `half_length`, radius `radius`), if their gap is below `alert`.
 fn disc_capsule(
-    i: usize,
+    disc: Disc,
     slot: usize,
-    c: [f64; 2],
-    r: f64,
     bc: [f64; 2],
     half_length: f64,
     radius: f64,
     alert: f64,
 ) -> Option<Entry> {
-    let reach = r + radius + alert;
-    let ox = c[0] - bc[0];
-    if ox.abs() >= reach {
-        return None;
-    }
+    let (c, r) = (disc.centre, disc.radius);
     // The axis's point nearest the centre.
     let sy = (c[1] - bc[1]).clamp(-half_length, half_length);
-    let (dx, dy) = (ox, c[1] - bc[1] - sy);
-    if dy.abs() >= reach {
+    // From the disc towards the axis, as from disc i towards disc j.
+    let towards = [-(c[0] - bc[0]), -(c[1] - bc[1] - sy)];
+    let (normal, d) = nearer_than(towards, r + radius + alert, [1.0, 0.0])?;
+    let gap = d - r - radius;
+    let axis = [bc[0], bc[1] + sy];
+    let q = [axis[0] - radius * normal[0], axis[1] - radius * normal[1]];
+    Some(against_wall(disc, slot, normal, gap, q))
+}
+
+/// The contact of `disc` with the wall body `slot` along `normal` (from the disc towards
+/// the wall), the wall's surface point being `q`: the contact point lies halfway between
+/// the two surfaces.
+fn against_wall(disc: Disc, slot: usize, normal: [f64; 2], gap: f64, q: [f64; 2]) -> Entry {
+    let (c, r) = (disc.centre, disc.radius);
+    let surface = [c[0] + r * normal[0], c[1] + r * normal[1]];
+    Entry {
+        a: disc.index as u32,
+        b: slot as u32,
+        normal,
+        gap,
+        point: [0.5 * (surface[0] + q[0]), 0.5 * (surface[1] + q[1])],
+        lever: [r, 0.0],
+    }
+}
+
+/// The unit vector along `offset` and its length, if that length is below `reach`
+/// (`fallback` where the two centres coincide).
+fn nearer_than(offset: [f64; 2], reach: f64, fallback: [f64; 2]) -> Option<([f64; 2], f64)> {
+    let [dx, dy] = offset;
+    if dx.abs() >= reach || dy.abs() >= reach {
         return None;
     }
     let d2 = dx * dx + dy * dy;
@@ -327,23 +327,8 @@ fn disc_capsule(
         return None;
     }
     let d = d2.sqrt();
-    let normal = if d > 0.0 {
-        [-dx / d, -dy / d]
-    } else {
-        [1.0, 0.0]
-    };
-    let gap = d - r - radius;
-    let surface = [c[0] + r * normal[0], c[1] + r * normal[1]];
-    let axis = [bc[0], bc[1] + sy];
-    let q = [axis[0] - radius * normal[0], axis[1] - radius * normal[1]];
-    Some(Entry {
-        a: i as u32,
-        b: slot as u32,
-        normal,
-        gap,
-        point: [0.5 * (surface[0] + q[0]), 0.5 * (surface[1] + q[1])],
-        lever: [r, 0.0],
-    })
+    let normal = if d > 0.0 { [dx / d, dy / d] } else { fallback };
+    Some((normal, d))
 }
 
 #[cfg(test)]

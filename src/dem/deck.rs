@@ -182,6 +182,20 @@ fn num(x: f64) -> String {
     format!("{x:?}")
 }
 
+/// What the model file, the parameters and the settings are written from.
+struct Deck<'a> {
+    /// The scene, with the packing's seed.
+    scene: &'a Scene,
+    /// The contact law and time step.
+    model: Model,
+    /// The withdrawal loop's counts of time steps.
+    lp: Loop,
+    /// The lids as rigid rows of particles.
+    lids: Vec<LidBody>,
+    /// The state the run starts from.
+    state0: &'a State0,
+}
+
 /// Writes the LAMMPS input of `scene` from `state0` into `dir` (created).
 pub fn write(scene: &Scene, state0: &State0, dir: &Path) -> Result<Export, DemError> {
     std::fs::create_dir_all(dir).map_err(|source| DemError::Io {
@@ -203,17 +217,21 @@ pub fn write(scene: &Scene, state0: &State0, dir: &Path) -> Result<Export, DemEr
     };
     put(files::DATA, data_file(&scene, state0, &lids))?;
     put(files::DECK, deck_file(&scene))?;
-    put(files::MODEL, model_file(&scene, &model, &lp, &lids, state0))?;
-    put(
-        files::PARAMETERS,
-        parameters(&scene, &model, &lp, &lids, state0),
-    )?;
+    let deck = Deck {
+        scene: &scene,
+        model,
+        lp,
+        lids,
+        state0,
+    };
+    put(files::MODEL, model_file(&deck))?;
+    put(files::PARAMETERS, parameters(&deck))?;
     put(files::SCENE, scene.to_ron())?;
     put(
         files::SCENE_JSON,
         serde_json::to_string_pretty(&scene).expect("a scene always serialises"),
     )?;
-    let settings = settings(&scene, &model, &lp, state0);
+    let settings = settings(&deck);
     let text = ron::ser::to_string_pretty(&settings, ron::ser::PrettyConfig::default())
         .expect("the settings always serialise");
     put(files::SETTINGS, text)?;
@@ -225,8 +243,8 @@ pub fn write(scene: &Scene, state0: &State0, dir: &Path) -> Result<Export, DemEr
         dir: dir.to_owned(),
         discs,
         lid_particles,
-        model,
-        lp,
+        model: deck.model,
+        lp: deck.lp,
     })
 }
 
@@ -311,13 +329,14 @@ fn deck_file(scene: &Scene) -> String {
     )
 }
 
-fn model_file(
-    scene: &Scene,
-    model: &Model,
-    lp: &Loop,
-    lids: &[LidBody],
-    state0: &State0,
-) -> String {
+fn model_file(deck: &Deck) -> String {
+    let Deck {
+        scene,
+        model,
+        lp,
+        lids,
+        state0,
+    } = deck;
     let cell = CellGeometry::of(scene);
     let m = &scene.material;
     let hw = cell.half_width;
@@ -517,13 +536,14 @@ fn model_file(
     s
 }
 
-fn parameters(
-    scene: &Scene,
-    model: &Model,
-    lp: &Loop,
-    lids: &[LidBody],
-    state0: &State0,
-) -> String {
+fn parameters(deck: &Deck) -> String {
+    let Deck {
+        scene,
+        model,
+        lp,
+        lids,
+        state0,
+    } = deck;
     let cell = CellGeometry::of(scene);
     let (m_friction, m_wall_friction) = (scene.material.friction, scene.material.wall_friction);
     let r_max = state0.radii.iter().copied().fold(0.0f32, f32::max) as f64;
@@ -585,7 +605,14 @@ fn parameters(
     format!("{{\n{}\n}}\n", body.join(",\n"))
 }
 
-fn settings(scene: &Scene, model: &Model, lp: &Loop, state0: &State0) -> DemSettings {
+fn settings(deck: &Deck) -> DemSettings {
+    let Deck {
+        scene,
+        model,
+        lp,
+        state0,
+        ..
+    } = deck;
     DemSettings {
         contact_model: "pair gran/hooke/history".into(),
         kn: model.kn,

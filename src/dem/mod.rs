@@ -272,36 +272,24 @@ pub fn state0_of_run(scene: &Scene, dir: &Path) -> Result<State0, DemError> {
             format!("{:?}", theirs.cell),
             format!("{:?}", scene.cell),
         ),
-        (
+        shown(
             "intruder.width",
-            theirs.intruder.width.to_string(),
-            scene.intruder.width.to_string(),
+            theirs.intruder.width,
+            scene.intruder.width,
         ),
-        (
+        shown(
             "intruder.tip_height",
-            theirs.intruder.tip_height.to_string(),
-            scene.intruder.tip_height.to_string(),
+            theirs.intruder.tip_height,
+            scene.intruder.tip_height,
         ),
-        (
-            "lids.count",
-            theirs.lids.count.to_string(),
-            scene.lids.count.to_string(),
-        ),
-        (
-            "lids.weight",
-            theirs.lids.weight.to_string(),
-            scene.lids.weight.to_string(),
-        ),
-        (
+        shown("lids.count", theirs.lids.count, scene.lids.count),
+        shown("lids.weight", theirs.lids.weight, scene.lids.weight),
+        shown(
             "lids.thickness",
-            theirs.lids.thickness.to_string(),
-            scene.lids.thickness.to_string(),
+            theirs.lids.thickness,
+            scene.lids.thickness,
         ),
-        (
-            "tip height of state 0",
-            run.steps[0].tip_y.to_string(),
-            "0".to_string(),
-        ),
+        shown("tip height of state 0", run.steps[0].tip_y, 0.0),
     ];
     for (field, theirs, ours) in checks {
         if theirs != ours {
@@ -336,6 +324,15 @@ pub fn state0_of_run(scene: &Scene, dir: &Path) -> Result<State0, DemError> {
             run.info.rapier2d_version
         ),
     })
+}
+
+/// One field of the run's scene beside the same field of the scene, both as written.
+fn shown<T: std::fmt::Display>(
+    field: &'static str,
+    theirs: T,
+    ours: T,
+) -> (&'static str, String, String) {
+    (field, theirs.to_string(), ours.to_string())
 }
 
 #[cfg(test)]

@@ -202,7 +202,7 @@ pub(super) fn draw_parameters(results: &Results, w: &mut Writer) {
         })
         .collect();
     w.png("alpha_vs_D.png", |p| {
-        plot::scatter::parameter_and_share_vs(
+        plot::scatter::parameter_vs(
             p,
             "Avalanche-size tail exponent and arches (error bars: over runs)",
             &plot::style::length_label("D"),

@@ -213,6 +213,7 @@ pub fn summary_figures(
             y_label,
             &points,
             step.as_ref(),
+            None,
         ) {
             Ok(()) => written.push(path),
             Err(crate::plot::PlotError::NoData { .. }) => {}
@@ -235,7 +236,7 @@ pub fn summary_figures(
         })
         .collect();
     let path = out.join("sweep_alpha_arches.png");
-    match crate::plot::scatter::parameter_and_share_vs(
+    match crate::plot::scatter::parameter_vs(
         &path,
         &format!("Tail exponent and arches against {}", axis.field),
         &field_label(&axis.field),

@@ -93,42 +93,21 @@ where
     let s = MARKER_SIZE;
     let style = colour.filled();
     let line = if legend_line { 12 } else { 0 };
-    match marker_polygon(shape, s) {
-        None => {
-            let anno = chart.draw_series(
-                points
-                    .iter()
-                    .map(|&p| EmptyElement::at(p) + Circle::new((0, 0), s, style)),
-            )?;
-            if let Some(label) = label {
-                anno.label(label).legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(
-                            vec![(-line, 0), (line, 0)],
-                            colour.stroke_width(LINE_WIDTH),
-                        )
-                        + Circle::new((0, 0), s, style)
-                });
-            }
+    let outline = marker_polygon(shape, s);
+    // One glyph, drawn at every point and in the legend, whatever its shape.
+    let glyph = move || -> DynElement<'static, DB, (i32, i32)> {
+        match &outline {
+            None => Circle::new((0, 0), s, style).into_dyn(),
+            Some(polygon) => Polygon::new(polygon.clone(), style).into_dyn(),
         }
-        Some(shape) => {
-            let legend_shape = shape.clone();
-            let anno = chart.draw_series(
-                points
-                    .iter()
-                    .map(|&p| EmptyElement::at(p) + Polygon::new(shape.clone(), style)),
-            )?;
-            if let Some(label) = label {
-                anno.label(label).legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(
-                            vec![(-line, 0), (line, 0)],
-                            colour.stroke_width(LINE_WIDTH),
-                        )
-                        + Polygon::new(legend_shape.clone(), style)
-                });
-            }
-        }
+    };
+    let anno = chart.draw_series(points.iter().map(|&p| EmptyElement::at(p) + glyph()))?;
+    if let Some(label) = label {
+        anno.label(label).legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(-line, 0), (line, 0)], colour.stroke_width(LINE_WIDTH))
+                + glyph()
+        });
     }
     Ok(())
 }

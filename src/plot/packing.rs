@@ -735,28 +735,13 @@ mod tests {
         let dir = out_dir("packing_bad");
         let path = dir.join("bad.png");
         let mut layout = small_layout();
+        let snapshot = |layout: &PackingLayout| {
+            packing_snapshot(&path, layout, &few_discs(), 0.0, &[], Marks::default(), "c")
+        };
         layout.pixels_per_dg = f64::NAN;
-        assert!(packing_snapshot(
-            &path,
-            &layout,
-            &few_discs(),
-            0.0,
-            &[],
-            Marks::default(),
-            "c"
-        )
-        .is_err());
+        assert!(snapshot(&layout).is_err());
         layout.pixels_per_dg = 1e6;
-        assert!(packing_snapshot(
-            &path,
-            &layout,
-            &few_discs(),
-            0.0,
-            &[],
-            Marks::default(),
-            "c"
-        )
-        .is_err());
+        assert!(snapshot(&layout).is_err());
         assert!(!path.exists());
     }
 }

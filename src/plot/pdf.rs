@@ -105,6 +105,14 @@ pub struct WaitingCurve {
     pub power_law: Option<PowerLawTail>,
 }
 
+/// Each curve's fitted line as points, empty where the curve has no usable fit.
+fn fitted_lines<C>(
+    curves: &[C],
+    line: impl Fn(&C) -> Option<Vec<(f64, f64)>>,
+) -> Vec<Vec<(f64, f64)>> {
+    curves.iter().map(|c| line(c).unwrap_or_default()).collect()
+}
+
 /// Draws densities on log-log axes ([`style::FIGURE_SIZE`] pixels): data as markers (one
 /// colour and shape per curve), each fitted tail as a line of the curve's colour over its
 /// fitted range, with its exponent in the legend (`"D = 10: α = 2.1 ± 0.1"`). Vertical
@@ -121,13 +129,9 @@ pub fn pdf_loglog(
     // One picture, drawn in the order plotters layers it (axes, data, legend): kept in
     // one piece so that the layering reads top to bottom.
     let data: Vec<Vec<(f64, f64)>> = curves.iter().map(|c| positive(&c.points)).collect();
-    let fits: Vec<Vec<(f64, f64)>> = curves
-        .iter()
-        .map(|c| match c.fit {
-            Some(f) if f.usable() => f.curve(true),
-            _ => Vec::new(),
-        })
-        .collect();
+    let fits = fitted_lines(curves, |c| {
+        c.fit.filter(|f| f.usable()).map(|f| f.curve(true))
+    });
     let all = || data.iter().flatten().chain(fits.iter().flatten());
     let (Some((x0, x1)), Some((y0, y1))) = (
         style::log_range(all().map(|p| p.0), 1.3),
@@ -228,20 +232,12 @@ pub fn pdf_semilog(
                 .collect()
         })
         .collect();
-    let exps: Vec<Vec<(f64, f64)>> = curves
-        .iter()
-        .map(|c| match c.exponential {
-            Some(f) if f.usable() => f.curve(),
-            _ => Vec::new(),
-        })
-        .collect();
-    let powers: Vec<Vec<(f64, f64)>> = curves
-        .iter()
-        .map(|c| match c.power_law {
-            Some(f) if f.usable() => f.curve(false),
-            _ => Vec::new(),
-        })
-        .collect();
+    let exps = fitted_lines(curves, |c| {
+        c.exponential.filter(|f| f.usable()).map(|f| f.curve())
+    });
+    let powers = fitted_lines(curves, |c| {
+        c.power_law.filter(|f| f.usable()).map(|f| f.curve(false))
+    });
     let all = || {
         data.iter()
             .flatten()

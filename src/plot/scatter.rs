@@ -48,25 +48,8 @@ pub fn parameter_vs_width(
         y_label,
         points,
         None,
+        None,
     )
-}
-
-/// Draws `(x, value, uncertainty)` points as markers with error bars against any scene
-/// quantity `x` (a swept field), axes `x_label` and `y_label`; the horizontal axis starts at
-/// 0 when every `x` is positive, the vertical one includes 0 when all values have one sign.
-/// With a fitted `step`, its two plateaus are drawn as lines, the change point as a dashed
-/// vertical line and its one-sigma interval as a shaded band, all named in a legend.
-///
-/// Errors: no finite point ([`PlotError::NoData`]); drawing or writing failures.
-pub fn parameter_vs(
-    path: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    points: &[(f64, f64, f64)],
-    step: Option<&StepChange>,
-) -> Result<(), PlotError> {
-    parameter_and_share_vs(path, title, x_label, y_label, points, step, None)
 }
 
 /// A share (`0` to `1`) drawn beside a parameter on an axis of its own at the right.
@@ -81,13 +64,18 @@ pub struct Share<'a> {
 /// Top of a share's axis: a little above 1, so that a share of 1 is not drawn on the frame.
 const SHARE_TOP: f64 = 1.05;
 
-/// As [`parameter_vs`], with a share on a second axis at the right, from 0 to 1 (e.g. the
-/// share of rest states with an arch beside the tail exponent, the study's figure 4c): its
-/// points hollow squares of another colour with error bars, named in the legend.
+/// Draws `(x, value, uncertainty)` points as markers with error bars against any scene
+/// quantity `x` (a swept field), axes `x_label` and `y_label`; the horizontal axis starts at
+/// 0 when every `x` is positive, the vertical one includes 0 when all values have one sign.
+/// With a fitted `step`, its two plateaus are drawn as lines, the change point as a dashed
+/// vertical line and its one-sigma interval as a shaded band, all named in a legend.
+/// With a `share`, it is drawn on a second axis at the right, from 0 to 1 (e.g. the share
+/// of rest states with an arch beside the tail exponent, the study's figure 4c): its points
+/// hollow squares of another colour with error bars, named in the legend.
 ///
 /// Errors: no finite point of the parameter ([`PlotError::NoData`]); drawing or writing
 /// failures.
-pub fn parameter_and_share_vs(
+pub fn parameter_vs(
     path: &Path,
     title: &str,
     x_label: &str,
@@ -424,7 +412,7 @@ mod tests {
             points: &arches,
         };
         let path = assert_drawn("share", style::FIGURE_SIZE, 5, |p| {
-            parameter_and_share_vs(p, "α and arches", "D (d_g)", "α", &alpha, None, Some(share))
+            parameter_vs(p, "α and arches", "D (d_g)", "α", &alpha, None, Some(share))
         });
         let img = image::open(&path).unwrap().to_rgb8();
         let second = colour::curve_colour(2);
@@ -432,7 +420,7 @@ mod tests {
             img.pixels().any(|p| p.0 == [second.0, second.1, second.2]),
             "the share's colour is drawn"
         );
-        assert_no_data(parameter_and_share_vs(
+        assert_no_data(parameter_vs(
             &path,
             "t",
             "x",

@@ -218,13 +218,7 @@ mod tests {
             let mut world = World::new(&scene, &[], &lids);
             world.move_tip_to(above_floor - scene.intruder.tip_height);
             world.substep();
-            let bounds = Boundaries {
-                half_width: hw,
-                floor_y: cell.floor_y as f32,
-                intruder_width: cell.intruder_width as f32,
-                tip_y: world.tip_y() as f32,
-                lids: world.lid_boxes(),
-            };
+            let bounds = world.boundaries(&scene);
             (world, bounds)
         }
 

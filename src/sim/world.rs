@@ -43,6 +43,18 @@ impl CellGeometry {
             intruder_width: scene.intruder.width,
         }
     }
+
+    /// The boundaries a disc can press into in this cell, with the intruder's tip at
+    /// `tip_y` and the lids as the boxes `lids` (`d_g`).
+    pub fn boundaries(&self, tip_y: f32, lids: Vec<[f32; 4]>) -> Boundaries {
+        Boundaries {
+            half_width: self.half_width as f32,
+            floor_y: self.floor_y as f32,
+            intruder_width: self.intruder_width as f32,
+            tip_y,
+            lids,
+        }
+    }
 }
 
 /// Why a saved world could not be restored.
@@ -561,14 +573,7 @@ impl World {
     /// The boundaries a disc can press into now: the cell of `scene` (the scene this world
     /// was built from), the intruder where its tip stands and the lids where they are.
     pub fn boundaries(&self, scene: &Scene) -> Boundaries {
-        let cell = CellGeometry::of(scene);
-        Boundaries {
-            half_width: cell.half_width as f32,
-            floor_y: cell.floor_y as f32,
-            intruder_width: cell.intruder_width as f32,
-            tip_y: self.tip_y() as f32,
-            lids: self.lid_boxes(),
-        }
+        CellGeometry::of(scene).boundaries(self.tip_y() as f32, self.lid_boxes())
     }
 
     /// The weight `m_g g` of a small disc of `scene` in the engine's units (mass unit times
