@@ -196,6 +196,12 @@ struct Deck<'a> {
     state0: &'a State0,
 }
 
+impl<'a> Deck<'a> {
+    fn parts(&self) -> (&'a Scene, &Model, &Loop, &[LidBody], &'a State0) {
+        (self.scene, &self.model, &self.lp, &self.lids, self.state0)
+    }
+}
+
 /// Writes the LAMMPS input of `scene` from `state0` into `dir` (created).
 pub fn write(scene: &Scene, state0: &State0, dir: &Path) -> Result<Export, DemError> {
     std::fs::create_dir_all(dir).map_err(|source| DemError::Io {
@@ -330,13 +336,7 @@ fn deck_file(scene: &Scene) -> String {
 }
 
 fn model_file(deck: &Deck) -> String {
-    let Deck {
-        scene,
-        model,
-        lp,
-        lids,
-        state0,
-    } = deck;
+    let (scene, model, lp, lids, state0) = deck.parts();
     let cell = CellGeometry::of(scene);
     let m = &scene.material;
     let hw = cell.half_width;
@@ -537,13 +537,7 @@ fn model_file(deck: &Deck) -> String {
 }
 
 fn parameters(deck: &Deck) -> String {
-    let Deck {
-        scene,
-        model,
-        lp,
-        lids,
-        state0,
-    } = deck;
+    let (scene, model, lp, lids, state0) = deck.parts();
     let cell = CellGeometry::of(scene);
     let (m_friction, m_wall_friction) = (scene.material.friction, scene.material.wall_friction);
     let r_max = state0.radii.iter().copied().fold(0.0f32, f32::max) as f64;
@@ -606,13 +600,7 @@ fn parameters(deck: &Deck) -> String {
 }
 
 fn settings(deck: &Deck) -> DemSettings {
-    let Deck {
-        scene,
-        model,
-        lp,
-        state0,
-        ..
-    } = deck;
+    let (scene, model, lp, _, state0) = deck.parts();
     DemSettings {
         contact_model: "pair gran/hooke/history".into(),
         kn: model.kn,

@@ -5,7 +5,7 @@
 use super::names::Drawn;
 use crate::analysis::ensemble::PROFILE_Y;
 use crate::analysis::field::displacement::ProfilePoint;
-use crate::analysis::results::{FitRegion, Results};
+use crate::analysis::results::{FitRegion, Results, WidthResults};
 use crate::plot::folder::Writer;
 use crate::plot::map::{MapData, MapScale};
 use crate::plot::scatter::RegionSeries;
@@ -154,22 +154,29 @@ pub(super) fn draw_profiles(widths: &[Drawn], w: &mut Writer) {
     }
 }
 
+/// One quantity of each width as `(D, value, error)`, in the order of the widths.
+fn against_width(
+    results: &Results,
+    of: impl Fn(&WidthResults) -> (f64, f64),
+) -> Vec<(f64, f64, f64)> {
+    results
+        .widths
+        .iter()
+        .map(|r| {
+            let (value, error) = of(r);
+            (r.width, value, error)
+        })
+        .collect()
+}
+
 /// `gamma_0` and `D_p` against D: the headline region with its errors over runs, and
 /// every region side by side.
 pub(super) fn draw_parameters(results: &Results, w: &mut Writer) {
     if results.widths.len() < 2 {
         return;
     }
-    let g: Vec<_> = results
-        .widths
-        .iter()
-        .map(|r| (r.width, r.gamma_0.value, r.gamma_0.error))
-        .collect();
-    let dp: Vec<_> = results
-        .widths
-        .iter()
-        .map(|r| (r.width, r.d_p.value, r.d_p.error))
-        .collect();
+    let g = against_width(results, |r| (r.gamma_0.value, r.gamma_0.error));
+    let dp = against_width(results, |r| (r.d_p.value, r.d_p.error));
     w.png("gamma0_vs_D.png", |p| {
         plot::scatter::parameter_vs_width(
             p,
@@ -188,11 +195,9 @@ pub(super) fn draw_parameters(results: &Results, w: &mut Writer) {
     });
     // The tail exponent against D with the share of states holding an arch at the right:
     // the study's figure 4c, where the arches take over as the tail flattens.
-    let alpha: Vec<_> = results
-        .widths
-        .iter()
-        .map(|r| (r.width, r.avalanche_tail.alpha, r.avalanche_tail.error))
-        .collect();
+    let alpha = against_width(results, |r| {
+        (r.avalanche_tail.alpha, r.avalanche_tail.error)
+    });
     let arches: Vec<_> = results
         .widths
         .iter()

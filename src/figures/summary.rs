@@ -1,6 +1,7 @@
 //! The text summary `figures` prints and the report shows: per width, each headline
 //! number with its error over runs, in the words of the study.
 
+use crate::analysis::field::kinematic_fit::Estimate;
 use crate::analysis::results::{FitRegion, Results};
 
 /// Label of a width in legends and file names: "10", "2.5".
@@ -58,6 +59,11 @@ fn with_errors(value: f64, over_runs: f64, fit: Option<f64>) -> String {
     } else {
         format!("{value:.2} (one run: no error over runs{fit})")
     }
+}
+
+/// An estimate with its error over runs, as [`with_errors`] writes it.
+fn estimate(e: &Estimate) -> String {
+    with_errors(e.value, e.error, None)
 }
 
 /// The text summary printed at the end of `figures`.
@@ -134,7 +140,7 @@ pub fn summary(results: &Results) -> String {
             s.push_str(&format!(
             "  arches           {} states with an arch (share {}); {} arches: {} collapsed, {} gave way, {} standing at the end{}; lifetime in states: median {} (range {}..{}), tip travel median {:.2} d_g, outliving a tip travel of D/2 {}, of D {}; size mode {}, median {}, range {}..{}; base separation {:.2} d_g, rise {:.2} d_g, span {:.2} d_g (means); {}\n",
             a.states_with_arch,
-            with_errors(a.share_of_states.value, a.share_of_states.error, None),
+            estimate(&a.share_of_states),
             a.arches,
             a.collapsed,
             a.gave_way,
@@ -144,12 +150,12 @@ pub fn summary(results: &Results) -> String {
             } else {
                 String::new()
             },
-            with_errors(a.lifetime_median.value, a.lifetime_median.error, None),
+            estimate(&a.lifetime_median),
             a.lifetime_min,
             a.lifetime_max,
             a.lifetime_travel_median,
-            with_errors(a.outlived_tip_radius.value, a.outlived_tip_radius.error, None),
-            with_errors(a.outlived_tip_diameter.value, a.outlived_tip_diameter.error, None),
+            estimate(&a.outlived_tip_radius),
+            estimate(&a.outlived_tip_diameter),
             a.size_mode,
             a.size_median,
             a.size_min,
@@ -172,8 +178,8 @@ pub fn summary(results: &Results) -> String {
                 "  N_A > {:<3}        {} avalanches; share at an arch's collapse {}, at a full collapse {}; held open before {}; free space before: median area {:.2} d_g^2, height median {:.2} d_g (range {:.2}..{:.2})\n",
                 e.threshold,
                 e.avalanches,
-                with_errors(e.ending_an_arch.value, e.ending_an_arch.error, None),
-                with_errors(e.breaking_one_fully.value, e.breaking_one_fully.error, None),
+                estimate(&e.ending_an_arch),
+                estimate(&e.breaking_one_fully),
                 e.held_open_before,
                 e.free_area_before_median,
                 e.free_space_before_median,

@@ -8,6 +8,7 @@ use super::style::{
     TITLE_FONT, TITLE_HEIGHT, X_LABEL_AREA, Y_LABEL_AREA,
 };
 use plotters::chart::SeriesLabelPosition;
+use plotters::coord::ranged1d::AsRangedCoord;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -257,6 +258,39 @@ pub(crate) fn body<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>) -> Drawing
     root.margin(TITLE_HEIGHT, 10, 10, 30)
 }
 
+/// A figure of one chart, written whole to `path` or not at all: the page of `size`
+/// pixels with `title`, the chart over `x` by `y` below it with `axes` drawn, handed to
+/// `draw` for the data and the legend (with the page, on which the chart lies), then the
+/// page presented.
+pub(crate) fn one_chart_figure<X, Y>(
+    path: &std::path::Path,
+    size: (u32, u32),
+    title: &str,
+    (x, y): (X, Y),
+    axes: &Axes,
+    draw: impl for<'c, 'b> FnOnce(
+        &mut Chart<'c, Bitmap<'b>, X::CoordDescType, Y::CoordDescType>,
+        &'c DrawingArea<Bitmap<'b>, Shift>,
+    ) -> Result<(), super::PlotError>,
+) -> Result<(), super::PlotError>
+where
+    X: AsRangedCoord,
+    Y: AsRangedCoord,
+    X::CoordDescType: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y::CoordDescType: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    super::write_atomically(path, |tmp| {
+        let e = |err| super::PlotError::draw(path, err);
+        let root = page(tmp, size, title).map_err(e)?;
+        let area = body(&root);
+        let mut chart = chart_on(&area, x, y).map_err(e)?;
+        draw_axes(&mut chart, axes).map_err(e)?;
+        draw(&mut chart, &root)?;
+        root.present().map_err(e)?;
+        Ok(())
+    })
+}
+
 /// How an axis is ticked and its ticks labelled.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Ticks {
@@ -313,6 +347,18 @@ impl<'t> Axes<'t> {
             grid: Some(GRID_GREY),
         }
     }
+
+    /// The axes of a probability density against `x_label`: the density's axis
+    /// logarithmic over `densities` (lowest, highest), both with the light grid.
+    pub(crate) fn density(x_label: &'t str, x_ticks: Ticks, densities: (f64, f64)) -> Axes<'t> {
+        Axes {
+            x_label: Some(x_label),
+            y_label: "probability density",
+            x_ticks,
+            y_ticks: Ticks::log(densities.0, densities.1),
+            grid: Some(GRID_GREY),
+        }
+    }
 }
 
 impl Axes<'static> {
@@ -341,43 +387,25 @@ pub(crate) fn plane_area<DB: DrawingBackend>(
 pub(crate) const GRID_GREY: u8 = 230;
 
 /// A chart on `area` over the ranges `x` by `y`, with the label bands of every figure.
-pub(crate) fn chart_on<'a, DB, X, Y>(
-    area: &'a DrawingArea<DB, Shift>,
+pub(crate) fn chart_on<DB: DrawingBackend, X: AsRangedCoord, Y: AsRangedCoord>(
+    area: &DrawingArea<DB, Shift>,
     x: X,
     y: Y,
-) -> Drawn<Chart<'a, DB, X::CoordDescType, Y::CoordDescType>, DB>
-where
-    DB: DrawingBackend,
-    X: plotters::coord::ranged1d::AsRangedCoord,
-    Y: plotters::coord::ranged1d::AsRangedCoord,
-{
+) -> Drawn<Chart<'_, DB, X::CoordDescType, Y::CoordDescType>, DB> {
+    chart_with_right_on(area, (x, y), 0)
+}
+
+/// As [`chart_on`], with a band of `right` pixels at the right for a second vertical axis.
+pub(crate) fn chart_with_right_on<DB: DrawingBackend, X: AsRangedCoord, Y: AsRangedCoord>(
+    area: &DrawingArea<DB, Shift>,
+    (x, y): (X, Y),
+    right: u32,
+) -> Drawn<Chart<'_, DB, X::CoordDescType, Y::CoordDescType>, DB> {
     ChartBuilder::on(area)
         .x_label_area_size(X_LABEL_AREA)
         .y_label_area_size(Y_LABEL_AREA)
+        .right_y_label_area_size(right)
         .build_cartesian_2d(x, y)
-}
-
-/// As [`chart_on`], with a band of `right` pixels at the right for a second vertical axis
-/// (none when 0).
-pub(crate) fn chart_with_right_on<'a, DB, X, Y>(
-    area: &'a DrawingArea<DB, Shift>,
-    x: X,
-    y: Y,
-    right: u32,
-) -> Drawn<Chart<'a, DB, X::CoordDescType, Y::CoordDescType>, DB>
-where
-    DB: DrawingBackend,
-    X: plotters::coord::ranged1d::AsRangedCoord,
-    Y: plotters::coord::ranged1d::AsRangedCoord,
-{
-    let mut builder = ChartBuilder::on(area);
-    builder
-        .x_label_area_size(X_LABEL_AREA)
-        .y_label_area_size(Y_LABEL_AREA);
-    if right > 0 {
-        builder.right_y_label_area_size(right);
-    }
-    builder.build_cartesian_2d(x, y)
 }
 
 /// Draws the second vertical axis of `chart`, at its right, named `label`, with the tick

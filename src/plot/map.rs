@@ -300,26 +300,26 @@ mod tests {
     }
     use crate::plot::test_util::*;
 
-    /// A synthetic field like the measured one: a trough above the tip of width D.
-    pub(crate) fn synthetic_map(d: f64) -> MapData {
-        let x_edges: Vec<f64> = (0..=60).map(|i| -30.0 + i as f64).collect();
-        let y_edges: Vec<f64> = (0..=50).map(|i| -10.0 + i as f64).collect();
-        let mut values = Vec::new();
-        for iy in 0..50 {
-            for ix in 0..60 {
-                let x = -29.5 + ix as f64;
-                let y = -9.5 + iy as f64;
-                let inside_intruder = x.abs() < d / 2.0 && y < 0.0;
-                if inside_intruder || (iy + ix) % 97 == 0 {
-                    values.push(None);
-                } else if y < 0.0 {
-                    values.push(Some(0.05 * (x / 10.0).sin()));
-                } else {
-                    let width = d / 2.0 + 0.3 * y;
-                    values.push(Some(-10.0 * (-(x * x) / (2.0 * width * width)).exp() + 0.3));
-                }
-            }
-        }
+    /// The map over the bins of `x_edges` by `y_edges` whose bin `(ix, iy)` centred at
+    /// `(x, y)` holds `value((ix, iy), (x, y))`.
+    fn sampled(
+        x_edges: Vec<f64>,
+        y_edges: Vec<f64>,
+        value: impl Fn((usize, usize), (f64, f64)) -> Option<f64>,
+    ) -> MapData {
+        let centres =
+            |e: &[f64]| -> Vec<f64> { e.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect() };
+        let (xs, ys) = (centres(&x_edges), centres(&y_edges));
+        let values = ys
+            .iter()
+            .enumerate()
+            .flat_map(|(iy, &y)| {
+                xs.iter()
+                    .enumerate()
+                    .map(move |(ix, &x)| ((ix, iy), (x, y)))
+            })
+            .map(|(bin, centre)| value(bin, centre))
+            .collect();
         MapData {
             x_edges,
             y_edges,
@@ -327,42 +327,48 @@ mod tests {
         }
     }
 
+    /// A synthetic field like the measured one: a trough above the tip of width D.
+    pub(crate) fn synthetic_map(d: f64) -> MapData {
+        let x_edges = (0..=60).map(|i| -30.0 + i as f64).collect();
+        let y_edges = (0..=50).map(|i| -10.0 + i as f64).collect();
+        sampled(x_edges, y_edges, |(ix, iy), (x, y)| {
+            let inside_intruder = x.abs() < d / 2.0 && y < 0.0;
+            if inside_intruder || (iy + ix) % 97 == 0 {
+                None
+            } else if y < 0.0 {
+                Some(0.05 * (x / 10.0).sin())
+            } else {
+                let width = d / 2.0 + 0.3 * y;
+                Some(-10.0 * (-(x * x) / (2.0 * width * width)).exp() + 0.3)
+            }
+        })
+    }
+
     /// A field like the measured one in the full cell, `x` in `[-62.5, 62.5]`, `y` in
     /// `[-8, 67]`, 1 `d_g` bins: a trough of -6 `d_g` above the tip of a `D = 2.5` intruder,
     /// widening upward, and a far field of a few tenths of a `d_g` either way.
     fn synthetic_cell() -> MapData {
         let d = 2.5;
-        let x_edges: Vec<f64> = (0..=125).map(|i| -62.5 + i as f64).collect();
-        let y_edges: Vec<f64> = (0..=75).map(|i| -8.0 + i as f64).collect();
-        let mut values = Vec::new();
-        for iy in 0..75 {
-            for ix in 0..125 {
-                let x = -62.0 + ix as f64;
-                let y = -7.5 + iy as f64;
-                if x.abs() < d / 2.0 && y < 0.0 {
-                    values.push(None);
-                    continue;
-                }
-                let far = 0.1 + 0.2 * (0.5 + 0.5 * (x / 9.0).sin() * (y / 7.0).cos());
-                let far = if (x + y).rem_euclid(40.0) < 20.0 {
-                    far
-                } else {
-                    -far
-                };
-                let width = d / 2.0 + 0.25 * y.max(0.0);
-                let trough = if y >= 0.0 {
-                    -6.0 * (-(x * x) / (2.0 * width * width)).exp() * (-y / 60.0).exp()
-                } else {
-                    0.0
-                };
-                values.push(Some(trough + far));
+        let x_edges = (0..=125).map(|i| -62.5 + i as f64).collect();
+        let y_edges = (0..=75).map(|i| -8.0 + i as f64).collect();
+        sampled(x_edges, y_edges, |_, (x, y)| {
+            if x.abs() < d / 2.0 && y < 0.0 {
+                return None;
             }
-        }
-        MapData {
-            x_edges,
-            y_edges,
-            values,
-        }
+            let far = 0.1 + 0.2 * (0.5 + 0.5 * (x / 9.0).sin() * (y / 7.0).cos());
+            let far = if (x + y).rem_euclid(40.0) < 20.0 {
+                far
+            } else {
+                -far
+            };
+            let width = d / 2.0 + 0.25 * y.max(0.0);
+            let trough = if y >= 0.0 {
+                -6.0 * (-(x * x) / (2.0 * width * width)).exp() * (-y / 60.0).exp()
+            } else {
+                0.0
+            };
+            Some(trough + far)
+        })
     }
 
     /// Fraction of the image's rows more than half of whose pixels are not white.

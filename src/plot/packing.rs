@@ -297,6 +297,11 @@ pub fn packing_frames_gif_with_progress(
 }
 
 /// The plotting area's pixels: discs drawn over white.
+/// A colour's channels as numbers to blend towards.
+fn rgb_of(colour: RGBColor) -> [f64; 3] {
+    [colour.0 as f64, colour.1 as f64, colour.2 as f64]
+}
+
 struct Raster {
     width: usize,
     height: usize,
@@ -309,6 +314,16 @@ impl Raster {
             width,
             height,
             rgb: vec![255; width * height * 3],
+        }
+    }
+
+    /// Moves pixel `pixel` (row-major) towards the colour `target` by the covered fraction
+    /// `cover`.
+    fn blend(&mut self, pixel: usize, target: [f64; 3], cover: f64) {
+        let k = pixel * 3;
+        for (byte, target) in self.rgb[k..k + 3].iter_mut().zip(target) {
+            let old = *byte as f64;
+            *byte = (old + (target - old) * cover).round() as u8;
         }
     }
 
@@ -333,16 +348,12 @@ impl Raster {
                     continue;
                 }
                 let t = (inner - d + 0.5).clamp(0.0, 1.0);
-                let k = (row + i as usize) * 3;
                 let colour = [
                     edge.0 as f64 + (fill.0 as f64 - edge.0 as f64) * t,
                     edge.1 as f64 + (fill.1 as f64 - edge.1 as f64) * t,
                     edge.2 as f64 + (fill.2 as f64 - edge.2 as f64) * t,
                 ];
-                for (byte, target) in self.rgb[k..k + 3].iter_mut().zip(colour) {
-                    let old = *byte as f64;
-                    *byte = (old + (target - old) * cover).round() as u8;
-                }
+                self.blend(row + i as usize, colour, cover);
             }
         }
     }
@@ -366,14 +377,7 @@ impl Raster {
                 if cover <= 0.0 {
                     continue;
                 }
-                let k = ((j * w + i) * 3) as usize;
-                for (byte, target) in self.rgb[k..k + 3]
-                    .iter_mut()
-                    .zip([colour.0, colour.1, colour.2])
-                {
-                    let old = *byte as f64;
-                    *byte = (old + (target as f64 - old) * cover).round() as u8;
-                }
+                self.blend((j * w + i) as usize, rgb_of(colour), cover);
             }
         }
     }
@@ -408,14 +412,7 @@ impl Raster {
                 if cover <= 0.0 {
                     continue;
                 }
-                let k = ((j * w + i) * 3) as usize;
-                for (byte, target) in self.rgb[k..k + 3]
-                    .iter_mut()
-                    .zip([colour.0, colour.1, colour.2])
-                {
-                    let old = *byte as f64;
-                    *byte = (old + (target as f64 - old) * cover).round() as u8;
-                }
+                self.blend((j * w + i) as usize, rgb_of(colour), cover);
             }
         }
     }

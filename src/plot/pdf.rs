@@ -2,8 +2,8 @@
 //! waiting times on semi-log axes with exponential and power-law fits.
 
 use super::style;
+use super::PlotError;
 use super::{chart, colour, marks};
-use super::{write_atomically, PlotError};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -139,71 +139,63 @@ pub fn pdf_loglog(
     ) else {
         return Err(PlotError::no_data(path, "no positive density"));
     };
-    let x_decades = (x1 / x0).log10();
     let norm = |v: f64, lo: f64, hi: f64| (v / lo).ln() / (hi / lo).ln();
     let normalised: Vec<(f64, f64)> = all()
         .map(|p| (norm(p.0, x0, x1), norm(p.1, y0, y1)))
         .collect();
 
-    let y_decades = (y1 / y0).log10();
-    write_atomically(path, |tmp| {
-        let e = |err| PlotError::draw(path, err);
-        let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
-        let area = chart::body(&root);
-        let mut chart =
-            chart::chart_on(&area, style::log_axis(x0, x1), style::log_axis(y0, y1)).map_err(e)?;
-        chart::draw_axes(
-            &mut chart,
-            &chart::Axes {
-                x_label: Some(x_label),
-                y_label: "probability density",
-                x_ticks: chart::Ticks::Log { decades: x_decades },
-                y_ticks: chart::Ticks::Log { decades: y_decades },
-                grid: Some(chart::GRID_GREY),
-            },
-        )
-        .map_err(e)?;
-        for (i, curve) in curves.iter().enumerate() {
-            let colour = colour::curve_colour(i);
-            let label = match curve.fit {
-                Some(f) if f.usable() => format!(
-                    "{}: α = {}",
-                    curve.label,
-                    style::format_with_error(f.alpha, f.alpha_err)
-                ),
-                _ => curve.label.clone(),
-            };
-            if fits[i].len() >= 2 {
-                chart
-                    .draw_series(LineSeries::new(
-                        fits[i].iter().copied(),
-                        colour.stroke_width(style::LINE_WIDTH),
-                    ))
+    let axes = chart::Axes::density(x_label, chart::Ticks::log(x0, x1), (y0, y1));
+    chart::one_chart_figure(
+        path,
+        style::FIGURE_SIZE,
+        title,
+        (style::log_axis(x0, x1), style::log_axis(y0, y1)),
+        &axes,
+        |chart, _| {
+            let e = |err| PlotError::draw(path, err);
+            for (i, curve) in curves.iter().enumerate() {
+                let colour = colour::curve_colour(i);
+                let label = match curve.fit {
+                    Some(f) if f.usable() => format!(
+                        "{}: α = {}",
+                        curve.label,
+                        style::format_with_error(f.alpha, f.alpha_err)
+                    ),
+                    _ => curve.label.clone(),
+                };
+                if fits[i].len() >= 2 {
+                    chart
+                        .draw_series(LineSeries::new(
+                            fits[i].iter().copied(),
+                            colour.stroke_width(style::LINE_WIDTH),
+                        ))
+                        .map_err(e)?;
+                }
+                if curve.line {
+                    let stroke = colour.stroke_width(style::LINE_WIDTH + 1);
+                    chart
+                        .draw_series(LineSeries::new(data[i].iter().copied(), stroke))
+                        .map_err(e)?
+                        .label(label)
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke)
+                        });
+                } else {
+                    marks::draw_markers(
+                        chart,
+                        &data[i],
+                        i,
+                        colour,
+                        Some(&label),
+                        fits[i].len() >= 2,
+                    )
                     .map_err(e)?;
+                }
             }
-            if curve.line {
-                let stroke = colour.stroke_width(style::LINE_WIDTH + 1);
-                chart
-                    .draw_series(LineSeries::new(data[i].iter().copied(), stroke))
-                    .map_err(e)?
-                    .label(label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
-            } else {
-                marks::draw_markers(
-                    &mut chart,
-                    &data[i],
-                    i,
-                    colour,
-                    Some(&label),
-                    fits[i].len() >= 2,
-                )
-                .map_err(e)?;
-            }
-        }
-        chart::draw_legend(&mut chart, chart::legend_position(&normalised)).map_err(e)?;
-        root.present().map_err(e)?;
-        Ok(())
-    })
+            chart::draw_legend(chart, chart::legend_position(&normalised)).map_err(e)?;
+            Ok(())
+        },
+    )
 }
 
 /// Draws waiting-time densities on semi-log axes (linear `x`, logarithmic density;
@@ -254,78 +246,72 @@ pub fn pdf_semilog(
         .map(|p| ((p.0 - x0) / (x1 - x0), (p.1 / y0).ln() / (y1 / y0).ln()))
         .collect();
 
-    let y_decades = (y1 / y0).log10();
-    write_atomically(path, |tmp| {
-        let e = |err| PlotError::draw(path, err);
-        let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
-        let area = chart::body(&root);
-        let mut chart = chart::chart_on(&area, x0..x1, style::log_axis(y0, y1)).map_err(e)?;
-        chart::draw_axes(
-            &mut chart,
-            &chart::Axes {
-                x_label: Some(x_label),
-                y_label: "probability density",
-                x_ticks: chart::Ticks::Linear,
-                y_ticks: chart::Ticks::Log { decades: y_decades },
-                grid: Some(chart::GRID_GREY),
-            },
-        )
-        .map_err(e)?;
-        for (i, curve) in curves.iter().enumerate() {
-            let colour = colour::curve_colour(i);
-            let stroke = colour.stroke_width(style::LINE_WIDTH);
-            if exps[i].len() >= 2 {
-                let fit = curve.exponential.expect("curve drawn only for a fit");
-                chart
-                    .draw_series(LineSeries::new(exps[i].iter().copied(), stroke))
-                    .map_err(e)?
-                    .label(if curve.as_rate {
-                        format!(
-                            "{}: exp, β = {}",
-                            curve.label,
-                            style::format_with_error(
-                                1.0 / fit.mean,
-                                fit.mean_err / (fit.mean * fit.mean)
+    let axes = chart::Axes::density(x_label, chart::Ticks::Linear, (y0, y1));
+    chart::one_chart_figure(
+        path,
+        style::FIGURE_SIZE,
+        title,
+        (x0..x1, style::log_axis(y0, y1)),
+        &axes,
+        |chart, _| {
+            let e = |err| PlotError::draw(path, err);
+            for (i, curve) in curves.iter().enumerate() {
+                let colour = colour::curve_colour(i);
+                let stroke = colour.stroke_width(style::LINE_WIDTH);
+                if exps[i].len() >= 2 {
+                    let fit = curve.exponential.expect("curve drawn only for a fit");
+                    chart
+                        .draw_series(LineSeries::new(exps[i].iter().copied(), stroke))
+                        .map_err(e)?
+                        .label(if curve.as_rate {
+                            format!(
+                                "{}: exp, β = {}",
+                                curve.label,
+                                style::format_with_error(
+                                    1.0 / fit.mean,
+                                    fit.mean_err / (fit.mean * fit.mean)
+                                )
                             )
-                        )
-                    } else {
-                        format!(
-                            "{}: exp, mean = {}",
+                        } else {
+                            format!(
+                                "{}: exp, mean = {}",
+                                curve.label,
+                                style::format_with_error(fit.mean, fit.mean_err)
+                            )
+                        })
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke)
+                        });
+                }
+                if powers[i].len() >= 2 {
+                    let fit = curve.power_law.expect("curve drawn only for a fit");
+                    chart
+                        .draw_series(DashedLineSeries::new(
+                            powers[i].iter().copied(),
+                            8,
+                            5,
+                            stroke,
+                        ))
+                        .map_err(e)?
+                        .label(format!(
+                            "{}: power law, α = {}",
                             curve.label,
-                            style::format_with_error(fit.mean, fit.mean_err)
-                        )
-                    })
-                    .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
+                            style::format_with_error(fit.alpha, fit.alpha_err)
+                        ))
+                        .legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(-12, 0), (-5, 0)], stroke)
+                                + PathElement::new(vec![(-2, 0), (5, 0)], stroke)
+                                + PathElement::new(vec![(8, 0), (12, 0)], stroke)
+                        });
+                }
+                marks::draw_markers(chart, &data[i], i, colour, Some(&curve.label), false)
+                    .map_err(e)?;
             }
-            if powers[i].len() >= 2 {
-                let fit = curve.power_law.expect("curve drawn only for a fit");
-                chart
-                    .draw_series(DashedLineSeries::new(
-                        powers[i].iter().copied(),
-                        8,
-                        5,
-                        stroke,
-                    ))
-                    .map_err(e)?
-                    .label(format!(
-                        "{}: power law, α = {}",
-                        curve.label,
-                        style::format_with_error(fit.alpha, fit.alpha_err)
-                    ))
-                    .legend(move |(x, y)| {
-                        EmptyElement::at((x, y))
-                            + PathElement::new(vec![(-12, 0), (-5, 0)], stroke)
-                            + PathElement::new(vec![(-2, 0), (5, 0)], stroke)
-                            + PathElement::new(vec![(8, 0), (12, 0)], stroke)
-                    });
-            }
-            marks::draw_markers(&mut chart, &data[i], i, colour, Some(&curve.label), false)
-                .map_err(e)?;
-        }
-        chart::draw_legend(&mut chart, chart::legend_position(&normalised)).map_err(e)?;
-        root.present().map_err(e)?;
-        Ok(())
-    })
+            chart::draw_legend(chart, chart::legend_position(&normalised)).map_err(e)?;
+            Ok(())
+        },
+    )
 }
 
 fn positive(points: &[(f64, f64)]) -> Vec<(f64, f64)> {

@@ -1,8 +1,8 @@
 //! Displacement profiles (along `y = 3` or `x = 0`) with the fitted kinematic model.
 
 use super::style;
+use super::PlotError;
 use super::{chart, colour, marks};
-use super::{write_atomically, PlotError};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -101,78 +101,78 @@ pub fn profiles_of(
         .collect();
     let any_model = models.iter().any(|m| m.len() >= 2);
 
-    write_atomically(path, |tmp| {
-        let e = |err| PlotError::draw(path, err);
-        let root = chart::page(tmp, style::FIGURE_SIZE, title).map_err(e)?;
-        let area = chart::body(&root);
-        let mut chart = chart::chart_on(&area, x0..x1, y0..y1).map_err(e)?;
-        chart::draw_axes(&mut chart, &chart::Axes::linear(x_label, y_label)).map_err(e)?;
-        if y0 < 0.0 && y1 > 0.0 {
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    vec![(x0, 0.0), (x1, 0.0)],
-                    RGBColor(150, 150, 150).stroke_width(1),
-                )))
-                .map_err(e)?;
-        }
-        for (i, curve) in curves.iter().enumerate() {
-            let colour = colour::curve_colour(i);
-            let points: Vec<(f64, f64)> = data[i].iter().map(|p| (p.0, p.1)).collect();
-            if curve.line {
-                let stroke = colour.stroke_width(style::LINE_WIDTH + 1);
-                if models[i].len() >= 2 {
-                    chart
-                        .draw_series(DashedLineSeries::new(
-                            models[i].iter().copied(),
-                            8,
-                            5,
-                            colour.stroke_width(style::LINE_WIDTH),
-                        ))
-                        .map_err(e)?;
-                }
+    let axes = chart::Axes::linear(x_label, y_label);
+    chart::one_chart_figure(
+        path,
+        style::FIGURE_SIZE,
+        title,
+        (x0..x1, y0..y1),
+        &axes,
+        |chart, _| {
+            let e = |err| PlotError::draw(path, err);
+            if y0 < 0.0 && y1 > 0.0 {
                 chart
-                    .draw_series(LineSeries::new(points.iter().copied(), stroke))
-                    .map_err(e)?
-                    .label(curve.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke));
-                continue;
-            }
-            if models[i].len() >= 2 {
-                chart
-                    .draw_series(LineSeries::new(
-                        models[i].iter().copied(),
-                        colour.stroke_width(style::LINE_WIDTH),
-                    ))
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(x0, 0.0), (x1, 0.0)],
+                        RGBColor(150, 150, 150).stroke_width(1),
+                    )))
                     .map_err(e)?;
             }
-            marks::draw_error_bars(&mut chart, &data[i], colour).map_err(e)?;
-            marks::draw_markers(
-                &mut chart,
-                &points,
-                i,
-                colour,
-                Some(&curve.label),
-                models[i].len() >= 2,
-            )
-            .map_err(e)?;
-        }
-        if any_model {
-            // Explain the lines once: they are the fitted model, the markers the data.
-            chart
-                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
-                .map_err(e)?
-                .label(model_legend)
-                .legend(|(x, y)| {
-                    PathElement::new(
-                        vec![(x - 12, y), (x + 12, y)],
-                        RGBColor(90, 90, 90).stroke_width(style::LINE_WIDTH),
-                    )
-                });
-        }
-        chart::draw_legend(&mut chart, chart::legend_position(&normalised)).map_err(e)?;
-        root.present().map_err(e)?;
-        Ok(())
-    })
+            for (i, curve) in curves.iter().enumerate() {
+                let colour = colour::curve_colour(i);
+                let points: Vec<(f64, f64)> = data[i].iter().map(|p| (p.0, p.1)).collect();
+                // The model under the data: dashed beside a line of data, solid among markers.
+                if models[i].len() >= 2 {
+                    let (model, stroke) = (
+                        models[i].iter().copied(),
+                        colour.stroke_width(style::LINE_WIDTH),
+                    );
+                    if curve.line {
+                        chart.draw_series(DashedLineSeries::new(model, 8, 5, stroke))
+                    } else {
+                        chart.draw_series(LineSeries::new(model, stroke))
+                    }
+                    .map_err(e)?;
+                }
+                if curve.line {
+                    let stroke = colour.stroke_width(style::LINE_WIDTH + 1);
+                    chart
+                        .draw_series(LineSeries::new(points.iter().copied(), stroke))
+                        .map_err(e)?
+                        .label(curve.label.as_str())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x - 12, y), (x + 12, y)], stroke)
+                        });
+                    continue;
+                }
+                marks::draw_error_bars(chart, &data[i], colour).map_err(e)?;
+                marks::draw_markers(
+                    chart,
+                    &points,
+                    i,
+                    colour,
+                    Some(&curve.label),
+                    models[i].len() >= 2,
+                )
+                .map_err(e)?;
+            }
+            if any_model {
+                // Explain the lines once: they are the fitted model, the markers the data.
+                chart
+                    .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())
+                    .map_err(e)?
+                    .label(model_legend)
+                    .legend(|(x, y)| {
+                        PathElement::new(
+                            vec![(x - 12, y), (x + 12, y)],
+                            RGBColor(90, 90, 90).stroke_width(style::LINE_WIDTH),
+                        )
+                    });
+            }
+            chart::draw_legend(chart, chart::legend_position(&normalised)).map_err(e)?;
+            Ok(())
+        },
+    )
 }
 
 #[cfg(test)]

@@ -136,7 +136,7 @@ pub fn parameter_vs(
                 // The second axis takes the right label band before the first axes are
                 // drawn, so that their labels stay on the left.
                 let right = style::Y_LABEL_AREA;
-                let mut chart = chart::chart_with_right_on(&area, x0..x1, y0..y1, right)
+                let mut chart = chart::chart_with_right_on(&area, (x0..x1, y0..y1), right)
                     .map_err(e)?
                     .set_secondary_coord(x0..x1, 0.0..SHARE_TOP);
                 chart::draw_axes(&mut chart, &axes).map_err(e)?;

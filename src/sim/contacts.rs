@@ -340,6 +340,19 @@ mod tests {
             assert_eq!(compared, 15 * 20337);
         }
 
+        /// Asserts that no disc's overlap disagrees at this width and tip height; returns
+        /// the number of discs compared.
+        fn overlaps_agree(width: f64, above_floor: f64) -> usize {
+            let (bad, n) = overlap_disagreements(width, above_floor);
+            assert!(
+                bad.is_empty(),
+                "D = {width}, tip {above_floor} above the floor: {} disagree, e.g. {:?}",
+                bad.len(),
+                &bad[..bad.len().min(5)]
+            );
+            n
+        }
+
         /// The overlap of a disc with the walls, floor, intruder and lids agrees with parry's
         /// contacts while the bar fills the slot at the floor's level (the tip at least
         /// `D/2` above the floor: every state of the shipped scenes).
@@ -348,14 +361,7 @@ mod tests {
             let mut compared = 0;
             for width in [2.5, 5.0, 10.0] {
                 for above_floor in [20.0, 10.0, width / 2.0] {
-                    let (bad, n) = overlap_disagreements(width, above_floor);
-                    assert!(
-                        bad.is_empty(),
-                        "D = {width}, tip {above_floor} above the floor: {} disagree, e.g. {:?}",
-                        bad.len(),
-                        &bad[..bad.len().min(5)]
-                    );
-                    compared += n;
+                    compared += overlaps_agree(width, above_floor);
                 }
             }
             // 176026 discs: 88013 centres outside every boundary, each with both radii.
@@ -373,13 +379,7 @@ mod tests {
         fn overlap_is_parrys_down_to_the_floor() {
             for width in [2.5, 5.0, 10.0] {
                 for above_floor in [width / 2.0 - 1.0, 1.0, 0.0] {
-                    let (bad, _) = overlap_disagreements(width, above_floor);
-                    assert!(
-                        bad.is_empty(),
-                        "D = {width}, tip {above_floor} above the floor: {} disagree, e.g. {:?}",
-                        bad.len(),
-                        &bad[..bad.len().min(5)]
-                    );
+                    overlaps_agree(width, above_floor);
                 }
             }
         }

@@ -255,16 +255,16 @@ pub fn compare_exponential_power_law_continuous(data: &[f64], x_min: f64) -> Opt
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::avalanches::powerlaw::tests::{draw_discrete_power_law, draw_geometric};
+    use crate::analysis::avalanches::powerlaw::tests::{
+        draw_discrete_power_law, draw_geometric, draws,
+    };
     use rand::rngs::StdRng;
     use rand::{Rng, SeedableRng};
 
     #[test]
     fn exponential_fit_recovers_rate() {
         let mut rng = StdRng::seed_from_u64(5);
-        let data: Vec<u32> = (0..5000)
-            .map(|_| draw_geometric(&mut rng, 0.2, 1))
-            .collect();
+        let data: Vec<u32> = draws(&mut rng, 5000, |r| draw_geometric(r, 0.2, 1));
         let e = fit_discrete_exponential(&data, 1).unwrap();
         assert!((e.lambda - 0.2).abs() < 0.01, "{e:?}");
         let cont: Vec<f64> = (0..5000)
@@ -277,16 +277,12 @@ mod tests {
     #[test]
     fn comparison_prefers_the_true_form() {
         let mut rng = StdRng::seed_from_u64(6);
-        let geometric: Vec<u32> = (0..2000)
-            .map(|_| draw_geometric(&mut rng, 0.1, 1))
-            .collect();
+        let geometric: Vec<u32> = draws(&mut rng, 2000, |r| draw_geometric(r, 0.1, 1));
         let c = compare_exponential_power_law(&geometric, 1).unwrap();
         assert_eq!(c.preferred, Preferred::Exponential, "{c:?}");
         assert!(c.log_likelihood_ratio < 0.0 && c.p_value < 0.01, "{c:?}");
 
-        let pl: Vec<u32> = (0..2000)
-            .map(|_| draw_discrete_power_law(&mut rng, 2.5, 1))
-            .collect();
+        let pl: Vec<u32> = draws(&mut rng, 2000, |r| draw_discrete_power_law(r, 2.5, 1));
         let c = compare_exponential_power_law(&pl, 1).unwrap();
         assert_eq!(c.preferred, Preferred::PowerLaw, "{c:?}");
         assert!(c.log_likelihood_ratio > 0.0 && c.p_value < 0.01, "{c:?}");

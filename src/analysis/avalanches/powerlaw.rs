@@ -440,11 +440,20 @@ pub(crate) mod tests {
     /// cut-off that the KS selection must reject.
     fn mixed_sample(alpha: f64, x_min: u32, n_tail: usize, n_head: usize, seed: u64) -> Vec<u32> {
         let mut rng = StdRng::seed_from_u64(seed);
-        let mut v: Vec<u32> = (0..n_tail)
-            .map(|_| draw_discrete_power_law(&mut rng, alpha, x_min))
-            .collect();
+        let mut v: Vec<u32> = draws(&mut rng, n_tail, |r| {
+            draw_discrete_power_law(r, alpha, x_min)
+        });
         v.extend((0..n_head).map(|_| rng.random_range(1..x_min)));
         v
+    }
+
+    /// `n` numbers, each drawn by `draw` from `rng`.
+    pub(crate) fn draws<T>(
+        rng: &mut StdRng,
+        n: usize,
+        mut draw: impl FnMut(&mut StdRng) -> T,
+    ) -> Vec<T> {
+        (0..n).map(|_| draw(rng)).collect()
     }
 
     pub(crate) fn draw_geometric(rng: &mut StdRng, lambda: f64, x_min: u32) -> u32 {
@@ -517,9 +526,7 @@ pub(crate) mod tests {
     #[test]
     fn discrete_mle_at_true_x_min_is_accurate() {
         let mut rng = StdRng::seed_from_u64(3);
-        let data: Vec<u32> = (0..5000)
-            .map(|_| draw_discrete_power_law(&mut rng, 2.2, 1))
-            .collect();
+        let data: Vec<u32> = draws(&mut rng, 5000, |r| draw_discrete_power_law(r, 2.2, 1));
         let a = discrete_alpha_mle(&data, 1).unwrap();
         // Asymptotic error ~ (alpha - 1) / sqrt(n) = 0.017.
         assert!((a - 2.2).abs() < 0.05, "alpha = {a}");

@@ -7,7 +7,9 @@
 use super::metrics;
 use super::{AccuracyError, AccuracyReport, Rung, RungReport};
 use crate::analysis::results::ForceResults;
-use crate::analysis::results::{FitRegion, WidthResults};
+use crate::analysis::results::{
+    AvalancheArchEnds, FitRegion, Measured, OverRuns, RegionFit, StructureResults, WidthResults,
+};
 use crate::output::atomic::write_atomic;
 use crate::output::run_folder::RecordedRun;
 use std::fmt::Write as _;
@@ -302,15 +304,20 @@ fn forces(e: &Compared, q: impl Fn(&ForceResults) -> String) -> String {
 }
 
 /// The fit of `region` of an ensemble, one parameter with its error over runs.
-fn region(
-    e: &Compared,
-    region: FitRegion,
-    q: impl Fn(&crate::analysis::results::RegionFit) -> crate::analysis::results::Measured,
-) -> String {
+fn region(e: &Compared, region: FitRegion, q: impl Fn(&RegionFit) -> Measured) -> String {
     match e.results.fits.iter().find(|f| f.region == region) {
         Some(f) => pm(q(f).value, q(f).error, 2),
         None => "-".into(),
     }
+}
+
+/// The share of the large avalanches that end an arch, with its error, "of" their count.
+fn ending_arches(a: &AvalancheArchEnds) -> String {
+    format!(
+        "{} of {}",
+        pm(a.ending_an_arch.value, a.ending_an_arch.error, 2),
+        a.avalanches
+    )
 }
 
 /// A structure quantity of state 0 (`initial`) or of the last state, with its error over
@@ -318,7 +325,7 @@ fn region(
 fn structure(
     e: &Compared,
     initial: bool,
-    q: impl Fn(&crate::analysis::results::StructureResults) -> &crate::analysis::results::OverRuns,
+    q: impl Fn(&StructureResults) -> &OverRuns,
     decimals: usize,
 ) -> String {
     match &e.results.packing {
@@ -344,7 +351,7 @@ fn force_value(
 /// `(name, one cell per ensemble)`.
 pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
     let cell = |f: &dyn Fn(&Compared) -> String| c.ensembles.iter().map(f).collect::<Vec<_>>();
-    vec![
+    let mut rows = vec![
         ("engine", cell(&|e| e.engine.clone())),
         ("runs", cell(&|e| e.results.runs.to_string())),
         (
@@ -365,30 +372,21 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
                 )
             }),
         ),
-        (
-            "gamma_0, whole field (d_g)",
-            cell(&|e| region(e, FitRegion::Whole, |f| f.gamma_0)),
-        ),
-        (
-            "gamma_0, profiles (d_g)",
-            cell(&|e| region(e, FitRegion::Profiles, |f| f.gamma_0)),
-        ),
-        (
-            "gamma_0, band (d_g)",
-            cell(&|e| region(e, FitRegion::Band, |f| f.gamma_0)),
-        ),
-        (
-            "D_p, whole field (d_g)",
-            cell(&|e| region(e, FitRegion::Whole, |f| f.d_p)),
-        ),
-        (
-            "D_p, profiles (d_g)",
-            cell(&|e| region(e, FitRegion::Profiles, |f| f.d_p)),
-        ),
-        (
-            "D_p, band (d_g)",
-            cell(&|e| region(e, FitRegion::Band, |f| f.d_p)),
-        ),
+    ];
+    // The two parameters of the kinematic fit in each of its regions.
+    let gamma_0: fn(&RegionFit) -> Measured = |f| f.gamma_0;
+    let d_p: fn(&RegionFit) -> Measured = |f| f.d_p;
+    for (name, fit_region, parameter) in [
+        ("gamma_0, whole field (d_g)", FitRegion::Whole, gamma_0),
+        ("gamma_0, profiles (d_g)", FitRegion::Profiles, gamma_0),
+        ("gamma_0, band (d_g)", FitRegion::Band, gamma_0),
+        ("D_p, whole field (d_g)", FitRegion::Whole, d_p),
+        ("D_p, profiles (d_g)", FitRegion::Profiles, d_p),
+        ("D_p, band (d_g)", FitRegion::Band, d_p),
+    ] {
+        rows.push((name, cell(&|e| region(e, fit_region, parameter))));
+    }
+    rows.extend([
         (
             "waits above <N_A>: verdict (p)",
             cell(&|e| {
@@ -412,25 +410,11 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
         ),
         (
             "N_A > 100 ending an arch",
-            cell(&|e| {
-                let a = &e.results.arches.above_100;
-                format!(
-                    "{} of {}",
-                    pm(a.ending_an_arch.value, a.ending_an_arch.error, 2),
-                    a.avalanches
-                )
-            }),
+            cell(&|e| ending_arches(&e.results.arches.above_100)),
         ),
         (
             "N_A > 50 ending an arch",
-            cell(&|e| {
-                let a = &e.results.arches.above_50;
-                format!(
-                    "{} of {}",
-                    pm(a.ending_an_arch.value, a.ending_an_arch.error, 2),
-                    a.avalanches
-                )
-            }),
+            cell(&|e| ending_arches(&e.results.arches.above_50)),
         ),
         (
             "arch size: median (mode, range)",
@@ -564,30 +548,29 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
                 None => "-".into(),
             }),
         ),
-        (
-            "packing fraction, state 0 (bulk)",
-            cell(&|e| structure(e, true, |s| &s.packing_fraction, 4)),
-        ),
-        (
-            "Z without rattlers, state 0",
-            cell(&|e| structure(e, true, |s| &s.coordination_without_rattlers, 3)),
-        ),
-        (
-            "rattlers, state 0",
-            cell(&|e| structure(e, true, |s| &s.rattlers, 4)),
-        ),
-        (
-            "fabric anisotropy, state 0",
-            cell(&|e| structure(e, true, |s| &s.fabric_anisotropy, 3)),
-        ),
-        (
-            "packing fraction, last state (bulk)",
-            cell(&|e| structure(e, false, |s| &s.packing_fraction, 4)),
-        ),
-        (
-            "coordination Z, last state",
-            cell(&|e| structure(e, false, |s| &s.coordination, 3)),
-        ),
+    ]);
+    // The packing's structure at state 0 and at the last state.
+    type Quantity = fn(&StructureResults) -> &OverRuns;
+    let structure_rows: [(&'static str, bool, usize, Quantity); 6] = [
+        ("packing fraction, state 0 (bulk)", true, 4, |s| {
+            &s.packing_fraction
+        }),
+        ("Z without rattlers, state 0", true, 3, |s| {
+            &s.coordination_without_rattlers
+        }),
+        ("rattlers, state 0", true, 4, |s| &s.rattlers),
+        ("fabric anisotropy, state 0", true, 3, |s| {
+            &s.fabric_anisotropy
+        }),
+        ("packing fraction, last state (bulk)", false, 4, |s| {
+            &s.packing_fraction
+        }),
+        ("coordination Z, last state", false, 3, |s| &s.coordination),
+    ];
+    for (name, initial, decimals, quantity) in structure_rows {
+        rows.push((name, cell(&|e| structure(e, initial, quantity, decimals))));
+    }
+    rows.extend([
         (
             "packing fraction: difference / sigma",
             cell(&|e| {
@@ -641,7 +624,8 @@ pub fn quantity_rows(c: &Comparison) -> Vec<(&'static str, Vec<String>)> {
             "wall time a run (median, s)",
             cell(&|e| format!("{:.1}", e.median_run_wall_time)),
         ),
-    ]
+    ]);
+    rows
 }
 
 /// [`quantity_rows`] as CSV, the ensembles' folders as the header.
