@@ -1,5 +1,6 @@
 //! `intruder animate`: the withdrawal of a run as an animated GIF.
 
+use super::snapshot::ViewArgs;
 use super::{progress, CliError};
 use crate::output::run_folder::RecordedRun;
 use crate::render;
@@ -17,19 +18,11 @@ pub struct AnimateArgs {
     /// Draw every N-th rest state (and the last).
     #[arg(long, default_value_t = 1, value_name = "N")]
     every: usize,
-    /// Show the region around the intruder only.
-    #[arg(long)]
-    zoom: bool,
-    /// Pixels per d_g (default: the cell 625 pixels wide, a zoom 640).
-    #[arg(long)]
-    scale: Option<f64>,
+    #[command(flatten)]
+    view: ViewArgs,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Draw the contact forces of every frame as chains over the discs, each line as wide as
-    /// its normal force.
-    #[arg(long)]
-    forces: bool,
 }
 
 /// Runs `intruder animate`.
@@ -38,10 +31,8 @@ pub fn execute(args: AnimateArgs) -> Result<(), CliError> {
     let options = render::AnimateOptions {
         out: args.out,
         every: args.every,
-        zoom: args.zoom,
-        pixels_per_dg: args.scale,
+        view: args.view.view(),
         progress: progress(args.quiet),
-        forces: args.forces,
     };
     let started = std::time::Instant::now();
     let picture = render::animate(&recorded, &options)?;

@@ -18,16 +18,35 @@ pub struct SnapshotArgs {
     /// --zoom, -forces with --forces).
     #[arg(long)]
     out: Option<PathBuf>,
+    #[command(flatten)]
+    view: ViewArgs,
+}
+
+/// How a picture of the packing is framed and what it draws over the discs, as `snapshot`
+/// and `animate` take it.
+#[derive(Debug, Args)]
+pub(super) struct ViewArgs {
     /// Show the region around the intruder only.
     #[arg(long)]
     zoom: bool,
-    /// Pixels per d_g (default: the cell 1000 pixels wide, a zoom 640).
+    /// Pixels per d_g (default: the cell 1000 pixels wide in a snapshot, 625 in an
+    /// animation; a zoom 640).
     #[arg(long)]
     scale: Option<f64>,
-    /// Draw the contact forces as chains over the discs, each line as wide as its normal
-    /// force.
+    /// Draw the contact forces as chains over the discs (of every frame), each line as
+    /// wide as its normal force.
     #[arg(long)]
     forces: bool,
+}
+
+impl ViewArgs {
+    pub(super) fn view(&self) -> render::View {
+        render::View {
+            zoom: self.zoom,
+            pixels_per_dg: self.scale,
+            forces: self.forces,
+        }
+    }
 }
 
 /// Runs `intruder snapshot`.
@@ -36,9 +55,7 @@ pub fn execute(args: SnapshotArgs) -> Result<(), CliError> {
     let options = render::SnapshotOptions {
         state: args.state,
         out: args.out,
-        zoom: args.zoom,
-        pixels_per_dg: args.scale,
-        forces: args.forces,
+        view: args.view.view(),
     };
     let picture = render::snapshot(&recorded, &options)?;
     println!(

@@ -167,6 +167,16 @@ pub(crate) mod test_util {
         );
     }
 
+    /// Drawing into a fresh folder for the test `test` is refused for having nothing to
+    /// plot ([`super::PlotError::NoData`]), and leaves neither the figure nor a temporary.
+    pub fn assert_refused(test: &str, draw: impl FnOnce(&Path) -> Result<(), super::PlotError>) {
+        let dir = out_dir(test);
+        let path = dir.join("figure.png");
+        assert_no_data(draw(&path));
+        assert!(!path.exists(), "{}", path.display());
+        no_temporary_left(&dir);
+    }
+
     /// No temporary file is left beside the figures.
     pub fn no_temporary_left(dir: &Path) {
         for entry in std::fs::read_dir(dir).unwrap() {

@@ -404,15 +404,23 @@ mod tests {
 
     #[test]
     fn densities_that_cannot_be_shown_are_refused() {
-        let dir = out_dir("pdf_empty");
-        let path = dir.join("p.png");
-        let curve = PdfCurve {
-            label: "x".into(),
-            points: vec![(0.0, 1.0), (1.0, 0.0)],
-            fit: None,
-            line: false,
-        };
-        assert_no_data(pdf_loglog(&path, "t", "x", &[curve]));
-        assert_no_data(pdf_semilog(&path, "t", "x", &[]));
+        assert_refused("pdf_semilog_empty", |p| pdf_semilog(p, "t", "x", &[]));
+        // Neither a density of 0 nor a size of 0 can stand on log-log axes.
+        let unshowable = [(0.0, 1.0), (1.0, 0.0)];
+        assert_refused("pdf_loglog_unshowable", |p| {
+            let label = "x".into();
+            let (points, fit, line) = (unshowable.to_vec(), None, false);
+            pdf_loglog(
+                p,
+                "t",
+                "x",
+                &[PdfCurve {
+                    label,
+                    points,
+                    fit,
+                    line,
+                }],
+            )
+        });
     }
 }

@@ -214,15 +214,16 @@ mod tests {
 
     #[test]
     fn no_finite_point_is_an_error() {
-        let dir = out_dir("profiles_empty");
-        let path = dir.join("p.png");
-        let curve = ProfileCurve {
-            label: "x".into(),
-            points: vec![(f64::NAN, 1.0, 0.1)],
-            model: None,
-            line: false,
-        };
-        assert_no_data(profiles(&path, "t", "x", &[curve]));
-        assert_no_data(profiles(&path, "t", "x", &[]));
+        assert_refused("profiles_empty", |p| profiles(p, "t", "x", &[]));
+        assert_refused("profiles_not_finite", |p| {
+            let (label, points) = ("x".into(), vec![(f64::NAN, 1.0, 0.1)]);
+            let curve = ProfileCurve {
+                label,
+                points,
+                model: None,
+                line: false,
+            };
+            profiles(p, "t", "x", &[curve])
+        });
     }
 }

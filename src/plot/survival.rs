@@ -275,17 +275,18 @@ mod tests {
 
     #[test]
     fn survival_without_positive_points_is_refused() {
-        let dir = out_dir("survival_empty");
-        let path = dir.join("s.png");
-        let c = SurvivalCurve {
-            label: "x".into(),
-            points: vec![(0.0, 1.0), (3.0, 0.0)],
-            exponential: Some(vec![(1.0, 1.0), (2.0, 0.5)]),
-            power_law: None,
-        };
-        assert_no_data(survival(&path, "t", "t", &[c]));
-        assert_no_data(survival(&path, "t", "t", &[]));
-        assert!(!path.exists());
-        no_temporary_left(&dir);
+        assert_refused("survival_empty", |p| survival(p, "t", "t", &[]));
+        // A survival of 0 cannot stand on its logarithmic axis, nor a time of 0 on log-log.
+        let exponential = Some(vec![(1.0, 1.0), (2.0, 0.5)]);
+        assert_refused("survival_unshowable", |p| {
+            let (label, points) = ("x".into(), vec![(0.0, 1.0), (3.0, 0.0)]);
+            let curve = SurvivalCurve {
+                label,
+                points,
+                exponential,
+                power_law: None,
+            };
+            survival(p, "t", "t", &[curve])
+        });
     }
 }

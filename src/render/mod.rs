@@ -22,7 +22,7 @@
 mod pictures;
 mod vtk;
 
-pub use pictures::{animate, layout, snapshot, AnimateOptions, SnapshotOptions};
+pub use pictures::{animate, layout, snapshot, AnimateOptions, SnapshotOptions, View};
 pub use vtk::{export_vtk, vtk_contacts_file, vtk_state_file, VtkExport};
 
 use crate::analysis::arches::arch::{analyse_state, ArchParams, StateArch};

@@ -261,9 +261,30 @@ pub(super) fn no_arch_words(e: NoArch) -> &'static str {
 pub fn snapshot_file_name(state: usize, options: &SnapshotOptions) -> String {
     format!(
         "snapshot-{state}{}{}.png",
-        if options.zoom { "-zoom" } else { "" },
-        if options.forces { "-forces" } else { "" }
+        if options.view.zoom { "-zoom" } else { "" },
+        if options.view.forces { "-forces" } else { "" }
     )
+}
+
+/// How a picture of the packing is framed and what it draws over the discs.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct View {
+    /// Show the region around the intruder only.
+    pub zoom: bool,
+    /// Pixels per `d_g` (default: the picture's own width across the whole cell,
+    /// [`SNAPSHOT_PIXELS`] or [`ANIMATION_PIXELS`], and [`ZOOM_PIXELS`] across a zoom).
+    pub pixels_per_dg: Option<f64>,
+    /// Draw the contact forces as chains over the discs ([`force_chains`]).
+    pub forces: bool,
+}
+
+impl View {
+    /// The layout of `run` in this view, `whole_cell` pixels across the cell unless a scale
+    /// is given.
+    fn layout(&self, run: &RecordedRun, whole_cell: f64) -> Result<PackingLayout, SeeingError> {
+        let default = if self.zoom { ZOOM_PIXELS } else { whole_cell };
+        layout(run, self.zoom, self.pixels_per_dg, default)
+    }
 }
 
 /// What [`snapshot`] draws.
@@ -274,13 +295,8 @@ pub struct SnapshotOptions {
     /// The PNG file (default: `RUN/snapshot-<state>.png`, `-zoom` and `-forces` added to the
     /// name for what it shows).
     pub out: Option<PathBuf>,
-    /// Show the region around the intruder only.
-    pub zoom: bool,
-    /// Pixels per `d_g` (default: [`SNAPSHOT_PIXELS`] across the whole cell,
-    /// [`ZOOM_PIXELS`] across a zoom).
-    pub pixels_per_dg: Option<f64>,
-    /// Draw the contact forces as chains over the discs ([`force_chains`]).
-    pub forces: bool,
+    /// The framing and the forces.
+    pub view: View,
 }
 
 /// What a snapshot or an animation wrote.
@@ -297,12 +313,7 @@ pub struct Picture {
 /// Draws rest state `options.state` of `run` as a PNG (see the module documentation).
 pub fn snapshot(run: &RecordedRun, options: &SnapshotOptions) -> Result<Picture, SeeingError> {
     let k = check_state(run, options.state)?;
-    let default = if options.zoom {
-        ZOOM_PIXELS
-    } else {
-        SNAPSHOT_PIXELS
-    };
-    let layout = layout(run, options.zoom, options.pixels_per_dg, default)?;
+    let layout = options.view.layout(run, SNAPSHOT_PIXELS)?;
     let path = options
         .out
         .clone()
@@ -315,7 +326,7 @@ pub fn snapshot(run: &RecordedRun, options: &SnapshotOptions) -> Result<Picture,
         .map(|((&p, &r), &v)| (p, r, v))
         .collect();
     let state = arch_of(run, k);
-    let (chains, note) = if options.forces {
+    let (chains, note) = if options.view.forces {
         let (lines, mean) = force_chains(run, k)?;
         (lines, chains_note(mean))
     } else {
@@ -361,15 +372,10 @@ pub struct AnimateOptions {
     pub out: Option<PathBuf>,
     /// Draw every `every`-th state (and the last); 1 draws every rest state.
     pub every: usize,
-    /// Show the region around the intruder only.
-    pub zoom: bool,
-    /// Pixels per `d_g` (default: [`ANIMATION_PIXELS`] across the whole cell,
-    /// [`ZOOM_PIXELS`] across a zoom).
-    pub pixels_per_dg: Option<f64>,
+    /// The framing, and the forces over the discs of every frame.
+    pub view: View,
     /// A progress bar, or none.
     pub progress: Progress,
-    /// Draw the contact forces as chains over the discs of every frame ([`force_chains`]).
-    pub forces: bool,
 }
 
 impl Default for AnimateOptions {
@@ -377,10 +383,8 @@ impl Default for AnimateOptions {
         Self {
             out: None,
             every: 1,
-            zoom: false,
-            pixels_per_dg: None,
+            view: View::default(),
             progress: Progress::Quiet,
-            forces: false,
         }
     }
 }
@@ -393,14 +397,9 @@ pub fn animate(run: &RecordedRun, options: &AnimateOptions) -> Result<Picture, S
             "--every 0: draw every n-th state, n at least 1".into(),
         ));
     }
-    let default = if options.zoom {
-        ZOOM_PIXELS
-    } else {
-        ANIMATION_PIXELS
-    };
-    let layout = layout(run, options.zoom, options.pixels_per_dg, default)?;
+    let layout = options.view.layout(run, ANIMATION_PIXELS)?;
     let path = options.out.clone().unwrap_or_else(|| {
-        run.folder.dir.join(if options.zoom {
+        run.folder.dir.join(if options.view.zoom {
             "animation-zoom.gif"
         } else {
             "animation.gif"
@@ -413,7 +412,7 @@ pub fn animate(run: &RecordedRun, options: &AnimateOptions) -> Result<Picture, S
         .collect();
     let lids: Vec<Vec<Rect>> = states.iter().map(|&k| lid_rects(run, k)).collect();
     let arches: Vec<StateArch> = states.iter().map(|&k| arch_of(run, k)).collect();
-    let chains: Vec<(Vec<crate::plot::packing::ForceLine>, String)> = if options.forces {
+    let chains: Vec<(Vec<crate::plot::packing::ForceLine>, String)> = if options.view.forces {
         states
             .iter()
             .map(|&k| force_chains(run, k).map(|(l, mean)| (l, chains_note(mean))))

@@ -614,8 +614,11 @@ fn animate_forces_draws_every_frame_with_its_network() {
         &all,
         &intruder::render::AnimateOptions {
             out: Some(path.clone()),
-            zoom: true,
-            forces: true,
+            view: intruder::render::View {
+                zoom: true,
+                forces: true,
+                ..Default::default()
+            },
             ..Default::default()
         },
     )
@@ -628,7 +631,10 @@ fn animate_forces_draws_every_frame_with_its_network() {
         &ends,
         &intruder::render::AnimateOptions {
             out: Some(tmp.path().join("ends.gif")),
-            forces: true,
+            view: intruder::render::View {
+                forces: true,
+                ..Default::default()
+            },
             ..Default::default()
         },
     )

@@ -28,9 +28,10 @@ fn snapshot_shows_discs_at_their_centres() {
         &SnapshotOptions {
             state: Some(k),
             out: Some(path.clone()),
-            zoom: false,
-            pixels_per_dg: Some(scale),
-            forces: false,
+            view: render::View {
+                pixels_per_dg: Some(scale),
+                ..render::View::default()
+            },
         },
     )
     .unwrap();
@@ -87,8 +88,11 @@ fn snapshot_shows_discs_at_their_centres() {
         let shown = render::snapshot(
             &s.run,
             &SnapshotOptions {
-                zoom,
-                forces,
+                view: render::View {
+                    zoom,
+                    forces,
+                    ..render::View::default()
+                },
                 ..SnapshotOptions::default()
             },
         )
