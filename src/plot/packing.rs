@@ -729,16 +729,24 @@ mod tests {
 
     #[test]
     fn invalid_layout_is_refused() {
-        let dir = out_dir("packing_bad");
-        let path = dir.join("bad.png");
-        let mut layout = small_layout();
-        let snapshot = |layout: &PackingLayout| {
-            packing_snapshot(&path, layout, &few_discs(), 0.0, &[], Marks::default(), "c")
-        };
-        layout.pixels_per_dg = f64::NAN;
-        assert!(snapshot(&layout).is_err());
-        layout.pixels_per_dg = 1e6;
-        assert!(snapshot(&layout).is_err());
-        assert!(!path.exists());
+        // No scale at all, and one that would make a picture of millions of pixels a side.
+        for pixels_per_dg in [f64::NAN, 1e6] {
+            let layout = PackingLayout {
+                pixels_per_dg,
+                ..small_layout()
+            };
+            let path = out_dir("packing_bad").join("bad.png");
+            let drawn = packing_snapshot(
+                &path,
+                &layout,
+                &few_discs(),
+                0.0,
+                &[],
+                Marks::default(),
+                "c",
+            );
+            assert!(drawn.is_err(), "{pixels_per_dg}");
+            assert!(!path.exists());
+        }
     }
 }
