@@ -47,6 +47,19 @@ pub fn for_each_resample(n_runs: usize, resamples: usize, mut visit: impl FnMut(
     }
 }
 
+/// The mean of `values` (one per run) and its standard error over them, `sd / sqrt(n)`
+/// (NaN for fewer than two values).
+pub fn mean_and_standard_error(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let error = if values.len() >= 2 {
+        (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+    } else {
+        f64::NAN
+    };
+    (mean, error)
+}
+
 /// Sample standard deviation (`n - 1`); `None` for fewer than two values.
 pub fn standard_deviation(values: &[f64]) -> Option<f64> {
     if values.len() < 2 {

@@ -9,6 +9,7 @@ use crate::analysis::ensemble::forces::{force_pdf, mean_slices};
 use crate::analysis::ensemble::Ensemble;
 use crate::analysis::forces::statistics::{janssen_of, RunForces, FORCE_TAIL_FROM};
 use crate::analysis::forces::stress::StressMaps;
+use crate::analysis::resample::mean_and_standard_error;
 use crate::plot::colour::{DivergingScale, SequentialScale};
 use crate::plot::folder::Writer;
 use crate::plot::map::MapData;
@@ -240,18 +241,10 @@ fn draw_janssen(widths: &[Drawn], w: &mut Writer) {
                 f.weight_density * l * (1.0 - x) + f.top_load * x
             })
         };
-        let n = runs.len() as f64;
         let mut points = Vec::new();
         for (k, s) in mean.iter().enumerate() {
-            let spread = runs
-                .iter()
-                .map(|(f, _)| (f.slices[k][1] - s[1]).powi(2))
-                .sum::<f64>();
-            let error = if runs.len() > 1 {
-                (spread / (n - 1.0) / n).sqrt()
-            } else {
-                f64::NAN
-            };
+            let stresses: Vec<f64> = runs.iter().map(|(f, _)| f.slices[k][1]).collect();
+            let (_, error) = mean_and_standard_error(&stresses);
             points.push((s[0], s[1], error));
             rows.push(JanssenRow {
                 width: e.width,
@@ -417,7 +410,6 @@ fn draw_axis_pressure(widths: &[Drawn], w: &mut Writer) {
         let Some(first) = per_run.first() else {
             continue;
         };
-        let n = per_run.len() as f64;
         let mut points = Vec::new();
         for &(y, _) in first {
             if y <= 0.0 {
@@ -430,12 +422,7 @@ fn draw_axis_pressure(widths: &[Drawn], w: &mut Writer) {
             if values.len() != per_run.len() {
                 continue;
             }
-            let mean = values.iter().sum::<f64>() / n;
-            let error = if values.len() > 1 {
-                (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
-            } else {
-                f64::NAN
-            };
+            let (mean, error) = mean_and_standard_error(&values);
             points.push((y, mean, error));
             rows.push(AxisRow {
                 width: e.width,

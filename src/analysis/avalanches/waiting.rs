@@ -184,14 +184,7 @@ pub fn rate_by_quarter(runs: &[Vec<u32>], thresholds: &[Option<f64>]) -> Vec<(f6
     (0..RATE_BLOCKS)
         .map(|b| {
             let v: Vec<f64> = shares.iter().map(|s| s[b]).collect();
-            let n = v.len() as f64;
-            let mean = v.iter().sum::<f64>() / n;
-            let error = if v.len() >= 2 {
-                (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
-            } else {
-                f64::NAN
-            };
-            (mean, error)
+            crate::analysis::resample::mean_and_standard_error(&v)
         })
         .collect()
 }
