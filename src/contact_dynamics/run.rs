@@ -52,12 +52,9 @@ pub enum CdError {
     /// State 0 does not fit the scene.
     #[error(transparent)]
     Cell(#[from] CellError),
-    /// Writing the run failed.
+    /// Writing the run failed (a file not written whole among them).
     #[error(transparent)]
     Record(#[from] RecordError),
-    /// A file could not be written whole.
-    #[error(transparent)]
-    Write(#[from] crate::output::atomic::WriteError),
 }
 
 /// Options of a contact-dynamics run besides the engine's settings.
@@ -405,7 +402,8 @@ fn write_run(
             csv.serialize(r).map_err(std::io::Error::other)?;
         }
         csv.flush()
-    })?;
+    })
+    .map_err(RecordError::from)?;
     folder.write_info(&info)?;
     Ok(info)
 }

@@ -29,6 +29,7 @@ use super::{
 };
 use crate::input::scene::{Scene, GRAVITY};
 use crate::output::atomic::write_atomic;
+use crate::output::record_error::RecordError;
 use crate::output::run_record::DemSettings;
 use crate::sim::world::{areal_density, CellGeometry};
 use std::fmt::Write as _;
@@ -218,7 +219,8 @@ pub fn write(scene: &Scene, state0: &State0, dir: &Path) -> Result<Export, DemEr
     let put = |name: &str, text: String| -> Result<(), DemError> {
         write_atomic(&dir.join(name), |w| {
             std::io::Write::write_all(w, text.as_bytes())
-        })?;
+        })
+        .map_err(RecordError::from)?;
         Ok(())
     };
     put(files::DATA, data_file(&scene, state0, &lids))?;

@@ -149,12 +149,9 @@ pub enum DemError {
     /// The packing could not be made.
     #[error(transparent)]
     Run(#[from] RunError),
-    /// A run folder could not be read.
+    /// A run folder could not be read, or a file of the deck not written whole.
     #[error(transparent)]
     Record(#[from] RecordError),
-    /// A file could not be written whole.
-    #[error(transparent)]
-    Write(#[from] crate::output::atomic::WriteError),
     /// A folder could not be made or read.
     #[error("{}: {source}", path.display())]
     Io {
