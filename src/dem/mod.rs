@@ -53,9 +53,9 @@ pub const LID_PARTICLE_RADIUS: f64 = 0.5;
 /// tenth of the overlaps at rest.
 pub const LID_PARTICLE_SPACING: f64 = 0.05;
 /// Time over which the tip moves down by one step, s: 1 ms (62.5 `d_g`/s for a step of
-/// `d_g/16`), the time rapier's kinematic intruder took for it at the 1 ms time step of the
-/// defaults before 15 Dec 2026 (within one substep, 0.25 ms, at today's). Either is far
-/// faster than the discs above the tip can follow under gravity, so the move is a jump.
+/// `d_g/16`); rapier's kinematic intruder makes the move within one substep (0.25 ms). Either
+/// is far faster than the discs above the tip can follow under gravity, so the move is a
+/// jump.
 pub const MOVE_TIME: f64 = 1.0e-3;
 /// Windows into which the sleep time is cut: the rule of rest is judged on whole windows,
 /// so a still spell counts from the start of the first window without motion.
