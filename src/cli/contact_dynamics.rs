@@ -49,9 +49,15 @@ pub struct ContactDynamicsArgs {
     /// written for every state, except with `none`, which writes no force files).
     #[arg(long, value_name = "all|ends|none", default_value_t = ContactsKept::default())]
     contacts: ContactsKept,
-    /// Overwrite a finished run in --out.
-    #[arg(long)]
+    /// Overwrite a finished run in --out, or start afresh over an interrupted one.
+    #[arg(long, conflicts_with = "resume")]
     force: bool,
+    /// Continue an interrupted run from its last checkpoint; skip a finished one.
+    #[arg(long)]
+    resume: bool,
+    /// Least wall-clock time between checkpoints of the run, s (0: after every time step).
+    #[arg(long, value_name = "SECONDS", default_value_t = crate::contact_dynamics::run::CHECKPOINT_INTERVAL)]
+    checkpoint_interval: f64,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -62,6 +68,14 @@ pub struct ContactDynamicsArgs {
 
 /// Runs `intruder contact-dynamics`.
 pub fn execute(args: ContactDynamicsArgs) -> Result<(), CliError> {
+    let interval = args.checkpoint_interval;
+    if !(interval.is_finite() && interval >= 0.0) {
+        return Err(CliError::Value {
+            option: "--checkpoint-interval",
+            value: interval.to_string(),
+            reason: "must be a time >= 0 (s)",
+        });
+    }
     let mut scene = Scene::load(&args.scene)?;
     if let Some(steps) = args.steps {
         scene.intruder.steps = steps;
@@ -92,6 +106,8 @@ pub fn execute(args: ContactDynamicsArgs) -> Result<(), CliError> {
             progress(args.quiet)
         },
         contacts: args.contacts,
+        resume: args.resume,
+        checkpoint_interval: args.checkpoint_interval,
     };
     let outcome = run(&scene, &state0, &settings, &args.out, &options)?;
     let t = &outcome.info.totals;

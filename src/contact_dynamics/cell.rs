@@ -15,7 +15,7 @@
 
 use super::bodies::{Bodies, Shape};
 use super::settings::Settings;
-use super::stepper::System;
+use super::stepper::{SavedSystem, System};
 use crate::dem::State0;
 use crate::input::scene::{Scene, GRAVITY};
 use crate::output::contacts::{body, Contact};
@@ -186,6 +186,19 @@ impl Cell {
     /// Current tip height, `d_g`.
     pub fn tip_y(&self) -> f64 {
         self.tip_y
+    }
+
+    /// What the cell carries from one time step to the next: the system's state and the
+    /// tip's height (the rest is made again from the scene and state 0).
+    pub fn saved(&self) -> (SavedSystem, f64) {
+        (self.system.saved(), self.tip_y)
+    }
+
+    /// Puts back what [`Cell::saved`] took, into a cell made from the same scene, state 0
+    /// and settings.
+    pub fn restore(&mut self, (system, tip_y): (SavedSystem, f64)) {
+        self.system.restore(system);
+        self.tip_y = tip_y;
     }
 
     /// Orders the intruder's tip to height `tip_y`; it gets there during the next time step.

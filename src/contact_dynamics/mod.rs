@@ -20,11 +20,13 @@
 //! One concern per file: [`bodies`] (what moves and how), [`cell`] (the scene as bodies),
 //! [`detect`] (which pairs touch), [`projection`] (the gap correction), [`delassus`] (the
 //! local contact operators), [`solver`] (NSGS), [`stepper`] (one Moreau–Jean step),
-//! [`rest`] (the rule of rest), [`run`] (the withdrawal into a run folder), [`settings`].
+//! [`rest`] (the rule of rest), [`run`] (the withdrawal into a run folder), [`checkpoint`]
+//! (the run in progress, for `--resume`), [`settings`].
 //! This room never names rapier2d: it reads a state 0 from a run folder and writes one.
 
 pub mod bodies;
 pub mod cell;
+pub mod checkpoint;
 pub mod delassus;
 pub mod detect;
 pub mod projection;

@@ -22,7 +22,7 @@ pub struct RestRule {
 }
 
 /// How a settling to rest ended, and what the solver did on the way.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Settling {
     /// Time steps taken.
     pub time_steps: usize,
@@ -74,6 +74,65 @@ pub fn fastest(system: &System) -> (f64, f64) {
     (point, centre)
 }
 
+/// A settling to rest under way: the time steps taken, the stillness so far and the bound.
+/// It can be saved between two time steps and taken up again, to the same end.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Settler {
+    max_steps: usize,
+    needed: usize,
+    still: usize,
+    settling: Settling,
+}
+
+impl Settler {
+    /// A settling of a system of time step `h` under `rule`, for at most `max_time` of
+    /// simulated time (at least one time step: an order to an imposed body is carried out by
+    /// the next).
+    pub fn new(h: f64, rule: RestRule, max_time: f64) -> Settler {
+        Settler {
+            max_steps: (max_time / h).ceil().max(1.0) as usize,
+            // Whole steps of stillness make the sleep time; the half step absorbs rounding.
+            needed: ((rule.sleep_time / h) - 0.5).ceil().max(1.0) as usize,
+            still: 0,
+            settling: Settling::default(),
+        }
+    }
+
+    /// The settling so far.
+    pub fn so_far(&self) -> &Settling {
+        &self.settling
+    }
+
+    /// Steps `system` once under `rule`; the settling when it is over (at rest, or at the
+    /// bound). `on_step(report)` is called after the time step (for progress).
+    pub fn advance(
+        &mut self,
+        system: &mut System,
+        rule: RestRule,
+        on_step: &mut impl FnMut(&StepReport),
+    ) -> Option<Settling> {
+        let s = &mut self.settling;
+        let report = system.step();
+        s.add(&report);
+        on_step(&report);
+        let (point, centre) = fastest(system);
+        s.rest_speed = centre;
+        if point < rule.sleep_velocity {
+            self.still += 1;
+        } else {
+            self.still = 0;
+        }
+        if self.still >= self.needed {
+            s.settled = true;
+        }
+        if s.settled || s.time_steps >= self.max_steps {
+            s.sim_time = s.time_steps as f64 * system.dt();
+            return Some(*s);
+        }
+        None
+    }
+}
+
 /// Steps `system` until the rule of rest holds, or `max_time` of simulated time has
 /// passed; at least one time step (an order to an imposed body is carried out by the
 /// next). `on_step(report)` is called after each time step (for progress).
@@ -83,29 +142,10 @@ pub fn settle(
     max_time: f64,
     mut on_step: impl FnMut(&StepReport),
 ) -> Settling {
-    let h = system.dt();
-    let max_steps = (max_time / h).ceil().max(1.0) as usize;
-    // Whole steps of stillness make the sleep time; the half step absorbs rounding.
-    let needed = ((rule.sleep_time / h) - 0.5).ceil().max(1.0) as usize;
-    let mut still = 0usize;
-    let mut s = Settling::default();
+    let mut settler = Settler::new(system.dt(), rule, max_time);
     loop {
-        let report = system.step();
-        s.add(&report);
-        on_step(&report);
-        let (point, centre) = fastest(system);
-        s.rest_speed = centre;
-        if point < rule.sleep_velocity {
-            still += 1;
-        } else {
-            still = 0;
-        }
-        if still >= needed {
-            s.settled = true;
-        }
-        if s.settled || s.time_steps >= max_steps {
-            s.sim_time = s.time_steps as f64 * h;
-            return s;
+        if let Some(done) = settler.advance(system, rule, &mut on_step) {
+            return done;
         }
     }
 }

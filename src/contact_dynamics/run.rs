@@ -18,7 +18,8 @@
 //! checkpoint is that and the records so far.
 
 use super::cell::{weight_unit, Cell, CellError};
-use super::rest::{settle, RestRule, Settling};
+use super::checkpoint::{self, Checkpoint};
+use super::rest::{RestRule, Settler, Settling};
 use super::settings::{Settings, SettingsError};
 use crate::analysis::avalanches::sizes::avalanche_size;
 use crate::analysis::forces::loads;
@@ -44,8 +45,19 @@ pub const ENGINE: &str = "none (contact dynamics: intruder's own NSCD engine)";
 #[derive(Debug, thiserror::Error)]
 pub enum CdError {
     /// The run folder already holds a finished run.
-    #[error("{}: a finished run is already there; pass --force to overwrite it, or --out to write elsewhere", .0.display())]
+    #[error("{}: a finished run is already there; pass --force to overwrite it, --resume to skip it, or --out to write elsewhere", .0.display())]
     Finished(PathBuf),
+    /// The run folder holds the checkpoint of an interrupted run, and neither `resume` nor
+    /// `force` was given: its progress is not thrown away unasked.
+    #[error("{}: holds the checkpoint of an interrupted run at state {state} of {steps}; pass --resume to continue it, or --force to start afresh", path.display())]
+    Interrupted {
+        /// The checkpoint.
+        path: PathBuf,
+        /// The last rest state it holds.
+        state: usize,
+        /// The run's steps.
+        steps: usize,
+    },
     /// A setting is out of range.
     #[error(transparent)]
     Settings(#[from] SettingsError),
@@ -66,7 +78,15 @@ pub struct CdOptions {
     pub progress: Progress,
     /// Which rest states keep their contact network.
     pub contacts: ContactsKept,
+    /// Continue an interrupted run from its checkpoint; skip a finished one.
+    pub resume: bool,
+    /// Least wall-clock time between checkpoints, s (0: after every time step).
+    pub checkpoint_interval: f64,
 }
+
+/// Least wall-clock time between two checkpoints by default, s: a full-size checkpoint
+/// with every network kept is tens of megabytes.
+pub const CHECKPOINT_INTERVAL: f64 = 60.0;
 
 impl Default for CdOptions {
     fn default() -> Self {
@@ -74,6 +94,8 @@ impl Default for CdOptions {
             force: false,
             progress: Progress::Quiet,
             contacts: ContactsKept::default(),
+            resume: false,
+            checkpoint_interval: CHECKPOINT_INTERVAL,
         }
     }
 }
@@ -181,18 +203,14 @@ pub fn run(
     settings.validate()?;
     let folder = RunFolder::new(out);
     if folder.is_finished() && !options.force {
+        if options.resume {
+            return finished_outcome(&folder);
+        }
         return Err(CdError::Finished(out.to_owned()));
     }
     let lock = folder.lock()?;
-    // The old record goes first, so that a crash cannot leave a mix that looks finished.
-    let _ = std::fs::remove_file(folder.file(files::RUN));
-    let _ = std::fs::remove_file(folder.file(files::RUN_JSON));
     let mut scene = scene.clone();
     scene.seed = state0.seed;
-    let rule = RestRule {
-        sleep_velocity: scene.solver.sleep_velocity,
-        sleep_time: scene.solver.sleep_time,
-    };
     let mut run = InProgress {
         cell: Cell::new(&scene, state0, settings)?,
         states: Vec::new(),
@@ -202,48 +220,113 @@ pub fn run(
         networks: Networks::from_states(std::iter::empty()),
         loads: Vec::new(),
     };
-    let lines = options.progress == Progress::Lines;
-    let started = Instant::now();
-    let settling = settle(
-        &mut run.cell.system,
-        rule,
-        settings.state0_time_bound(&scene),
-        progress_lines(lines, "state 0"),
-    );
-    record(&scene, &mut run, 0, &settling, started, options.contacts);
-    if lines {
-        say(&run, 0, scene.intruder.steps);
+    let mut saved = Checkpoint {
+        scene: scene.clone(),
+        settings: settings.clone(),
+        state0: state0.origin.clone(),
+        cell: run.cell.saved(),
+        states: Vec::new(),
+        lid_states: Vec::new(),
+        rows: Vec::new(),
+        solver: Vec::new(),
+        loads: Vec::new(),
+        networks: (Vec::new(), Vec::new()),
+        settling: None,
+        withdrawal_wall_time: 0.0,
+    };
+    let mut settling_under_way = None;
+    let mut withdrawal_wall_time = 0.0;
+    if options.force {
+        checkpoint::remove(&folder);
+    } else if let Some(c) = checkpoint::read(&folder, &saved)? {
+        if !options.resume {
+            return Err(CdError::Interrupted {
+                path: folder.file(checkpoint::CHECKPOINT),
+                state: c.states.len().saturating_sub(1),
+                steps: scene.intruder.steps,
+            });
+        }
+        run.cell.restore(c.cell.clone());
+        run.networks = c.networks();
+        settling_under_way = c.settling;
+        withdrawal_wall_time = c.withdrawal_wall_time;
+        (run.states, run.lid_states, run.rows) = (c.states, c.lid_states, c.rows);
+        (run.solver, run.loads) = (c.solver, c.loads);
     }
+    // The old record goes first, so that a crash cannot leave a mix that looks finished.
+    let _ = std::fs::remove_file(folder.file(files::RUN));
+    let _ = std::fs::remove_file(folder.file(files::RUN_JSON));
+    let rule = RestRule {
+        sleep_velocity: scene.solver.sleep_velocity,
+        sleep_time: scene.solver.sleep_time,
+    };
+    let lines = options.progress == Progress::Lines;
+    let steps = scene.intruder.steps;
     let steps_bar = bar(
         options.progress,
-        scene.intruder.steps as u64,
+        steps as u64,
         "contact dynamics [{bar:40}] {pos}/{len} steps  {msg}  eta {eta}",
     );
-    let withdrawal_started = Instant::now();
-    for step in 1..=scene.intruder.steps {
+    let first = run.states.len();
+    steps_bar.set_position(first.saturating_sub(1) as u64);
+    let mut last_checkpoint = Instant::now();
+    for step in first..=steps {
+        let (mut settler, wall_before) = match settling_under_way.take() {
+            // Resumed inside the settling: the tip was ordered before the checkpoint.
+            Some(under_way) => under_way,
+            None => {
+                let bound = if step == 0 {
+                    settings.state0_time_bound(&scene)
+                } else {
+                    run.cell.move_tip_to(-(step as f64) * scene.intruder.step);
+                    settings.step_time_bound(&scene)
+                };
+                (Settler::new(settings.dt, rule, bound), 0.0)
+            }
+        };
         let t0 = Instant::now();
-        run.cell.move_tip_to(-(step as f64) * scene.intruder.step);
-        let settling = settle(
-            &mut run.cell.system,
-            rule,
-            settings.step_time_bound(&scene),
-            progress_lines(lines, "step"),
+        let mut on_step = progress_lines(lines, if step == 0 { "state 0" } else { "step" });
+        let settling = loop {
+            if let Some(done) = settler.advance(&mut run.cell.system, rule, &mut on_step) {
+                break done;
+            }
+            if last_checkpoint.elapsed().as_secs_f64() >= options.checkpoint_interval {
+                let under_way = Some((settler, wall_before + t0.elapsed().as_secs_f64()));
+                save(&folder, &run, &mut saved, under_way, withdrawal_wall_time)?;
+                last_checkpoint = Instant::now();
+            }
+        };
+        let wall_time = wall_before + t0.elapsed().as_secs_f64();
+        if step > 0 {
+            withdrawal_wall_time += wall_time;
+        }
+        record(
+            &scene,
+            &mut run,
+            step,
+            &settling,
+            wall_time,
+            options.contacts,
         );
-        record(&scene, &mut run, step, &settling, t0, options.contacts);
-        let row = &run.rows[step];
-        steps_bar.set_message(format!(
-            "N_A {:>5}  time steps {:>6}{}",
-            row.avalanche_size,
-            row.substeps,
-            if row.settled { "" } else { " UNSETTLED" }
-        ));
-        steps_bar.inc(1);
+        if step > 0 {
+            let row = &run.rows[step];
+            steps_bar.set_message(format!(
+                "N_A {:>5}  time steps {:>6}{}",
+                row.avalanche_size,
+                row.substeps,
+                if row.settled { "" } else { " UNSETTLED" }
+            ));
+            steps_bar.inc(1);
+        }
         if lines {
-            say(&run, step, scene.intruder.steps);
+            say(&run, step, steps);
+        }
+        if step < steps && last_checkpoint.elapsed().as_secs_f64() >= options.checkpoint_interval {
+            save(&folder, &run, &mut saved, None, withdrawal_wall_time)?;
+            last_checkpoint = Instant::now();
         }
     }
     steps_bar.finish_and_clear();
-    let withdrawal_wall_time = withdrawal_started.elapsed().as_secs_f64();
     let info = write_run(
         &scene,
         &folder,
@@ -254,11 +337,48 @@ pub fn run(
         withdrawal_wall_time,
         options.contacts,
     )?;
+    checkpoint::remove(&folder);
     lock.release_finished();
     Ok(CdOutcome {
         info,
         steps: run.rows,
         solver: run.solver,
+    })
+}
+
+/// Writes the checkpoint of `run` (with the settling under way, if any) over `saved`'s.
+fn save(
+    folder: &RunFolder,
+    run: &InProgress,
+    saved: &mut Checkpoint,
+    settling: Option<(Settler, f64)>,
+    withdrawal_wall_time: f64,
+) -> Result<(), CdError> {
+    saved.cell = run.cell.saved();
+    saved.states.clone_from(&run.states);
+    saved.lid_states.clone_from(&run.lid_states);
+    saved.rows.clone_from(&run.rows);
+    saved.solver.clone_from(&run.solver);
+    saved.loads.clone_from(&run.loads);
+    saved.networks = (run.networks.offsets.clone(), run.networks.contacts.clone());
+    saved.settling = settling;
+    saved.withdrawal_wall_time = withdrawal_wall_time;
+    checkpoint::write(folder, saved)?;
+    Ok(())
+}
+
+/// The outcome of the finished run in `folder`, read back (for `--resume`).
+fn finished_outcome(folder: &RunFolder) -> Result<CdOutcome, CdError> {
+    let info = folder.read_info()?;
+    let steps = folder.read_steps()?;
+    let path = folder.file(SOLVER_TABLE);
+    let solver = csv::Reader::from_path(&path)
+        .and_then(|mut r| r.deserialize().collect::<Result<Vec<SolverRow>, _>>())
+        .map_err(|e| crate::output::record_error::invalid(&path, e.to_string()))?;
+    Ok(CdOutcome {
+        info,
+        steps,
+        solver,
     })
 }
 
@@ -307,10 +427,9 @@ fn record(
     run: &mut InProgress,
     step: usize,
     settling: &Settling,
-    t0: Instant,
+    wall_time: f64,
     kept: ContactsKept,
 ) {
-    let wall_time = t0.elapsed().as_secs_f64();
     let positions = run.cell.disc_positions();
     let radii = run.cell.disc_radii();
     // SPEC: N_A counts the discs that moved farther than the intruder's step.

@@ -71,7 +71,37 @@ pub struct System {
     v_start: Vec<[f64; 3]>,
 }
 
+/// What a [`System`] carries from one time step to the next beyond its settings: the
+/// bodies, the clock and the warm-start impulses by pair. Restored into a system of the
+/// same settings, it steps on exactly as the saved one would have (the rest is rebuilt at
+/// every time step).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SavedSystem {
+    bodies: Bodies,
+    time: f64,
+    warm_keys: Vec<u64>,
+    warm_r: Vec<[f64; 2]>,
+}
+
 impl System {
+    /// What the system carries to its next time step.
+    pub fn saved(&self) -> SavedSystem {
+        SavedSystem {
+            bodies: self.bodies.clone(),
+            time: self.time,
+            warm_keys: self.warm_keys.clone(),
+            warm_r: self.warm_r.clone(),
+        }
+    }
+
+    /// Puts back what [`System::saved`] took, into a system made with the same settings.
+    pub fn restore(&mut self, saved: SavedSystem) {
+        self.bodies = saved.bodies;
+        self.time = saved.time;
+        self.warm_keys = saved.warm_keys;
+        self.warm_r = saved.warm_r;
+    }
+
     /// A system of `bodies` under `gravity`, stepped with `settings`.
     pub fn new(bodies: Bodies, gravity: [f64; 2], settings: &Settings) -> System {
         System {

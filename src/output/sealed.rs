@@ -69,6 +69,12 @@ pub const CHECKPOINT: Kind = Kind {
     name: "checkpoint",
 };
 
+/// The checkpoint of a contact-dynamics run in progress (`checkpoint-cd.bin`).
+pub const CD_CHECKPOINT: Kind = Kind {
+    tag: *b"INTRCDCK",
+    name: "contact-dynamics checkpoint",
+};
+
 /// An entry of the packing cache.
 pub const PACKING: Kind = Kind {
     tag: *b"INTRPACK",

@@ -9,6 +9,7 @@ use crate::common;
 
 use common::intruder_said;
 use intruder::analysis::forces::loads;
+use intruder::contact_dynamics::checkpoint::CHECKPOINT;
 use intruder::input::scene::Scene;
 use intruder::output::contacts::body;
 use intruder::output::run_folder::RecordedRun;
@@ -173,15 +174,91 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
         assert!(figs.join(drawn).is_file(), "{drawn}: {out}{err}");
     }
 
-    // Determinism: the same command again gives the same states, bit for bit.
+    // Determinism and resumption at once: the same command again, killed as step 2 ends
+    // (a checkpoint after every time step, so it dies inside the settling of step 3 or
+    // just after a rest state), refuses to throw its progress away unasked, then resumes
+    // to the same states, bit for bit, as the uninterrupted run.
     let again = dir.path().join("cd-again");
-    run_cd(&scene_path, &rapier, &again);
-    for f in ["positions.npy", "lids.npy", "contact_forces.npy"] {
+    kill_cd_at(&scene_path, &rapier, &again, "step 2/");
+    assert!(
+        !again.join("run.ron").exists(),
+        "the run finished before it was killed"
+    );
+    assert!(
+        again.join(CHECKPOINT).is_file(),
+        "the killed run left no checkpoint"
+    );
+    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &[]));
+    assert!(!ok, "{out}");
+    assert!(
+        err.contains("interrupted run") && err.contains("--resume") && err.contains("--force"),
+        "{err}"
+    );
+    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &["--resume"]));
+    assert!(ok, "{out}{err}");
+    assert!(
+        !again.join(CHECKPOINT).exists(),
+        "a finished run keeps no checkpoint"
+    );
+    for f in [
+        "positions.npy",
+        "lids.npy",
+        "contact_forces.npy",
+        "contact_offsets.npy",
+        "forces.csv",
+    ] {
         assert!(
             std::fs::read(cd.join(f)).unwrap() == std::fs::read(again.join(f)).unwrap(),
-            "{f} differs between two runs"
+            "{f} differs between the run and the interrupted, resumed one"
         );
     }
+    // --resume over the finished run skips it.
+    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &["--resume"]));
+    assert!(ok && out.contains("sweeps per time step"), "{out}{err}");
+}
+
+fn cd_args<'a>(scene: &'a Path, state0: &'a Path, out: &'a Path, more: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
+        "contact-dynamics",
+        scene.to_str().unwrap(),
+        "--state0",
+        state0.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(more);
+    args
+}
+
+/// Starts a contact-dynamics run logging one line per rest state, with a checkpoint after
+/// every time step, and kills it with SIGKILL once it prints a line starting with `line`.
+fn kill_cd_at(scene: &Path, state0: &Path, out: &Path, line: &str) {
+    use std::io::BufRead;
+    let mut child = common::intruder()
+        .args([
+            "contact-dynamics",
+            scene.to_str().unwrap(),
+            "--state0",
+            state0.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--log",
+            "--checkpoint-interval",
+            "0",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    for l in stderr.lines() {
+        if l.unwrap().starts_with(line) {
+            break;
+        }
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
 }
 
 /// A state 0 that does not fit the scene is refused, naming what does not fit.
