@@ -56,7 +56,7 @@ pub struct ContactDynamicsArgs {
     #[arg(long)]
     resume: bool,
     /// Least wall-clock time between checkpoints of the run, s (0: after every time step).
-    #[arg(long, value_name = "SECONDS", default_value_t = crate::contact_dynamics::run::CHECKPOINT_INTERVAL)]
+    #[arg(long, value_name = "SECONDS", default_value_t = crate::contact_dynamics::run::CHECKPOINT_INTERVAL, value_parser = super::values::wall_seconds)]
     checkpoint_interval: f64,
     /// No progress bar.
     #[arg(long)]
@@ -68,14 +68,6 @@ pub struct ContactDynamicsArgs {
 
 /// Runs `intruder contact-dynamics`.
 pub fn execute(args: ContactDynamicsArgs) -> Result<(), CliError> {
-    let interval = args.checkpoint_interval;
-    if !(interval.is_finite() && interval >= 0.0) {
-        return Err(CliError::Value {
-            option: "--checkpoint-interval",
-            value: interval.to_string(),
-            reason: "must be a time >= 0 (s)",
-        });
-    }
     let mut scene = Scene::load(&args.scene)?;
     if let Some(steps) = args.steps {
         scene.intruder.steps = steps;

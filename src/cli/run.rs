@@ -47,7 +47,7 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0)]
     max_unsettled: usize,
     /// Least wall-clock time between checkpoints of a run, s (0: after every step).
-    #[arg(long, default_value_t = crate::sim::run_state::DEFAULT_CHECKPOINT_INTERVAL)]
+    #[arg(long, value_name = "SECONDS", default_value_t = crate::sim::run_state::DEFAULT_CHECKPOINT_INTERVAL, value_parser = super::values::wall_seconds)]
     checkpoint_interval: f64,
     /// No progress bars.
     #[arg(long)]
@@ -78,14 +78,6 @@ pub fn execute(args: RunArgs) -> Result<(), CliError> {
     let mut scenes = Vec::new();
     for path in &args.scenes {
         scenes.push(Scene::load(path)?);
-    }
-    let interval = args.checkpoint_interval;
-    if !(interval.is_finite() && interval >= 0.0) {
-        return Err(CliError::Value {
-            option: "--checkpoint-interval",
-            value: interval.to_string(),
-            reason: "must be a time >= 0 (s)",
-        });
     }
     if args.seeds.is_none() && scenes.len() == 1 {
         single(&args, scenes.remove(0))

@@ -53,6 +53,14 @@ pub fn jobs(text: &str) -> Result<usize, String> {
     }
 }
 
+/// `--checkpoint-interval S`: a wall-clock time in seconds, finite and `>= 0`.
+pub fn wall_seconds(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(s) if s.is_finite() && s >= 0.0 => Ok(s),
+        _ => Err(format!("`{}` is not a time >= 0 (s)", text.trim())),
+    }
+}
+
 /// `--set FIELD=V1,V2,...`: a swept field and its values, split on the commas outside
 /// brackets (see [`crate::input::fields::parse_set`]).
 pub fn axis(text: &str) -> Result<Axis, String> {

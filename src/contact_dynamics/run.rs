@@ -47,17 +47,11 @@ pub enum CdError {
     /// The run folder already holds a finished run.
     #[error("{}: a finished run is already there; pass --force to overwrite it, --resume to skip it, or --out to write elsewhere", .0.display())]
     Finished(PathBuf),
-    /// The run folder holds the checkpoint of an interrupted run, and neither `resume` nor
-    /// `force` was given: its progress is not thrown away unasked.
-    #[error("{}: holds the checkpoint of an interrupted run at state {state} of {steps}; pass --resume to continue it, or --force to start afresh", path.display())]
-    Interrupted {
-        /// The checkpoint.
-        path: PathBuf,
-        /// The last rest state it holds.
-        state: usize,
-        /// The run's steps.
-        steps: usize,
-    },
+    /// The run folder holds the checkpoint of an interrupted run (the checkpoint, and how
+    /// far the run got: `state K of N`), and neither `resume` nor `force` was given: its
+    /// progress is not thrown away unasked.
+    #[error("{}: holds the checkpoint of an interrupted run at {}; pass --resume to continue it, or --force to start afresh", .0.display(), .1)]
+    Interrupted(PathBuf, String),
     /// A setting is out of range.
     #[error(transparent)]
     Settings(#[from] SettingsError),
@@ -240,11 +234,11 @@ pub fn run(
         checkpoint::remove(&folder);
     } else if let Some(c) = checkpoint::read(&folder, &saved)? {
         if !options.resume {
-            return Err(CdError::Interrupted {
-                path: folder.file(checkpoint::CHECKPOINT),
-                state: c.states.len().saturating_sub(1),
-                steps: scene.intruder.steps,
-            });
+            let reached = c.states.len().saturating_sub(1);
+            return Err(CdError::Interrupted(
+                folder.file(checkpoint::CHECKPOINT),
+                format!("state {reached} of {}", scene.intruder.steps),
+            ));
         }
         run.cell.restore(c.cell.clone());
         run.networks = c.networks();

@@ -63,30 +63,24 @@ pub struct Kind {
     pub name: &'static str,
 }
 
+impl Kind {
+    const fn new(tag: [u8; 8], name: &'static str) -> Kind {
+        Kind { tag, name }
+    }
+}
+
 /// The checkpoint of a run in progress (`checkpoint.bin`).
-pub const CHECKPOINT: Kind = Kind {
-    tag: *b"INTRCKPT",
-    name: "checkpoint",
-};
+pub const CHECKPOINT: Kind = Kind::new(*b"INTRCKPT", "checkpoint");
 
 /// The checkpoint of a contact-dynamics run in progress (`checkpoint-cd.bin`).
-pub const CD_CHECKPOINT: Kind = Kind {
-    tag: *b"INTRCDCK",
-    name: "contact-dynamics checkpoint",
-};
+pub const CD_CHECKPOINT: Kind = Kind::new(*b"INTRCDCK", "contact-dynamics checkpoint");
 
 /// An entry of the packing cache.
-pub const PACKING: Kind = Kind {
-    tag: *b"INTRPACK",
-    name: "packing-cache entry",
-};
+pub const PACKING: Kind = Kind::new(*b"INTRPACK", "packing-cache entry");
 
 /// The contact network of one rest state, in the file of the networks a checkpoint points
 /// into (`checkpoint-networks.bin`: one envelope per state, end to end).
-pub const NETWORK: Kind = Kind {
-    tag: *b"INTRNETW",
-    name: "contact network",
-};
+pub const NETWORK: Kind = Kind::new(*b"INTRNETW", "contact network");
 
 /// The payload in its envelope.
 pub fn seal(kind: Kind, payload: &[u8]) -> Vec<u8> {
