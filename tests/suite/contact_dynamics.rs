@@ -194,6 +194,11 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
         err.contains("interrupted run") && err.contains("--resume") && err.contains("--force"),
         "{err}"
     );
+    // Resumed with other engine settings, it would end as neither run: refused.
+    let other = ["--resume", "--tolerance", "1e-3"];
+    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &other));
+    assert!(!ok, "{out}");
+    assert!(err.contains("other engine settings"), "{err}");
     let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &["--resume"]));
     assert!(ok, "{out}{err}");
     assert!(
