@@ -61,17 +61,35 @@ impl Settling {
     }
 }
 
-/// The fastest point of any disc or lid (`d_g`/s), and the fastest centre.
-pub fn fastest(system: &System) -> (f64, f64) {
+/// The fastest point of any disc or lid, and the speed of the fastest centre, `d_g`/s.
+pub fn fastest(system: &System) -> (Fastest, f64) {
     let b = &system.bodies;
-    let mut point = 0.0f64;
+    let mut point = Fastest::default();
     let mut centre = 0.0f64;
     for s in 0..b.first_imposed() {
         let [vx, vy, _] = b.vel[s];
         centre = centre.max((vx * vx + vy * vy).sqrt());
-        point = point.max(b.fastest_point_speed(s));
+        let speed = b.fastest_point_speed(s);
+        if speed > point.speed {
+            point = Fastest {
+                speed,
+                centre: [b.pos[s][0], b.pos[s][1]],
+                lid: s >= b.discs,
+            };
+        }
     }
     (point, centre)
+}
+
+/// The fastest point of the pile after a time step: what keeps it from rest.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Fastest {
+    /// Its speed, `d_g`/s (0 for a pile at rest to the last digit).
+    pub speed: f64,
+    /// The centre of its disc or lid, `d_g`.
+    pub centre: [f64; 2],
+    /// Whether its body is a lid (else a disc).
+    pub lid: bool,
 }
 
 /// A settling to rest under way: the time steps taken, the stillness so far and the bound.
@@ -104,20 +122,20 @@ impl Settler {
     }
 
     /// Steps `system` once under `rule`; the settling when it is over (at rest, or at the
-    /// bound). `on_step(report)` is called after the time step (for progress).
+    /// bound). `on_step(report, fastest)` is called after the time step (for progress).
     pub fn advance(
         &mut self,
         system: &mut System,
         rule: RestRule,
-        on_step: &mut impl FnMut(&StepReport),
+        on_step: &mut impl FnMut(&StepReport, Fastest),
     ) -> Option<Settling> {
         let s = &mut self.settling;
         let report = system.step();
         s.add(&report);
-        on_step(&report);
         let (point, centre) = fastest(system);
+        on_step(&report, point);
         s.rest_speed = centre;
-        if point < rule.sleep_velocity {
+        if point.speed < rule.sleep_velocity {
             self.still += 1;
         } else {
             self.still = 0;
@@ -143,6 +161,7 @@ pub fn settle(
     mut on_step: impl FnMut(&StepReport),
 ) -> Settling {
     let mut settler = Settler::new(system.dt(), rule, max_time);
+    let mut on_step = |r: &StepReport, _: Fastest| on_step(r);
     loop {
         if let Some(done) = settler.advance(system, rule, &mut on_step) {
             return done;

@@ -19,8 +19,9 @@
 
 use super::cell::{weight_unit, Cell, CellError};
 use super::checkpoint::{self, Checkpoint};
-use super::rest::{RestRule, Settler, Settling};
+use super::rest::{Fastest, RestRule, Settler, Settling};
 use super::settings::{Settings, SettingsError};
+use super::stepper::StepReport;
 use crate::analysis::avalanches::sizes::avalanche_size;
 use crate::analysis::forces::loads;
 use crate::dem::State0;
@@ -376,20 +377,26 @@ fn finished_outcome(folder: &RunFolder) -> Result<CdOutcome, CdError> {
     })
 }
 
-/// A progress line every 1000 time steps of a long settling, with `--log`.
-fn progress_lines(lines: bool, what: &'static str) -> impl FnMut(&super::stepper::StepReport) {
+/// A progress line every 1000 time steps of a long settling, with `--log`: the solver's
+/// work, and the fastest point at the last time step (what keeps the pile from rest).
+fn progress_lines(lines: bool, what: &'static str) -> impl FnMut(&StepReport, Fastest) {
     let mut n = 0usize;
     let mut sweeps = 0usize;
     let t0 = Instant::now();
-    move |r| {
+    move |r, fastest| {
         n += 1;
         sweeps += r.solve.iterations;
         if lines && n.is_multiple_of(1000) {
             eprintln!(
-                "  {what}: {n} time steps, {:.1} sweeps each, {} active contacts, {:.1} ms each",
+                "  {what}: {n} time steps, {:.1} sweeps each, {} active contacts, {:.1} ms each; \
+                 fastest point {:.3} d_g/s, of a {} at ({:.1}, {:.1})",
                 sweeps as f64 / n as f64,
                 r.active,
-                t0.elapsed().as_secs_f64() * 1e3 / n as f64
+                t0.elapsed().as_secs_f64() * 1e3 / n as f64,
+                fastest.speed,
+                if fastest.lid { "lid" } else { "disc" },
+                fastest.centre[0],
+                fastest.centre[1]
             );
         }
     }
