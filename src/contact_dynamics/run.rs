@@ -241,6 +241,22 @@ pub fn run(
                 format!("state {reached} of {}", scene.intruder.steps),
             ));
         }
+        if options.progress != Progress::Quiet {
+            let steps = scene.intruder.steps;
+            let into = |settler: &Settler| settler.so_far().time_steps;
+            let at = match (c.states.len(), &c.settling) {
+                (0, Some((s, _))) => format!("{} time steps into state 0's settling", into(s)),
+                (k, Some((s, _))) => {
+                    format!(
+                        "state {} of {steps}, {} time steps into the next",
+                        k - 1,
+                        into(s)
+                    )
+                }
+                (k, None) => format!("state {} of {steps}", k.saturating_sub(1)),
+            };
+            eprintln!("{}: resumed from its checkpoint at {at}", out.display());
+        }
         run.cell.restore(c.cell.clone());
         run.networks = c.networks();
         settling_under_way = c.settling;
