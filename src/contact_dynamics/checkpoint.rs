@@ -3,8 +3,7 @@
 //! rest states recorded so far, written as the run goes, read back by `--resume` and refused
 //! otherwise, so that a killed run continues where it stopped, bit for bit.
 
-use super::rest::Settler;
-use super::run::SolverRow;
+use super::rest::{Settler, SolverRow};
 use super::settings::Settings;
 use super::stepper::SavedSystem;
 use crate::input::scene::Scene;

@@ -46,6 +46,33 @@ pub struct Settling {
     pub max_projected_overlap: f64,
 }
 
+/// One row of `contact_dynamics.csv`: what the solver did to reach rest state `step`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SolverRow {
+    /// Index of the rest state.
+    pub step: usize,
+    /// Time steps taken.
+    pub time_steps: usize,
+    /// Gauss–Seidel sweeps over all time steps.
+    pub iterations: usize,
+    /// Mean sweeps per time step.
+    pub mean_iterations: f64,
+    /// Most sweeps of one time step.
+    pub max_iterations: usize,
+    /// Time steps whose impulses did not converge within `max_iterations`.
+    pub unconverged: usize,
+    /// Mean number of contacts in the contact problem per time step.
+    pub mean_active_contacts: f64,
+    /// Force-carrying contacts at rest.
+    pub contacts_at_rest: usize,
+    /// Time steps on which the gap correction moved bodies.
+    pub projections: usize,
+    /// Largest overlap the gap correction met, `d_g`.
+    pub max_projected_overlap: f64,
+    /// Wall time per time step, s.
+    pub wall_time_per_time_step: f64,
+}
+
 impl Settling {
     fn add(&mut self, r: &StepReport) {
         self.time_steps += 1;

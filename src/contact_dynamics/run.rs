@@ -19,7 +19,7 @@
 
 use super::cell::{weight_unit, Cell, CellError};
 use super::checkpoint::{self, Checkpoint};
-use super::rest::{Fastest, RestRule, Settler, Settling};
+use super::rest::{Fastest, RestRule, Settler, Settling, SolverRow};
 use super::settings::{Settings, SettingsError};
 use super::stepper::StepReport;
 use crate::analysis::avalanches::sizes::avalanche_size;
@@ -32,7 +32,6 @@ use crate::output::record_error::RecordError;
 use crate::output::run_folder::{files, RunFolder};
 use crate::output::run_record::{ContactDynamicsSettings, RunInfo, Source, StepRow};
 use crate::sim::contacts::overlaps;
-use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -93,33 +92,6 @@ impl Default for CdOptions {
             checkpoint_interval: CHECKPOINT_INTERVAL,
         }
     }
-}
-
-/// One row of `contact_dynamics.csv`: what the solver did to reach rest state `step`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SolverRow {
-    /// Index of the rest state.
-    pub step: usize,
-    /// Time steps taken.
-    pub time_steps: usize,
-    /// Gauss–Seidel sweeps over all time steps.
-    pub iterations: usize,
-    /// Mean sweeps per time step.
-    pub mean_iterations: f64,
-    /// Most sweeps of one time step.
-    pub max_iterations: usize,
-    /// Time steps whose impulses did not converge within `max_iterations`.
-    pub unconverged: usize,
-    /// Mean number of contacts in the contact problem per time step.
-    pub mean_active_contacts: f64,
-    /// Force-carrying contacts at rest.
-    pub contacts_at_rest: usize,
-    /// Time steps on which the gap correction moved bodies.
-    pub projections: usize,
-    /// Largest overlap the gap correction met, `d_g`.
-    pub max_projected_overlap: f64,
-    /// Wall time per time step, s.
-    pub wall_time_per_time_step: f64,
 }
 
 /// What a finished run leaves in memory besides its folder.
