@@ -63,10 +63,7 @@ impl Checkpoint {
 
 /// Writes `c` as the folder's checkpoint, atomically.
 pub fn write(folder: &RunFolder, c: &Checkpoint) -> Result<(), RecordError> {
-    let bytes = sealed::seal(
-        sealed::CD_CHECKPOINT,
-        &postcard::to_stdvec(c).expect("a checkpoint always serialises"),
-    );
+    let bytes = sealed::seal_value(sealed::CD_CHECKPOINT, c);
     crate::output::atomic::write_atomic(&folder.file(CHECKPOINT), |w| {
         std::io::Write::write_all(w, &bytes)
     })?;
@@ -74,25 +71,25 @@ pub fn write(folder: &RunFolder, c: &Checkpoint) -> Result<(), RecordError> {
 }
 
 /// The folder's checkpoint, if it has one; refused, naming the file, when it is damaged,
-/// of another version, or of another scene, settings or state 0 than `expected`'s.
-pub fn read(folder: &RunFolder, expected: &Checkpoint) -> Result<Option<Checkpoint>, RecordError> {
+/// of another version, or of a run of another scene, engine settings or state 0 (whose
+/// origin is `state0`).
+pub fn read(
+    folder: &RunFolder,
+    scene: &Scene,
+    settings: &Settings,
+    state0: &str,
+) -> Result<Option<Checkpoint>, RecordError> {
     let path = folder.file(CHECKPOINT);
-    let Ok(bytes) = std::fs::read(&path) else {
+    let Some(c) = sealed::read_value::<Checkpoint>(sealed::CD_CHECKPOINT, &path)
+        .map_err(|e| invalid(&path, format!("{e}; {START_AFRESH}")))?
+    else {
         return Ok(None);
     };
-    let payload = sealed::open(sealed::CD_CHECKPOINT, &bytes)
-        .map_err(|e| invalid(&path, format!("{e}; {START_AFRESH}")))?;
-    let c: Checkpoint = postcard::from_bytes(payload).map_err(|e| {
-        invalid(
-            &path,
-            format!("a checkpoint of another version of intruder ({e}); {START_AFRESH}"),
-        )
-    })?;
-    let other = if c.scene != expected.scene {
+    let other = if &c.scene != scene {
         Some("another scene (or seed)")
-    } else if c.settings != expected.settings {
+    } else if &c.settings != settings {
         Some("other engine settings")
-    } else if c.state0 != expected.state0 {
+    } else if c.state0 != state0 {
         Some("another state 0")
     } else {
         None

@@ -169,15 +169,18 @@ pub fn run(
 ) -> Result<CdOutcome, CdError> {
     settings.validate()?;
     let folder = RunFolder::new(out);
+    let mut scene = scene.clone();
+    scene.seed = state0.seed;
     if folder.is_finished() && !options.force {
         if options.resume {
-            return finished_outcome(&folder);
+            let source = Source::ContactDynamics {
+                settings: record_of(&scene, settings, state0),
+            };
+            return finished_outcome(&folder, &scene, &source);
         }
         return Err(CdError::Finished(out.to_owned()));
     }
     let lock = folder.lock()?;
-    let mut scene = scene.clone();
-    scene.seed = state0.seed;
     let mut run = InProgress {
         cell: Cell::new(&scene, state0, settings)?,
         states: Vec::new(),
@@ -187,25 +190,11 @@ pub fn run(
         networks: Networks::from_states(std::iter::empty()),
         loads: Vec::new(),
     };
-    let mut saved = Checkpoint {
-        scene: scene.clone(),
-        settings: settings.clone(),
-        state0: state0.origin.clone(),
-        cell: run.cell.saved(),
-        states: Vec::new(),
-        lid_states: Vec::new(),
-        rows: Vec::new(),
-        solver: Vec::new(),
-        loads: Vec::new(),
-        networks: (Vec::new(), Vec::new()),
-        settling: None,
-        withdrawal_wall_time: 0.0,
-    };
     let mut settling_under_way = None;
     let mut withdrawal_wall_time = 0.0;
     if options.force {
         checkpoint::remove(&folder);
-    } else if let Some(c) = checkpoint::read(&folder, &saved)? {
+    } else if let Some(c) = checkpoint::read(&folder, &scene, settings, &state0.origin)? {
         if !options.resume {
             let reached = c.states.len().saturating_sub(1);
             return Err(CdError::Interrupted(
@@ -275,7 +264,15 @@ pub fn run(
             }
             if last_checkpoint.elapsed().as_secs_f64() >= options.checkpoint_interval {
                 let under_way = Some((settler, wall_before + t0.elapsed().as_secs_f64()));
-                save(&folder, &run, &mut saved, under_way, withdrawal_wall_time)?;
+                let c = checkpoint_of(
+                    &scene,
+                    settings,
+                    state0,
+                    &run,
+                    under_way,
+                    withdrawal_wall_time,
+                );
+                checkpoint::write(&folder, &c)?;
                 last_checkpoint = Instant::now();
             }
         };
@@ -305,7 +302,8 @@ pub fn run(
             say(&run, step, steps);
         }
         if step < steps && last_checkpoint.elapsed().as_secs_f64() >= options.checkpoint_interval {
-            save(&folder, &run, &mut saved, None, withdrawal_wall_time)?;
+            let c = checkpoint_of(&scene, settings, state0, &run, None, withdrawal_wall_time);
+            checkpoint::write(&folder, &c)?;
             last_checkpoint = Instant::now();
         }
     }
@@ -329,30 +327,49 @@ pub fn run(
     })
 }
 
-/// Writes the checkpoint of `run` (with the settling under way, if any) over `saved`'s.
-fn save(
-    folder: &RunFolder,
+/// The checkpoint of `run`, with the settling under way (if any) and the withdrawal's wall
+/// time so far.
+fn checkpoint_of(
+    scene: &Scene,
+    settings: &Settings,
+    state0: &State0,
     run: &InProgress,
-    saved: &mut Checkpoint,
     settling: Option<(Settler, f64)>,
     withdrawal_wall_time: f64,
-) -> Result<(), CdError> {
-    saved.cell = run.cell.saved();
-    saved.states.clone_from(&run.states);
-    saved.lid_states.clone_from(&run.lid_states);
-    saved.rows.clone_from(&run.rows);
-    saved.solver.clone_from(&run.solver);
-    saved.loads.clone_from(&run.loads);
-    saved.networks = (run.networks.offsets.clone(), run.networks.contacts.clone());
-    saved.settling = settling;
-    saved.withdrawal_wall_time = withdrawal_wall_time;
-    checkpoint::write(folder, saved)?;
-    Ok(())
+) -> Checkpoint {
+    Checkpoint {
+        scene: scene.clone(),
+        settings: settings.clone(),
+        state0: state0.origin.clone(),
+        cell: run.cell.saved(),
+        states: run.states.clone(),
+        lid_states: run.lid_states.clone(),
+        rows: run.rows.clone(),
+        solver: run.solver.clone(),
+        loads: run.loads.clone(),
+        networks: (run.networks.offsets.clone(), run.networks.contacts.clone()),
+        settling,
+        withdrawal_wall_time,
+    }
 }
 
-/// The outcome of the finished run in `folder`, read back (for `--resume`).
-fn finished_outcome(folder: &RunFolder) -> Result<CdOutcome, CdError> {
+/// The outcome of the finished run in `folder`, read back (for `--resume`); refused,
+/// naming its `run.ron`, when it is a run of another scene or another engine.
+fn finished_outcome(
+    folder: &RunFolder,
+    scene: &Scene,
+    source: &Source,
+) -> Result<CdOutcome, CdError> {
     let info = folder.read_info()?;
+    if &info.scene != scene || &info.source != source {
+        return Err(RecordError::Invalid {
+            path: folder.file(files::RUN),
+            reason: "a finished run of another scene, state 0 or engine settings; pass --force \
+                     to overwrite it, or --out to write elsewhere"
+                .into(),
+        }
+        .into());
+    }
     let steps = folder.read_steps()?;
     let path = folder.file(SOLVER_TABLE);
     let solver = csv::Reader::from_path(&path)

@@ -93,6 +93,35 @@ pub fn seal(kind: Kind, payload: &[u8]) -> Vec<u8> {
     out
 }
 
+/// `value` saved (postcard) in an envelope of `kind`.
+pub fn seal_value(kind: Kind, value: &impl serde::Serialize) -> Vec<u8> {
+    seal(
+        kind,
+        &postcard::to_stdvec(value).expect("a saved state always serialises"),
+    )
+}
+
+/// The value saved in an envelope of `kind` ([`seal_value`]); refused with the envelope's
+/// reason ([`SealError`]) when the file is damaged or another kind, and as one of another
+/// version of intruder when its checked payload does not decode.
+pub fn open_value<T: serde::de::DeserializeOwned>(kind: Kind, bytes: &[u8]) -> Result<T, String> {
+    let payload = open(kind, bytes).map_err(|e| e.to_string())?;
+    postcard::from_bytes(payload)
+        .map_err(|e| format!("a {} of another version of intruder ({e})", kind.name))
+}
+
+/// The value saved in the file `path` as by [`open_value`]; `None` when there is no file to
+/// read.
+pub fn read_value<T: serde::de::DeserializeOwned>(
+    kind: Kind,
+    path: &std::path::Path,
+) -> Result<Option<T>, String> {
+    match std::fs::read(path) {
+        Ok(bytes) => open_value(kind, &bytes).map(Some),
+        Err(_) => Ok(None),
+    }
+}
+
 /// The payload of an envelope of `kind`, once its length and checksum are verified.
 pub fn open(kind: Kind, bytes: &[u8]) -> Result<&[u8], SealError> {
     open_first(kind, bytes).map(|(payload, _)| payload)

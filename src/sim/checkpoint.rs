@@ -64,16 +64,11 @@ pub(super) fn read_checkpoint(
     scene: &Scene,
 ) -> Result<Option<Checkpoint>, RunError> {
     let path = folder.file(CHECKPOINT);
-    let Ok(bytes) = std::fs::read(&path) else {
+    let Some(c) = sealed::read_value::<Checkpoint>(sealed::CHECKPOINT, &path)
+        .map_err(|e| bad_checkpoint(&path, e))?
+    else {
         return Ok(None);
     };
-    let payload = sealed::open(sealed::CHECKPOINT, &bytes).map_err(|e| bad_checkpoint(&path, e))?;
-    let c: Checkpoint = postcard::from_bytes(payload).map_err(|e| {
-        bad_checkpoint(
-            &path,
-            format!("a checkpoint of another version of intruder ({e})"),
-        )
-    })?;
     if &c.scene != scene {
         return Err(RunError::OtherScene(path));
     }
@@ -241,10 +236,7 @@ pub(super) fn save_networks(
     let mut bytes = Vec::new();
     for k in f.saved.states..f.networks.states() {
         let n = f.networks.state(k);
-        bytes.extend(sealed::seal(
-            sealed::NETWORK,
-            &postcard::to_stdvec(n).expect("a network always serialises"),
-        ));
+        bytes.extend(sealed::seal_value(sealed::NETWORK, &n));
     }
     let mut file = std::fs::OpenOptions::new()
         .create(true)
@@ -285,10 +277,7 @@ pub(super) fn write_checkpoint(
             saved: run.forces.saved,
         },
     };
-    let bytes = sealed::seal(
-        sealed::CHECKPOINT,
-        &postcard::to_stdvec(&c).expect("a checkpoint always serialises"),
-    );
+    let bytes = sealed::seal_value(sealed::CHECKPOINT, &c);
     crate::output::atomic::write_atomic(&folder.file(CHECKPOINT), |w| {
         std::io::Write::write_all(w, &bytes)
     })?;

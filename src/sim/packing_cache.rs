@@ -144,10 +144,7 @@ pub(super) fn packing(
             radii: built.radii.clone(),
             packing: record,
         };
-        let bytes = sealed::seal(
-            sealed::PACKING,
-            &postcard::to_stdvec(&cached).expect("a packing always serialises"),
-        );
+        let bytes = sealed::seal_value(sealed::PACKING, &cached);
         if let Some(dir) = file.parent() {
             std::fs::create_dir_all(dir).map_err(|source| RecordError::Io {
                 path: dir.to_owned(),

@@ -42,17 +42,23 @@ const BALANCE: f64 = 0.01;
 const LIDS_BALANCE: f64 = 0.03;
 
 fn run_cd(scene: &Path, state0: &Path, out: &Path) -> String {
-    let (ok, stdout, stderr) = intruder_said(&[
+    let (ok, stdout, stderr) = intruder_said(&cd_args(scene, state0, out, &["--quiet"]));
+    assert!(ok, "{stdout}{stderr}");
+    stdout
+}
+
+/// `intruder contact-dynamics SCENE --state0 STATE0 --out OUT` and `more`.
+fn cd_args<'a>(scene: &'a Path, state0: &'a Path, out: &'a Path, more: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![
         "contact-dynamics",
         scene.to_str().unwrap(),
         "--state0",
         state0.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(ok, "{stdout}{stderr}");
-    stdout
+    ];
+    args.extend_from_slice(more);
+    args
 }
 
 #[test]
@@ -188,18 +194,23 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
         again.join(CHECKPOINT).is_file(),
         "the killed run left no checkpoint"
     );
-    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &[]));
+    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &["--quiet"]));
     assert!(!ok, "{out}");
     assert!(
         err.contains("interrupted run") && err.contains("--resume") && err.contains("--force"),
         "{err}"
     );
     // Resumed with other engine settings, it would end as neither run: refused.
-    let other = ["--resume", "--tolerance", "1e-3"];
+    let other = ["--resume", "--quiet", "--tolerance", "1e-3"];
     let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &other));
     assert!(!ok, "{out}");
     assert!(err.contains("other engine settings"), "{err}");
-    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &["--resume"]));
+    let (ok, out, err) = intruder_said(&cd_args(
+        &scene_path,
+        &rapier,
+        &again,
+        &["--resume", "--quiet"],
+    ));
     assert!(ok, "{out}{err}");
     assert!(
         !again.join(CHECKPOINT).exists(),
@@ -217,23 +228,20 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
             "{f} differs between the run and the interrupted, resumed one"
         );
     }
-    // --resume over the finished run skips it.
-    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &["--resume"]));
+    // --resume over the finished run skips it, unless it is a run of other settings.
+    let (ok, out, err) = intruder_said(&cd_args(
+        &scene_path,
+        &rapier,
+        &again,
+        &["--resume", "--quiet"],
+    ));
     assert!(ok && out.contains("sweeps per time step"), "{out}{err}");
-}
-
-fn cd_args<'a>(scene: &'a Path, state0: &'a Path, out: &'a Path, more: &[&'a str]) -> Vec<&'a str> {
-    let mut args = vec![
-        "contact-dynamics",
-        scene.to_str().unwrap(),
-        "--state0",
-        state0.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend_from_slice(more);
-    args
+    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &other));
+    assert!(!ok, "{out}");
+    assert!(
+        err.contains("run.ron") && err.contains("another scene, state 0 or engine settings"),
+        "{err}"
+    );
 }
 
 /// Starts a contact-dynamics run logging one line per rest state, with a checkpoint after
@@ -241,17 +249,12 @@ fn cd_args<'a>(scene: &'a Path, state0: &'a Path, out: &'a Path, more: &[&'a str
 fn kill_cd_at(scene: &Path, state0: &Path, out: &Path, line: &str) {
     use std::io::BufRead;
     let mut child = common::intruder()
-        .args([
-            "contact-dynamics",
-            scene.to_str().unwrap(),
-            "--state0",
-            state0.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--log",
-            "--checkpoint-interval",
-            "0",
-        ])
+        .args(cd_args(
+            scene,
+            state0,
+            out,
+            &["--log", "--checkpoint-interval", "0"],
+        ))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -279,15 +282,8 @@ fn a_state_0_of_another_scene_is_refused() {
     std::fs::write(&other, wider).unwrap();
     let rapier = dir.path().join("rapier");
     common::run_scene(&Scene::load(&other).unwrap(), &rapier);
-    let (ok, out, err) = intruder_said(&[
-        "contact-dynamics",
-        scene_path.to_str().unwrap(),
-        "--state0",
-        rapier.to_str().unwrap(),
-        "--out",
-        dir.path().join("cd").to_str().unwrap(),
-        "--quiet",
-    ]);
+    let cd = dir.path().join("cd");
+    let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &cd, &["--quiet"]));
     assert!(!ok, "{out}");
     assert!(err.contains("intruder.width"), "{err}");
 }
