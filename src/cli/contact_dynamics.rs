@@ -38,6 +38,10 @@ pub struct ContactDynamicsArgs {
     /// Over-relaxation of the Gauss-Seidel update (1: none; below 2).
     #[arg(long, default_value_t = Settings::default().relaxation)]
     relaxation: f64,
+    /// Overlap the gap correction leaves alone, d_g: above it the positions are projected
+    /// out of the overlaps.
+    #[arg(long, value_name = "D_G", default_value_t = Settings::default().overlap_slop)]
+    overlap_slop: f64,
     /// Longest simulated time of one step before it is unsettled, s (default: the scene's
     /// `solver.max_substeps` times `solver.dt`).
     #[arg(long, value_name = "SECONDS")]
@@ -86,6 +90,7 @@ pub fn execute(args: ContactDynamicsArgs) -> Result<(), CliError> {
         tolerance: args.tolerance,
         max_iterations: args.max_iterations,
         relaxation: args.relaxation,
+        overlap_slop: args.overlap_slop,
         max_step_time: args.max_step_time,
         max_state0_time: args.max_state0_time,
         ..Settings::default()

@@ -200,6 +200,7 @@ fn rained(
     mu_discs: f64,
     mu_walls: f64,
     seed: u64,
+    settings: &Settings,
 ) -> (System, [usize; 3]) {
     let mut s = Stream(seed);
     let mut b = Bodies::new();
@@ -225,10 +226,7 @@ fn rained(
     let wall = Shape::Box { half: [0.5, 100.0] };
     let left = b.add_imposed([-half_width - 0.5, 99.0], wall, mu_walls, -2);
     let right = b.add_imposed([half_width + 0.5, 99.0], wall, mu_walls, -3);
-    (
-        System::new(b, [0.0, -G], &Settings::default()),
-        [floor, left, right],
-    )
+    (System::new(b, [0.0, -G], settings), [floor, left, right])
 }
 
 /// A tight rule of rest, so that at rest the forces balance the weight closely.
@@ -247,7 +245,7 @@ fn total_weight(system: &System) -> f64 {
 /// none of it.
 #[test]
 fn the_floor_of_a_frictionless_pile_carries_its_weight() {
-    let (mut system, [floor, left, right]) = rained(80, 4.0, 0.0, 0.0, 3);
+    let (mut system, [floor, left, right]) = rained(80, 4.0, 0.0, 0.0, 3, &Settings::default());
     let s = settle(&mut system, STILL, 5.0, |_| {});
     assert!(s.settled, "{s:?}");
     let w = total_weight(&system);
@@ -268,7 +266,17 @@ fn the_floor_of_a_frictionless_pile_carries_its_weight() {
 /// each of `cuts` (fractions of the height; 0 is the floor) that is carried across that line,
 /// the weight above it less what the walls hold above it.
 fn janssen_column(count: usize, half_width: f64, cuts: &[f64]) -> (f64, Vec<f64>) {
-    let (mut system, [floor, left, right]) = rained(count, half_width, 0.5, 0.5, 11);
+    // The column's slide down its walls when the floor is let down is a tenth of a grain,
+    // and how much of the walls' friction it mobilises depends on how the column shortens
+    // meanwhile: overlaps of the default slop (0.005) left by the landings along 47 d_g of
+    // column take up half of it. So the gap correction keeps the column rigid to 1e-4, as
+    // when the test was set up (docs/contact-dynamics.md, "Known answers").
+    let settings = Settings {
+        overlap_slop: 1e-4,
+        projection_sweeps: 50,
+        ..Settings::default()
+    };
+    let (mut system, [floor, left, right]) = rained(count, half_width, 0.5, 0.5, 11, &settings);
     assert!(settle(&mut system, STILL, 5.0, |_| {}).settled, "{count}");
     system.bodies.set_velocity(floor, [0.0, -2.0]);
     for _ in 0..500 {
@@ -454,7 +462,7 @@ fn the_kinematic_bar_drags_a_disc_by_friction() {
 #[test]
 fn contact_dynamics_is_deterministic() {
     let run = || {
-        let (mut system, _) = rained(100, 5.0, 0.13, 0.13, 5);
+        let (mut system, _) = rained(100, 5.0, 0.13, 0.13, 5, &Settings::default());
         for _ in 0..1500 {
             system.step();
         }

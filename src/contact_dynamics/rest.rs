@@ -221,9 +221,15 @@ mod tests {
             s.sim_time > fall + 0.005 - 1e-3 && s.sim_time < fall + 0.005 + 2e-3,
             "{s:?}"
         );
+        // It lands on the floor, sunk by at most the overlap the landing makes, which the
+        // slop leaves alone: the gap closed on the last time step before the contact is
+        // active (up to half a step at the landing speed), and half a step more on the one
+        // that stops it.
+        let landing = settings.dt * (2.0 * 0.5 * crate::input::scene::GRAVITY).sqrt();
+        let sunk = 0.5 - system.bodies.pos[0][1];
         assert!(
-            (system.bodies.pos[0][1] - 0.5).abs() < 1e-3,
-            "{:?}",
+            (0.0..=landing * 1.01).contains(&sunk) && sunk < settings.overlap_slop,
+            "{:?}: sunk {sunk} against the landing's {landing}",
             system.bodies.pos
         );
         // Too short a bound: unsettled.

@@ -35,8 +35,13 @@ pub struct Settings {
     pub activation_distance: f64,
     /// Overlap left alone by the gap correction, `d_g`: when some overlap exceeds it, the
     /// positions (never the velocities) are projected until every overlap is below half of it.
+    /// The default is rapier's own allowed penetration (0.005 `d_g`), above the overlaps of
+    /// rapier's state 0 (at most about 0.003): a slop below those makes the correction lift
+    /// the pile at every time step, opening gaps the discs then fall into, and a full-size
+    /// pile never comes to rest (docs/contact-dynamics.md, "The gap correction").
     pub overlap_slop: f64,
-    /// Largest number of Gauss–Seidel sweeps of the gap correction per time step.
+    /// Largest number of Gauss–Seidel sweeps of the gap correction per time step: a guard
+    /// (a correction cut off before it is done leaves some gaps opened and others closed).
     pub projection_sweeps: usize,
     /// Longest simulated time one quasistatic step may take to come to rest, s (`None`: the
     /// scene's bound, `solver.max_substeps` times `solver.dt`).
@@ -54,8 +59,8 @@ impl Default for Settings {
             max_iterations: 20_000,
             relaxation: 1.0,
             activation_distance: 0.02,
-            overlap_slop: 1.0e-4,
-            projection_sweeps: 50,
+            overlap_slop: 5.0e-3,
+            projection_sweeps: 1000,
             max_step_time: None,
             max_state0_time: None,
         }

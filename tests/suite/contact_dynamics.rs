@@ -28,8 +28,9 @@ const SCENE: &str = r#"Scene(
 )"#;
 
 /// Largest overlap of two discs, or of a disc and a boundary, at rest, `d_g`: the gap
-/// correction leaves at most its slop (1e-4), and a state at rest makes no new overlap.
-const OVERLAP_BOUND: f32 = 2e-4;
+/// correction leaves at most its slop (0.005, rapier's), and a state at rest makes no new
+/// overlap.
+const OVERLAP_BOUND: f32 = 5e-3;
 
 /// How closely the supports' loads balance the weight at rest: the rule of rest lets the
 /// fastest point move at up to the sleep velocity, so the last time step's impulses hold
