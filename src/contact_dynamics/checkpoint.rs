@@ -86,11 +86,14 @@ pub fn read(
         return Ok(None);
     };
     let other = if &c.scene != scene {
-        Some("another scene (or seed)")
+        Some("another scene (or seed)".to_string())
     } else if &c.settings != settings {
-        Some("other engine settings")
+        Some(format!(
+            "other engine settings (the checkpoint's against this command's: {})",
+            c.settings.differences(settings).join(", ")
+        ))
     } else if c.state0 != state0 {
-        Some("another state 0")
+        Some("another state 0".to_string())
     } else {
         None
     };

@@ -146,6 +146,34 @@ impl Settings {
         Ok(())
     }
 
+    /// Each setting by its name, as written in `run.ron`.
+    fn named(&self) -> [(&'static str, String); 10] {
+        let opt = |v: Option<f64>| v.map_or("the scene's".to_string(), |t| t.to_string());
+        [
+            ("dt", self.dt.to_string()),
+            ("theta", self.theta.to_string()),
+            ("tolerance", self.tolerance.to_string()),
+            ("max_iterations", self.max_iterations.to_string()),
+            ("relaxation", self.relaxation.to_string()),
+            ("activation_distance", self.activation_distance.to_string()),
+            ("overlap_slop", self.overlap_slop.to_string()),
+            ("projection_sweeps", self.projection_sweeps.to_string()),
+            ("max_step_time", opt(self.max_step_time)),
+            ("max_state0_time", opt(self.max_state0_time)),
+        ]
+    }
+
+    /// The settings in which `other` differs from these, each as `name: ours against
+    /// other's` (empty when they are the same).
+    pub fn differences(&self, other: &Settings) -> Vec<String> {
+        self.named()
+            .into_iter()
+            .zip(other.named())
+            .filter(|(a, b)| a.1 != b.1)
+            .map(|((name, a), (_, b))| format!("`{name}` {a} against {b}"))
+            .collect()
+    }
+
     /// The bound on one step's simulated time for `scene`, s.
     pub fn step_time_bound(&self, scene: &crate::input::scene::Scene) -> f64 {
         self.max_step_time
@@ -187,5 +215,22 @@ mod tests {
         .validate()
         .unwrap_err();
         assert_eq!(e.field, "max_step_time");
+    }
+
+    #[test]
+    fn differing_settings_are_named() {
+        let old = Settings {
+            overlap_slop: 1e-4,
+            projection_sweeps: 50,
+            ..Settings::default()
+        };
+        assert_eq!(
+            old.differences(&Settings::default()),
+            [
+                "`overlap_slop` 0.0001 against 0.005",
+                "`projection_sweeps` 50 against 1000"
+            ]
+        );
+        assert!(old.differences(&old.clone()).is_empty());
     }
 }

@@ -205,7 +205,10 @@ fn a_contact_dynamics_run_rests_balances_its_weight_and_is_read_unchanged() {
     let other = ["--resume", "--quiet", "--tolerance", "1e-3"];
     let (ok, out, err) = intruder_said(&cd_args(&scene_path, &rapier, &again, &other));
     assert!(!ok, "{out}");
-    assert!(err.contains("other engine settings"), "{err}");
+    assert!(
+        err.contains("other engine settings") && err.contains("`tolerance` 0.0001 against 0.001"),
+        "{err}"
+    );
     let (ok, out, err) = intruder_said(&cd_args(
         &scene_path,
         &rapier,
