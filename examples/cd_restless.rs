@@ -8,7 +8,8 @@
 //! bound from `CD_TOL`, `CD_SLOP`, `CD_PROJ` and `CD_ITER`. Each report line also gives the
 //! boundaries' push on the pile over the time step against its weight.
 
-use intruder::contact_dynamics::cell::Cell;
+use intruder::analysis::forces::loads;
+use intruder::contact_dynamics::cell::{weight_unit, Cell};
 use intruder::contact_dynamics::checkpoint::Checkpoint;
 use intruder::contact_dynamics::Settings;
 use intruder::input::scene::Scene;
@@ -35,11 +36,11 @@ fn main() -> Result<(), String> {
     if let Some(t) = from_env("CD_SLOP")? {
         settings.overlap_slop = t;
     }
-    if let Some(t) = from_env("CD_PROJ")? {
-        settings.projection_sweeps = t as usize;
+    if let Some(n) = from_env("CD_PROJ")? {
+        settings.projection_sweeps = n;
     }
-    if let Some(t) = from_env("CD_ITER")? {
-        settings.max_iterations = t as usize;
+    if let Some(n) = from_env("CD_ITER")? {
+        settings.max_iterations = n;
     }
     settings.validate().map_err(|e| e.to_string())?;
     let mut cell = Cell::new(&scene, &state0, &settings).map_err(|e| e.to_string())?;
@@ -54,21 +55,30 @@ fn main() -> Result<(), String> {
     for k in 1..=steps {
         let r = cell.system.step();
         if k % every == 0 || k == steps {
-            report(&cell, vs, k, &r);
+            report(&scene, &cell, vs, k, &r);
         }
     }
     Ok(())
 }
 
 /// An engine setting from the environment, if set.
-fn from_env(name: &str) -> Result<Option<f64>, String> {
+fn from_env<T: std::str::FromStr>(name: &str) -> Result<Option<T>, String>
+where
+    T::Err: std::fmt::Display,
+{
     match std::env::var(name) {
         Ok(v) => v.parse().map(Some).map_err(|e| format!("{name}={v}: {e}")),
         Err(_) => Ok(None),
     }
 }
 
-fn report(cell: &Cell, vs: f64, k: usize, r: &intruder::contact_dynamics::stepper::StepReport) {
+fn report(
+    scene: &Scene,
+    cell: &Cell,
+    vs: f64,
+    k: usize,
+    r: &intruder::contact_dynamics::stepper::StepReport,
+) {
     let b = &cell.system.bodies;
     let mut fast = Vec::new();
     let mut ke = 0.0;
@@ -94,21 +104,13 @@ fn report(cell: &Cell, vs: f64, k: usize, r: &intruder::contact_dynamics::steppe
         }
     }
     fast.sort_by(|a, b| b.0.total_cmp(&a.0));
-    // The boundaries' push on the pile against its weight, over the time step.
+    // The boundaries' push on the pile against its weight, from the loads forces.csv
+    // records (in `m_g g`).
+    let unit = weight_unit(scene);
     let g = -cell.system.gravity[1];
-    let weight: f64 = (0..b.first_imposed()).map(|s| b.mass_y(s) * g).sum();
-    let mut support = 0.0;
-    for c in cell.system.contact_impulses() {
-        let t = [-c.normal[1], c.normal[0]];
-        let fy = c.impulse[0] * c.normal[1] + c.impulse[1] * t[1];
-        if c.a >= b.first_imposed() {
-            support += fy;
-        }
-        if c.b >= b.first_imposed() {
-            support -= fy;
-        }
-    }
-    let balance = support / (cell.system.dt() * weight);
+    let weight: f64 = (0..b.first_imposed()).map(|s| b.mass_y(s) * g).sum::<f64>() / unit;
+    let l = loads::state_loads(scene, 0, &cell.contacts(unit), b.lids, cell.tip_y());
+    let balance = (l.floor[0] + l.left_wall[1] + l.right_wall[1] - l.intruder[1]) / weight;
     println!(
         "t {:.4} s (+{k}): sweeps {} {} change {:.1e}, active {}, projected {} (overlap {:.1e}); \
          kinetic {ke:.3e}; support/weight {balance:.5}; fastest points <0.01 <0.1 <1 <2 <10 >=10: {hist:?}; above {vs}: {}",

@@ -146,31 +146,26 @@ impl Settings {
         Ok(())
     }
 
-    /// Each setting by its name, as written in `run.ron`.
-    fn named(&self) -> [(&'static str, String); 10] {
-        let opt = |v: Option<f64>| v.map_or("the scene's".to_string(), |t| t.to_string());
-        [
-            ("dt", self.dt.to_string()),
-            ("theta", self.theta.to_string()),
-            ("tolerance", self.tolerance.to_string()),
-            ("max_iterations", self.max_iterations.to_string()),
-            ("relaxation", self.relaxation.to_string()),
-            ("activation_distance", self.activation_distance.to_string()),
-            ("overlap_slop", self.overlap_slop.to_string()),
-            ("projection_sweeps", self.projection_sweeps.to_string()),
-            ("max_step_time", opt(self.max_step_time)),
-            ("max_state0_time", opt(self.max_state0_time)),
-        ]
-    }
-
-    /// The settings in which `other` differs from these, each as `name: ours against
-    /// other's` (empty when they are the same).
+    /// The settings in which `other` differs from these, each as `` `name` ours against
+    /// other's ``, by the field names of the checkpoint and of `run.ron` (empty when they are
+    /// the same).
     pub fn differences(&self, other: &Settings) -> Vec<String> {
-        self.named()
-            .into_iter()
-            .zip(other.named())
-            .filter(|(a, b)| a.1 != b.1)
-            .map(|((name, a), (_, b))| format!("`{name}` {a} against {b}"))
+        let fields = |s: &Settings| match serde_json::to_value(s) {
+            Ok(serde_json::Value::Object(map)) => map,
+            _ => unreachable!("the settings are a struct of numbers"),
+        };
+        let show = |v: &serde_json::Value| match v {
+            serde_json::Value::Null => "the scene's".to_string(),
+            v => v.to_string(),
+        };
+        let theirs = fields(other);
+        fields(self)
+            .iter()
+            .filter(|(name, ours)| theirs.get(name.as_str()) != Some(ours))
+            .map(|(name, ours)| {
+                let other = theirs.get(name.as_str()).map_or("none".into(), show);
+                format!("`{name}` {} against {other}", show(ours))
+            })
             .collect()
     }
 
